@@ -31,7 +31,7 @@ target_link_libraries(cellmech_particles
 # on CPUs without it through the portable kernel. GCC 12's own avx512fintrin.h trips
 # -Wmaybe-uninitialized through _mm512_undefined_* (GCC bug 105593), not our code.
 set_source_files_properties(forces/pair_dpd_kernel_avx512.cc core/neighbour_filter_avx512.cc PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-Wno-maybe-uninitialized")
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-ffp-contract=off;-Wno-maybe-uninitialized")
 
 # Sub-rooms with their own force terms, builders and kinetics add their sources to this library.
 foreach(room membrane cytoskeleton)

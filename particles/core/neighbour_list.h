@@ -114,11 +114,19 @@ namespace cellmech::particles
       return cell_particles;
     }
 
-    /// Neighbours of particle i (after the reordering): neighbours[offsets[i]] .. [offsets[i+1]-1].
+    /// Neighbours of particle i (after the reordering): neighbours()[row_begins()[i]] up to, not
+    /// including, [row_ends()[i]]. Rows of consecutive particles are consecutive except at the
+    /// boundaries of the blocks that the build hands to threads, where unused slots may lie
+    /// between.
     const std::vector<std::uint32_t> &
-    offsets() const
+    row_begins() const
     {
-      return list_offsets;
+      return row_begin;
+    }
+    const std::vector<std::uint32_t> &
+    row_ends() const
+    {
+      return row_end;
     }
     const IndexRow &
     neighbours() const
@@ -131,10 +139,11 @@ namespace cellmech::particles
     {
       return longest_row;
     }
+    /// Number of listed neighbours, summed over all particles.
     std::size_t
     n_entries() const
     {
-      return list_neighbours.size();
+      return entries;
     }
     std::uint64_t
     n_builds() const
@@ -160,8 +169,9 @@ namespace cellmech::particles
     PairCutoffTable cutoff_table;
     double          skin_width;
 
-    std::vector<std::uint32_t> list_offsets;
+    std::vector<std::uint32_t> row_begin, row_end;
     IndexRow                   list_neighbours;
+    std::size_t                entries = 0;
 
     // Cell structure of the last build.
     std::vector<std::uint32_t> cell_start, cell_particles;
@@ -169,10 +179,13 @@ namespace cellmech::particles
     // Working arrays of a build, kept between builds.
     struct Scratch
     {
-      std::vector<std::uint32_t> cell_of, counts;
+      std::vector<std::uint32_t> cell_of;
       std::vector<float>         x, y, z;
       std::vector<std::uint8_t>  species, driven;
-      std::vector<IndexRow>      thread_lists;
+      // Per block of particles: the slots it used in the last build (its room in this one is
+      // sized from them), where its room starts, and the rows of a block that outgrew its room.
+      std::vector<std::uint32_t> block_used, block_room;
+      std::vector<IndexRow>      block_overflow;
     } scratch;
 
     // Neighbour-cell runs of the grid of the last build (kept while the grid stays the same).

@@ -267,7 +267,7 @@ namespace cellmech::particles::cytoskeleton
         const std::uint32_t i = s.index(lig);
         if (list)
           {
-            for (std::uint32_t k = list->offsets()[i]; k < list->offsets()[i + 1]; ++k)
+            for (std::uint32_t k = list->row_begins()[i]; k < list->row_ends()[i]; ++k)
               consider(i, list->neighbours()[k]);
           }
         else

@@ -10,7 +10,8 @@ namespace cellmech::particles::dpd_kernel
   struct Input
   {
     std::size_t          n_particles;
-    const std::uint32_t *offsets;
+    const std::uint32_t *row_begin,
+        *row_end; ///< particle i's neighbours: [row_begin[i], row_end[i])
     const std::uint32_t *neighbours;
     const float         *px, *py, *pz; ///< positions
     const float         *qx, *qy, *qz; ///< predicted velocities

@@ -42,7 +42,7 @@ namespace cellmech::particles::dpd_kernel
             in.uniform ? 0 : static_cast<std::size_t>(in.species[i]) * in.n_species;
         const std::uint32_t id_i = in.id[i];
         VirialTally        *t    = tallies ? tallies + (in.bin_of ? in.bin_of[i] : 0) : nullptr;
-        for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k)
+        for (std::uint32_t k = in.row_begin[i]; k < in.row_end[i]; ++k)
           {
             const std::uint32_t j  = in.neighbours[k];
             float               dx = xi - in.px[j];

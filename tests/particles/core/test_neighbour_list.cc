@@ -18,8 +18,8 @@ namespace
   {
     std::set<std::pair<std::uint32_t, std::uint32_t>> pairs;
     const auto                                       &order = list.order();
-    for (std::size_t s = 0; s + 1 < list.offsets().size(); ++s)
-      for (auto k = list.offsets()[s]; k < list.offsets()[s + 1]; ++k)
+    for (std::size_t s = 0; s < list.row_begins().size(); ++s)
+      for (auto k = list.row_begins()[s]; k < list.row_ends()[s]; ++k)
         pairs.insert({order[s], order[list.neighbours()[k]]});
     return pairs;
   }

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 using namespace cellmech::particles;
 using cellmech::particles::testing::by_id;
@@ -225,4 +226,48 @@ TEST(PairDpd, ReferenceEnergyForcesVirialThenStepsAndRestart)
   EXPECT_TRUE(by_id(restarted.system, restarted.system.vz) == by_id(fluid.system, fluid.system.vz));
   fs::remove(checkpoint);
   ref.finish();
+}
+
+// Force-only steps batch the pairs of several particles into full SIMD blocks; observed steps go
+// one particle at a time. Both must give the same fixed-point forces, bit for bit.
+TEST(PairDpd, BatchedForcesEqualObservedForcesBitForBit)
+{
+  for (const bool two_species : {false, true})
+    for (const bool lees_edwards : {false, true})
+      {
+        SpeciesTable species;
+        species.add("a", 1.0);
+        species.add("b", 1.0);
+        ParticleSystem                         s(species);
+        std::mt19937                           rng(7);
+        std::uniform_real_distribution<double> u(0.0, 6.0), v(-1.0, 1.0);
+        for (int k = 0; k < 648; ++k)
+          s.add_particle(two_species ? static_cast<SpeciesIndex>(k % 2) : 0,
+                         u(rng),
+                         u(rng),
+                         u(rng),
+                         v(rng),
+                         v(rng),
+                         v(rng));
+        Box box({{6, 6, 6}}, {{true, true, true}});
+        if (lees_edwards)
+          box.set_lees_edwards(LeesEdwardsMode::steady, 0.5, 0, 0);
+        Engine::Parameters p;
+        p.time_step = 0.01;
+        p.seed      = 5;
+        Engine engine(s, box, p);
+        // Different coefficients for unlike pairs make the kernel take its table path.
+        const DpdCoefficients like{25.0, 4.5, 1.0}, unlike{40.0, 3.0, 0.9};
+        engine.add_force_term(std::make_unique<PairDpd>(
+            1.0, 2, std::vector<DpdCoefficients>{like, unlike, unlike, like}));
+        engine.setup();
+        for (int step = 0; step < 5; ++step)
+          engine.step();
+        const auto  fx = s.force.fx, fy = s.force.fy, fz = s.force.fz;
+        Observables obs;
+        engine.observe_now(obs);
+        EXPECT_EQ(fx, s.force.fx) << "two species " << two_species << ", LE " << lees_edwards;
+        EXPECT_EQ(fy, s.force.fy);
+        EXPECT_EQ(fz, s.force.fz);
+      }
 }
