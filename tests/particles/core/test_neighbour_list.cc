@@ -136,3 +136,32 @@ TEST(NeighbourList, RebuildsOnlyWhenNeeded)
   EXPECT_TRUE(list.needs_rebuild(s, box, 0));
   EXPECT_EQ(list.n_builds(), 1u);
 }
+
+// Each block of 1024 particles gets room sized from its last build; a block that outgrows it
+// (here: the particles of a dilute gas are packed four times closer) is listed into a row of its
+// own and appended. The rows must stay exactly the brute-force pairs, and a build after the
+// packing must fit in the rooms again.
+TEST(NeighbourList, BlockThatOutgrowsItsRoomIsListedAgain)
+{
+  SpeciesTable species;
+  species.add("a", 1.0);
+  ParticleSystem s(species);
+  fill_block(s, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d(16, 16, 16), 0.75, 1.0, 3);
+  PairCutoffTable cut(1);
+  cut.set(0, 0, 1.0);
+  NeighbourList list(cut, 0.3);
+  Box           wide({{16, 16, 16}}, {{true, true, true}});
+  list.build(s, wide, 0);
+  EXPECT_TRUE(listed_pairs(list) == brute_force(s, wide, 0, cut, 0.3));
+  // Pack the first half of the particles (by memory order, so whole blocks grow) into a quarter
+  // of the volume.
+  for (std::uint32_t i = 0; i < s.size() / 2; ++i)
+    s.x[i] *= 0.25;
+  for (int build = 0; build < 2; ++build)
+    {
+      list.build(s, wide, 0);
+      const auto got = listed_pairs(list);
+      EXPECT_TRUE(got == brute_force(s, wide, 0, cut, 0.3)) << "build " << build;
+      EXPECT_EQ(list.n_entries(), got.size());
+    }
+}
