@@ -9,6 +9,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -283,23 +284,59 @@ namespace cellmech::particles
     const std::size_t     n_bins   = context.tallies ? context.tallies->size() : 0;
     constexpr std::size_t block    = 256;
     const std::size_t     n_blocks = (n + block - 1) / block;
-    // Each thread takes a contiguous range of blocks, the same particles it integrates, so that
-    // forces, positions and velocities stay in its own core's cache (handing blocks to whichever
-    // thread is free balances two unequal cores better but costs more in cache traffic: measured
-    // 10.9 M against 13.0-13.9 M particle-steps/s). Each particle's force is written by exactly one
-    // thread and fixed-point sums make it independent of who computed what; the virial and energy
-    // are tallied per block and summed in block order, so they too are the same for any thread
-    // count.
+    // Each thread takes a contiguous range of blocks, so that forces, positions and velocities
+    // stay in its own core's cache (handing blocks to whichever thread is free balances unequal
+    // cores but costs more in cache traffic: measured 10.9 M against 13.0-13.9 M particle-steps/s
+    // on two threads). The ranges start as equal shares of the particles, as the integrator's,
+    // and then follow the threads' measured speed: the two cores of a shared virtual machine can
+    // differ by a third, and with fixed shares the faster one waits. Moving the boundary by a few
+    // blocks costs little cache traffic. Each particle's force is written by exactly one thread and
+    // fixed-point sums make it independent of who computed what; the virial and energy are tallied
+    // per block and summed in block order, so they too are the same for any thread count and split.
     std::vector<VirialTally> block_tallies(context.tallies ? n_blocks * n_bins : 0);
-#pragma omp parallel for schedule(static)
-    for (std::size_t b = 0; b < n_blocks; ++b)
+    const int                n_threads = std::min<int>(omp_get_max_threads(), n_blocks);
+    if (thread_share.size() != static_cast<std::size_t>(std::max(n_threads, 1)))
+      thread_share.assign(std::max(n_threads, 1), 1.0 / std::max(n_threads, 1));
+    std::vector<std::size_t> first_block(thread_share.size() + 1, 0);
+    double                   cumulative = 0;
+    for (std::size_t t = 0; t < thread_share.size(); ++t)
       {
-        const std::size_t begin = b * block, end = std::min(n, begin + block);
-        VirialTally      *t = context.tallies ? block_tallies.data() + b * n_bins : nullptr;
-        if (simd)
-          dpd_kernel::compute_avx512(in, begin, end, t);
-        else
-          dpd_kernel::compute_generic(in, begin, end, t);
+        cumulative += thread_share[t];
+        first_block[t + 1] =
+            std::min(n_blocks, static_cast<std::size_t>(std::llround(cumulative * n_blocks)));
+      }
+    first_block.back() = n_blocks;
+    std::vector<double> seconds(thread_share.size(), 0.0);
+#pragma omp parallel num_threads(std::max(n_threads, 1))
+    {
+      const int    t     = omp_get_thread_num();
+      const double start = omp_get_wtime();
+      for (std::size_t b = first_block[t]; b < first_block[t + 1]; ++b)
+        {
+          const std::size_t begin = b * block, end = std::min(n, begin + block);
+          VirialTally      *tally = context.tallies ? block_tallies.data() + b * n_bins : nullptr;
+          if (simd)
+            dpd_kernel::compute_avx512(in, begin, end, tally);
+          else
+            dpd_kernel::compute_generic(in, begin, end, tally);
+        }
+      seconds[t] = omp_get_wtime() - start;
+    }
+    if (n_threads > 1)
+      {
+        // New shares proportional to each thread's blocks per second, blended with the old ones
+        // so that one noisy step does not swing the split.
+        std::vector<double> rate(thread_share.size());
+        double              total = 0;
+        for (std::size_t t = 0; t < rate.size(); ++t)
+          {
+            const double blocks = static_cast<double>(first_block[t + 1] - first_block[t]);
+            rate[t]             = seconds[t] > 0 && blocks > 0 ? blocks / seconds[t] : 0;
+            total += rate[t];
+          }
+        if (total > 0 && std::all_of(rate.begin(), rate.end(), [](double r) { return r > 0; }))
+          for (std::size_t t = 0; t < rate.size(); ++t)
+            thread_share[t] = 0.8 * thread_share[t] + 0.2 * rate[t] / total;
       }
     if (context.tallies)
       for (std::size_t b = 0; b < n_blocks; ++b)

@@ -110,5 +110,8 @@ namespace cellmech::particles
     std::size_t                  n_species;
     std::vector<DpdCoefficients> table;
     bool                         force_generic = false;
+    /// Share of the particle blocks each thread takes, adapted to the threads' measured speed
+    /// (see compute()); empty until the first call with more than one thread.
+    std::vector<double> thread_share;
   };
 } // namespace cellmech::particles
