@@ -139,6 +139,12 @@ namespace cellmech
         "Discarded cycles", "2", Integer(0), "[-] Start-up cycles left out of the stress fit.");
     prm.declare_entry(
         "Samples per cycle", "500", Integer(8), "[-] Stress samples per strain cycle.");
+    prm.declare_entry("Ramp cycles",
+                      "1",
+                      Integer(0),
+                      "[-] The strain amplitude rises over this many cycles at the start (within "
+                      "the discarded cycles) and falls over as many extra cycles at the end, so "
+                      "that the sliding image never jumps to its full velocity.");
     prm.declare_entry("Immobilized fraction",
                       "0.05",
                       Double(0.0, 0.5),
@@ -200,8 +206,12 @@ namespace cellmech
     protocol.cycles            = prm.get_integer("Cycles");
     protocol.discard_cycles    = prm.get_integer("Discarded cycles");
     protocol.samples_per_cycle = prm.get_integer("Samples per cycle");
+    protocol.ramp_cycles       = prm.get_integer("Ramp cycles");
     immobilized                = prm.get_double("Immobilized fraction");
     prm.leave_subsection();
+    if (protocol.ramp_cycles > protocol.discard_cycles)
+      throw InputError("Rheology/Ramp cycles: must not exceed Rheology/Discarded cycles (" +
+                       std::to_string(protocol.discard_cycles) + ")");
     if (protocol.discard_cycles >= protocol.cycles)
       throw InputError("Rheology/Discarded cycles: must be fewer than Rheology/Cycles (" +
                        std::to_string(protocol.cycles) + ")");

@@ -36,14 +36,31 @@ namespace cellmech::rheology
     const double dt              = engine.time_step();
     const auto   steps_per_cycle = std::max<long long>(1, std::llround(1.0 / (frequency * dt)));
     const auto sample_every = std::max<long long>(1, steps_per_cycle / protocol.samples_per_cycle);
-    const unsigned long long total =
+    if (protocol.ramp_cycles > protocol.discard_cycles)
+      throw std::invalid_argument("oscillatory shear: the start-up ramp must lie within the "
+                                  "discarded cycles");
+    const unsigned long long driven =
         static_cast<unsigned long long>(steps_per_cycle) * protocol.cycles;
-    const double t_fit = protocol.discard_cycles / frequency;
+    const unsigned long long total =
+        driven + static_cast<unsigned long long>(steps_per_cycle) * protocol.ramp_cycles;
+    const double t_fit  = protocol.discard_cycles / frequency;
+    const double t_ramp = protocol.ramp_cycles / frequency;
+    const double t_stop = static_cast<double>(driven) * dt;
+    // Amplitude at time t: gamma0 inside, sin^2 ramps at both ends. The box's rate omits the
+    // envelope's own derivative (at most pi / (2 ramp_cycles) / (2 pi) = 25 % of the rate for one
+    // ramp cycle), inside the ramps only, which are not fitted.
+    const auto amplitude = [&](double t) {
+      double envelope = 1;
+      if (protocol.ramp_cycles > 0 && t < t_ramp)
+        envelope = std::pow(std::sin(0.5 * M_PI * t / t_ramp), 2);
+      else if (protocol.ramp_cycles > 0 && t > t_stop)
+        envelope = std::pow(std::cos(0.5 * M_PI * std::min(1.0, (t - t_stop) / t_ramp)), 2);
+      return protocol.strain_amplitude * envelope;
+    };
 
     ParticleSystem &system = engine.system();
     system.time            = 0;
-    engine.box().set_lees_edwards(
-        LeesEdwardsMode::oscillatory, 0, protocol.strain_amplitude, frequency);
+    engine.box().set_lees_edwards(LeesEdwardsMode::oscillatory, 0, amplitude(0), frequency);
     engine.setup();
 
     FrequencyResult r;
@@ -53,7 +70,10 @@ namespace cellmech::rheology
     double       temperature_sum = 0;
     for (unsigned long long s = 1; s <= total; ++s)
       {
-        const bool sample = s % static_cast<unsigned long long>(sample_every) == 0;
+        // The amplitude of this step at its midpoint (the box is read at both ends of it).
+        engine.box().set_lees_edwards(
+            LeesEdwardsMode::oscillatory, 0, amplitude(system.time + 0.5 * dt), frequency);
+        const bool sample = s <= driven && s % static_cast<unsigned long long>(sample_every) == 0;
         engine.step(sample ? &obs : nullptr);
         if (sample && system.time >= t_fit)
           {

@@ -27,6 +27,12 @@ namespace cellmech::rheology
     unsigned int cycles            = 10;   ///< cycles per frequency
     unsigned int discard_cycles    = 2;    ///< start-up cycles left out of the fit
     unsigned int samples_per_cycle = 500;
+    /// Start-up and stop ramps: the amplitude rises as gamma0 sin^2(pi t / (2 T_r)) over the first
+    /// ramp_cycles cycles (part of the discarded ones) and falls the same way over ramp_cycles
+    /// extra cycles after the last (not sampled), so that the image of the slab, one box up,
+    /// never jumps to the velocity gamma0 omega L_y (at f = 16 that jump kicked beads past the
+    /// engine's step limit). 0: no ramps.
+    unsigned int ramp_cycles = 1;
     /// [length] Height at which the imposed flow is at rest: the immobilized slab (0), or the
     /// middle of the box for a free sample (L_y / 2, where momentum conservation keeps it).
     double profile_origin = 0;
@@ -38,8 +44,8 @@ namespace cellmech::rheology
     analysis::SinusoidFit    fit;
     analysis::ComplexModulus modulus;
     std::vector<double>      time, strain, stress; ///< the samples of the fitted cycles
-    unsigned long long       steps       = 0;
-    double                   temperature = 0; ///< mean kinetic temperature of the samples
+    unsigned long long       steps       = 0;      ///< all steps, the stop ramp included
+    double                   temperature = 0;      ///< mean kinetic temperature of the samples
   };
 
   /// Hold the particles with y < fraction * L_y fixed (driven, at rest); returns their ids.
@@ -47,7 +53,8 @@ namespace cellmech::rheology
   immobilize_bottom(particles::ParticleSystem &system, double fraction, double height);
 
   /// Oscillate at frequency f for protocol.cycles cycles from the engine's current state (the time
-  /// is reset to 0 so that the strain starts from zero); `on_step(step, total)` reports progress.
+  /// is reset to 0 so that the strain starts from zero; with the ramps, see OscillationProtocol);
+  /// `on_step(step, total)` reports progress.
   FrequencyResult
   run_frequency(particles::Engine                                                 &engine,
                 double                                                             frequency,

@@ -47,11 +47,17 @@ namespace cellmech::particles::cytoskeleton
     }
   } // namespace
 
-  DihedralTorsion::DihedralTorsion(std::string name, double k_torsion, double taper_width)
+  DihedralTorsion::DihedralTorsion(std::string name,
+                                   double      k_torsion,
+                                   double      taper_width,
+                                   double      axis_cutoff_length)
       : term_name(std::move(name))
       , k(k_torsion)
       , taper(taper_width)
+      , axis_cutoff(axis_cutoff_length)
   {
+    if (!(axis_cutoff > 0))
+      throw std::invalid_argument(term_name + ": the axis cutoff must be > 0");
     if (!(k >= 0))
       throw std::invalid_argument(term_name + ": the torsion stiffness must be >= 0");
     if (!(taper > 0 && taper < 1))
@@ -99,7 +105,8 @@ namespace cellmech::particles::cytoskeleton
                                   const double a_in[3],
                                   const double b_in[3],
                                   const double c_in[3],
-                                  double       f[4][3])
+                                  double       f[4][3],
+                                  double       axis_cutoff)
   {
     for (int m = 0; m < 4; ++m)
       for (int d = 0; d < 3; ++d)
@@ -115,9 +122,13 @@ namespace cellmech::particles::cytoskeleton
     double       w1, dw1, w2, dw2;
     taper_of(s1, s_c, w1, dw1);
     taper_of(s2, s_c, w2, dw2);
+    // The axis taper w_b(|b|^2 / b_c^2): kb stands for k w_b in every part below.
+    double wb, dwb;
+    taper_of(lb2, axis_cutoff * axis_cutoff, wb, dwb);
+    const double kb  = k * wb;
     const double phi = std::atan2(lb * a.dot(n), m.dot(n));
     const double g = 1 - std::cos(phi - phi0), dg = std::sin(phi - phi0);
-    const double energy = k * g * w1 * w2;
+    const double energy = kb * g * w1 * w2;
 
     Vec F[4] = {Vec::Zero(), Vec::Zero(), Vec::Zero(), Vec::Zero()};
     // Torsion part, -k g' w1 w2 grad phi. w/|m|^2 by its closed form inside the taper, so the
@@ -131,10 +142,10 @@ namespace cellmech::particles::cytoskeleton
         const double p = a.dot(b) / lb2, q = c.dot(b) / lb2;
         const Vec    d1 = -d0 - p * d0 + q * d3;
         const Vec    d2 = -d3 + p * d0 - q * d3;
-        F[0] -= k * dg * d0;
-        F[1] -= k * dg * d1;
-        F[2] -= k * dg * d2;
-        F[3] -= k * dg * d3;
+        F[0] -= kb * dg * d0;
+        F[1] -= kb * dg * d1;
+        F[2] -= kb * dg * d2;
+        F[3] -= kb * dg * d3;
       }
     // Taper parts, -k g (w1' w2 grad s1 + w1 w2' grad s2), grad s = -2 cos grad cos.
     if (dw1 != 0)
@@ -142,7 +153,7 @@ namespace cellmech::particles::cytoskeleton
         Vec    g0, g1, g2;
         double cs;
         cosine_gradients(-a, b, g0, g1, g2, cs);
-        const double pre = -k * g * dw1 * w2 * (-2 * cs);
+        const double pre = -kb * g * dw1 * w2 * (-2 * cs);
         F[0] += pre * g0;
         F[1] += pre * g1;
         F[2] += pre * g2;
@@ -152,10 +163,17 @@ namespace cellmech::particles::cytoskeleton
         Vec    g1, g2, g3;
         double cs;
         cosine_gradients(-b, c, g1, g2, g3, cs);
-        const double pre = -k * g * w1 * dw2 * (-2 * cs);
+        const double pre = -kb * g * w1 * dw2 * (-2 * cs);
         F[1] += pre * g1;
         F[2] += pre * g2;
         F[3] += pre * g3;
+      }
+    // Axis taper part, -k g w1 w2 w_b' grad |b|^2 (grad = 2b on b2, -2b on b1).
+    if (dwb != 0)
+      {
+        const Vec fb = (-k * g * w1 * w2 * dwb * 2) * b;
+        F[2] += fb;
+        F[1] -= fb;
       }
     for (int mm = 0; mm < 4; ++mm)
       for (int d = 0; d < 3; ++d)
@@ -181,7 +199,8 @@ namespace cellmech::particles::cytoskeleton
         const Vec    b   = separation(context, idx[2], idx[1]);
         const Vec    c   = separation(context, idx[3], idx[2]);
         double       f[4][3];
-        const double e = torsion_forces(k, phi0[t], taper, a.data(), b.data(), c.data(), f);
+        const double e =
+            torsion_forces(k, phi0[t], taper, a.data(), b.data(), c.data(), f, axis_cutoff);
         for (int m = 0; m < 4; ++m)
           forces.add(idx[m], f[m][0], f[m][1], f[m][2]);
         tally_bonded<4>(context,

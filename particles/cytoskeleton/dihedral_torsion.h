@@ -11,6 +11,11 @@
 // b1 (resp. b2), tapers the term smoothly to zero inside a small cone: w = 1 for s >= s_c and
 // w = (s/s_c)(2 - s/s_c) below (C1 at s_c), so U, F = -grad U exact, and |F| -> 0 at the
 // degeneracy. With s_c = sin^2(10 deg) = 0.030 eq 8 is unchanged outside a 10 degree cone.
+// The dihedral is undefined too when the axis vanishes (b1 and b2, on different filaments, meet:
+// nothing but the soft DPD repulsion keeps them apart), and the gradient on b1, b2 grows like
+// 1/|b| there: a second factor w_b(|b|^2 / b_c^2), of the same form, tapers the term inside the
+// axis cutoff b_c (default 0.1, half the ACP rest length). Without it the Table 1 network blew up
+// (a torsion force of 5.4e5 on one bead, docs/cytoskeleton.md).
 
 #include "particles/core/topology.h"
 #include "particles/forces/force_term.h"
@@ -24,9 +29,13 @@ namespace cellmech::particles::cytoskeleton
   class DihedralTorsion : public ForceTerm
   {
   public:
-    static constexpr double default_taper = 0.030153689607045803; // sin^2(10 deg)
+    static constexpr double default_taper       = 0.030153689607045803; // sin^2(10 deg)
+    static constexpr double default_axis_cutoff = 0.1;                  // [length] b_c
 
-    DihedralTorsion(std::string term_name, double k, double taper = default_taper);
+    DihedralTorsion(std::string term_name,
+                    double      k,
+                    double      taper       = default_taper,
+                    double      axis_cutoff = default_axis_cutoff);
 
     std::string
     name() const override
@@ -70,7 +79,7 @@ namespace cellmech::particles::cytoskeleton
     dihedral_angle(const double a[3], const double b[3], const double c[3]);
 
     /// Energy and forces f[m][d] on the four members for bond vectors a = x1 - x0, b = x2 - x1,
-    /// c = x3 - x2.
+    /// c = x3 - x2; `axis_cutoff` is b_c (see above).
     static double
     torsion_forces(double       k,
                    double       phi0,
@@ -78,12 +87,14 @@ namespace cellmech::particles::cytoskeleton
                    const double a[3],
                    const double b[3],
                    const double c[3],
-                   double       f[4][3]);
+                   double       f[4][3],
+                   double       axis_cutoff = default_axis_cutoff);
 
   private:
     std::string         term_name;
     double              k;
     double              taper;
+    double              axis_cutoff;
     Topology<4>         topology;
     std::vector<double> phi0;
   };

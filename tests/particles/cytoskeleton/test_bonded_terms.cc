@@ -303,3 +303,82 @@ TEST(CytoskeletonTerms, TorsionIsSafeNearCollinearArms)
   std::cout << "inside the taper: max |F - F_fd| / max |F| = " << err / scale << '\n';
   EXPECT_LE(err / scale, 1e-5);
 }
+
+TEST(CytoskeletonTerms, TorsionIsSafeWhenTheCrossLinkedBeadsMeet)
+{
+  // The axis b = x_b2 - x_b1 -> 0 (the two cross-linked beads meet): the untapered gradient on b1,
+  // b2 grows like 1/|b| (this blew up the Table 1 network: 5.4e5 on one bead). With the axis
+  // taper w_b(|b|^2 / b_c^2) the force stays bounded and vanishes with |b|; F = -grad U holds
+  // inside the taper, and outside it (|b| >= b_c) the term is eq 8 unchanged.
+  const double k = 470, taper = DihedralTorsion::default_taper,
+               bc   = DihedralTorsion::default_axis_cutoff;
+  const double a[3] = {0.05, 0.24, 0.02}, c[3] = {0.03, -0.1, 0.22};
+  auto         max_force = [&](double length, double &energy) {
+    const double b[3] = {length * 0.8, length * 0.36, length * 0.48};
+    double       f[4][3];
+    energy      = DihedralTorsion::torsion_forces(k, 0.3, taper, a, b, c, f, bc);
+    double fmax = 0;
+    for (int m = 0; m < 4; ++m)
+      for (int d = 0; d < 3; ++d)
+        {
+          EXPECT_TRUE(std::isfinite(f[m][d])) << length;
+          fmax = std::max(fmax, std::abs(f[m][d]));
+        }
+    return fmax;
+  };
+  double e = 0, outside = 0, inside = 0;
+  for (double l = bc; l <= 0.4; l += 0.005)
+    outside = std::max(outside, max_force(l, e));
+  for (double l = 1e-4; l < bc; l += 1e-4)
+    inside = std::max(inside, max_force(l, e));
+  const double tiny = max_force(1e-6, e);
+  std::cout << "torsion, axis 0.1-0.4: max |F| = " << outside
+            << "; axis 1e-4-0.1 (taper): max |F| = " << inside << "; at |b| = 1e-6: " << tiny
+            << '\n';
+  EXPECT_LE(inside, 4 * outside);
+  EXPECT_LE(tiny, 1e-3 * outside);
+  // Outside the cutoff the default and a tiny cutoff give the same term.
+  {
+    const double b[3] = {0.2, 0.05, 0.1};
+    double       f1[4][3], f2[4][3];
+    const double e1 = DihedralTorsion::torsion_forces(k, 0.3, taper, a, b, c, f1, bc);
+    const double e2 = DihedralTorsion::torsion_forces(k, 0.3, taper, a, b, c, f2, 1e-6);
+    EXPECT_EQ(e1, e2);
+    for (int m = 0; m < 4; ++m)
+      for (int d = 0; d < 3; ++d)
+        EXPECT_EQ(f1[m][d], f2[m][d]);
+  }
+  // F = -grad U inside the axis taper, central differences.
+  const double b0[3] = {0.04, 0.02, 0.03};
+  double       x[4][3];
+  for (int d = 0; d < 3; ++d)
+    {
+      x[0][d] = 0;
+      x[1][d] = a[d];
+      x[2][d] = a[d] + b0[d];
+      x[3][d] = a[d] + b0[d] + c[d];
+    }
+  auto energy_of = [&](double p[4][3], double g[4][3]) {
+    double aa[3], bb[3], cc[3];
+    for (int d = 0; d < 3; ++d)
+      aa[d] = p[1][d] - p[0][d], bb[d] = p[2][d] - p[1][d], cc[d] = p[3][d] - p[2][d];
+    return DihedralTorsion::torsion_forces(k, 0.3, taper, aa, bb, cc, g, bc);
+  };
+  double g[4][3], scratch[4][3];
+  energy_of(x, g);
+  double err = 0, scale = 0;
+  for (int m = 0; m < 4; ++m)
+    for (int d = 0; d < 3; ++d)
+      {
+        const double keep = x[m][d], h = 1e-7;
+        x[m][d]           = keep + h;
+        const double up   = energy_of(x, scratch);
+        x[m][d]           = keep - h;
+        const double down = energy_of(x, scratch);
+        x[m][d]           = keep;
+        err               = std::max(err, std::abs(-(up - down) / (2 * h) - g[m][d]));
+        scale             = std::max(scale, std::abs(g[m][d]));
+      }
+  std::cout << "inside the axis taper: max |F - F_fd| / max |F| = " << err / scale << '\n';
+  EXPECT_LE(err / scale, 1e-5);
+}

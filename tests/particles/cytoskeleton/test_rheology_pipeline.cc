@@ -172,7 +172,8 @@ TEST(RheologyPipeline, NetworkIsElasticAtLowFrequencyAndStableAtTheHighest)
   // the affine profile is no stability measure here: at this frequency the network does not
   // follow the affine flow (it printed T = 29 about it), so it is reported, not tested.
   EXPECT_TRUE(std::isfinite(high.modulus.magnitude));
-  EXPECT_EQ(high.steps, 10u * static_cast<unsigned long long>(std::llround(1 / (11.31 * 5e-4))));
+  // 10 cycles (the first one the start-up ramp) and the stop ramp's extra cycle.
+  EXPECT_EQ(high.steps, 11u * static_cast<unsigned long long>(std::llround(1 / (11.31 * 5e-4))));
   const auto low = rheology::run_frequency(*net.engine, 2.0, protocol);
   std::cout << "network f = 2: G' = " << low.modulus.storage << " +- " << low.modulus.storage_stderr
             << ", G'' = " << low.modulus.loss << " +- " << low.modulus.loss_stderr
