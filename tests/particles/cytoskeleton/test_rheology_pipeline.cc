@@ -118,19 +118,23 @@ namespace
     std::unique_ptr<Engine> engine;
     double                  L;
 
-    BoxNetwork(unsigned int n_beads, unsigned int n_acps, unsigned int relax_steps)
+    BoxNetwork(unsigned int  n_beads,
+               unsigned int  n_acps,
+               unsigned int  relax_steps,
+               std::uint32_t network_seed = 2,
+               std::uint32_t engine_seed  = 9)
         : system(make_species())
     {
       NetworkParameters p;
       p.n_beads                = n_beads;
       p.n_acps                 = n_acps;
-      p.seed                   = 2;
+      p.seed                   = network_seed;
       L                        = std::cbrt(n_beads / 1.2578);
       const Network      net   = generate_network(system, 0, 1, p, NetworkDomain::box({{L, L, L}}));
       NetworkTerms       terms = make_network_terms(net, p, 1.0);
       Engine::Parameters ep;
       ep.time_step = 5e-4;
-      ep.seed      = 9;
+      ep.seed      = engine_seed;
       engine       = std::make_unique<Engine>(system, Box({{L, L, L}}, {{true, true, true}}), ep);
       engine->add_force_term(std::make_unique<PairDpd>(
           1.0, 2, std::vector<DpdCoefficients>(4, DpdCoefficients{100, 65, 0.25})));
@@ -180,4 +184,22 @@ TEST(RheologyPipeline, NetworkIsElasticAtLowFrequencyAndStableAtTheHighest)
             << ", T = " << low.temperature << '\n';
   EXPECT_GT(low.modulus.storage, 3 * low.modulus.storage_stderr);
   EXPECT_GT(low.modulus.storage, low.modulus.loss);
+}
+
+TEST(RheologyPipeline, Table1NetworkIsStableInRelaxationAndAtTheHighestFrequency)
+{
+  // The full Table 1 network (2698 beads, 1000 ACPs) at network seed 3, engine seed 1: before the
+  // torsion's axis taper this relaxation blew up at step 1096 (a torsion force of 5.4e5 on one
+  // bead whose cross-linked partner had come within 0.03). Then 10 cycles at f = 8, the highest
+  // frequency of the case's scenes, with the start-up and stop ramps.
+  SingleThread                  one_thread;
+  BoxNetwork                    net(2698, 1000, 4000, 3, 1);
+  rheology::OscillationProtocol protocol; // gamma0 = 2 %, 10 cycles, 1 ramp cycle
+  const auto                    r = rheology::run_frequency(*net.engine, 8.0, protocol);
+  std::cout << "Table 1 network f = 8: G' = " << r.modulus.storage << " +- "
+            << r.modulus.storage_stderr << ", G'' = " << r.modulus.loss << " +- "
+            << r.modulus.loss_stderr << ", T = " << r.temperature << " after " << r.steps
+            << " steps\n";
+  EXPECT_TRUE(std::isfinite(r.modulus.magnitude));
+  EXPECT_EQ(r.steps, 11u * 250u);
 }
