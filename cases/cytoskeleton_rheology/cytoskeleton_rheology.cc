@@ -69,6 +69,7 @@ namespace cellmech
     PairDpd::Parameters           pair;
     unsigned int                  relaxation_steps = 4000;
     double                        shrink_per_step  = 1e-4;
+    bool                          torsions_after   = true;
     std::vector<double>           frequencies;
     rheology::OscillationProtocol protocol;
     double                        immobilized = 0.05;
@@ -119,6 +120,13 @@ namespace cellmech
                       Integer(0),
                       "[steps] Relaxation before the first frequency (the ACP bonds built longer "
                       "than their rest length shrink to it meanwhile).");
+    prm.declare_entry("Torsions after relaxation",
+                      "true",
+                      Bool(),
+                      "The paper's assembly order: the cross-links form and relax first, the "
+                      "ACP-filament torsions (dihedral constraints) are added after the "
+                      "relaxation at the relaxed twist. false: at generation, at the as-built "
+                      "twist.");
     prm.declare_entry("Rest length shrink rate",
                       "1e-4",
                       Double(0.0),
@@ -186,6 +194,7 @@ namespace cellmech
     prm.enter_subsection("Relaxation");
     relaxation_steps = prm.get_integer("Steps");
     shrink_per_step  = prm.get_double("Rest length shrink rate");
+    torsions_after   = prm.get_bool("Torsions after relaxation");
     prm.leave_subsection();
     prm.enter_subsection("Rheology");
     try
@@ -256,6 +265,7 @@ namespace cellmech
     std::optional<Network> net;
     NetworkTerms           terms;
     BondHarmonic          *acp_bonds = nullptr;
+    DihedralTorsion       *torsion   = nullptr;
     BellDemboKinetics     *hook      = nullptr;
     if (fluid)
       fill_block(system,
@@ -269,6 +279,8 @@ namespace cellmech
       {
         net   = generate_network(system, 0, 1, network, NetworkDomain::box({{L, L, L}}));
         terms = make_network_terms(*net, network, max_bond_length);
+        if (torsions_after)
+          terms.torsion->remove_dihedrals_if([](std::size_t) { return true; });
         const Connectivity c = connectivity(*net, net->acp_bonds);
         context.results.set_result("network_filaments", static_cast<double>(c.n_filaments));
         context.results.set_result("network_crosslinks", static_cast<double>(c.n_crosslinks));
@@ -287,9 +299,9 @@ namespace cellmech
     eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
     if (!fluid)
       {
-        acp_bonds                = terms.acp_bonds.get();
-        AngleHarmonic   *angles  = terms.acp_angles.get();
-        DihedralTorsion *torsion = terms.torsion.get();
+        acp_bonds             = terms.acp_bonds.get();
+        AngleHarmonic *angles = terms.acp_angles.get();
+        torsion               = terms.torsion.get();
         eng.add_force_term(std::move(terms.filament_bonds));
         eng.add_force_term(std::move(terms.filament_angles));
         eng.add_force_term(std::move(terms.acp_bonds));
@@ -304,7 +316,7 @@ namespace cellmech
                                                          net->map,
                                                          *acp_bonds,
                                                          angles,
-                                                         torsion);
+                                                         torsions_after ? nullptr : torsion);
             hook   = h.get();
             eng.add_step_hook(std::move(h));
           }
@@ -324,6 +336,36 @@ namespace cellmech
           }
         context.progress.end_phase();
         total_steps += relaxation_steps;
+        if (torsion && torsions_after)
+          {
+            // Cross-links first, then the dihedral constraints (paper's order), at the relaxed
+            // twist; from here on the kinetics add one for every new cross-link.
+            std::size_t added = 0;
+            if (hook)
+              added = hook->attach_torsion(system, eng.box(), system.time, *torsion);
+            else
+              {
+                std::vector<std::array<std::uint32_t, 2>> bonds;
+                for (std::size_t b = 0; b < acp_bonds->bonds().size(); ++b)
+                  bonds.push_back(acp_bonds->bonds().ids(b));
+                added =
+                    add_crosslink_torsions(system, eng.box(), system.time, *net, bonds, *torsion);
+              }
+            context.results.set_result("torsions_added_after_relaxation",
+                                       static_cast<double>(added));
+          }
+        if (acp_bonds)
+          {
+            const Connectivity c = connectivity(*net, [&] {
+              std::vector<std::array<std::uint32_t, 2>> bonds;
+              for (std::size_t b = 0; b < acp_bonds->bonds().size(); ++b)
+                bonds.push_back(acp_bonds->bonds().ids(b));
+              return bonds;
+            }());
+            context.results.set_result("relaxed_crosslinks", static_cast<double>(c.n_crosslinks));
+            context.results.set_result("relaxed_largest_cluster_fraction",
+                                       c.largest_cluster_fraction);
+          }
         const auto fixed        = rheology::immobilize_bottom(system, immobilized, L);
         protocol.profile_origin = fixed.empty() ? 0.5 * L : 0.0;
         context.results.set_result("immobilized_particles", static_cast<double>(fixed.size()));

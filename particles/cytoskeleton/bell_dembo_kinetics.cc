@@ -170,6 +170,51 @@ namespace cellmech::particles::cytoskeleton
   }
 
   void
+  BellDemboKinetics::add_torsion(const ParticleSystem &system,
+                                 const Box            &box,
+                                 double                time,
+                                 std::uint32_t         first,
+                                 std::uint32_t         second)
+  {
+    const std::uint32_t n1 = filaments.torsion_neighbour(first);
+    const std::uint32_t n2 = filaments.torsion_neighbour(second);
+    if (n1 == no_particle || n2 == no_particle)
+      return;
+    const std::array<std::uint32_t, 4> ids = {{n1, first, second, n2}};
+    double                             v[3][3];
+    for (int k = 0; k < 3; ++k)
+      {
+        const auto a = system.index(ids[k + 1]), b = system.index(ids[k]);
+        double     dx = system.x[a] - system.x[b], dy = system.y[a] - system.y[b],
+               dz = system.z[a] - system.z[b], dv = 0;
+        box.minimum_image(dx, dy, dz, dv, time);
+        v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
+      }
+    torsion->add_dihedral(ids, DihedralTorsion::dihedral_angle(v[0], v[1], v[2]));
+  }
+
+  std::size_t
+  BellDemboKinetics::attach_torsion(const ParticleSystem &system,
+                                    const Box            &box,
+                                    double                time,
+                                    DihedralTorsion      &term)
+  {
+    if (torsion)
+      throw std::logic_error(hook_name + ": a torsion term is attached already");
+    torsion                  = &term;
+    const std::size_t before = term.dihedrals().size();
+    const auto       &topo   = bonds.bonds();
+    for (std::size_t t = 0; t < topo.size(); ++t)
+      {
+        const auto ligand = topo.ids(t)[0], receptor = topo.ids(t)[1];
+        if (ligand < role.size() && role[ligand] == 1 && first_bound[ligand] != no_particle &&
+            first_bound[ligand] != receptor)
+          add_torsion(system, box, time, first_bound[ligand], receptor);
+      }
+    return term.dihedrals().size() - before;
+  }
+
+  void
   BellDemboKinetics::bind(const ParticleSystem &system,
                           const Box            &box,
                           double                time,
@@ -183,24 +228,7 @@ namespace cellmech::particles::cytoskeleton
           angles->add_angle(n, receptor, ligand, params.ligand_angle);
     const std::uint32_t first = first_bound[ligand];
     if (torsion && first != no_particle && first != receptor)
-      {
-        const std::uint32_t n1 = filaments.torsion_neighbour(first);
-        const std::uint32_t n2 = filaments.torsion_neighbour(receptor);
-        if (n1 != no_particle && n2 != no_particle)
-          {
-            const std::array<std::uint32_t, 4> ids = {{n1, first, receptor, n2}};
-            double                             v[3][3];
-            for (int k = 0; k < 3; ++k)
-              {
-                const auto a = system.index(ids[k + 1]), b = system.index(ids[k]);
-                double     dx = system.x[a] - system.x[b], dy = system.y[a] - system.y[b],
-                       dz = system.z[a] - system.z[b], dv = 0;
-                box.minimum_image(dx, dy, dz, dv, time);
-                v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
-              }
-            torsion->add_dihedral(ids, DihedralTorsion::dihedral_angle(v[0], v[1], v[2]));
-          }
-      }
+      add_torsion(system, box, time, first, receptor);
     ++occupancy[ligand];
     ++occupancy[receptor];
     if (first == no_particle)

@@ -136,6 +136,16 @@ namespace cellmech::particles::cytoskeleton
          std::uint32_t         ligand,
          std::uint32_t         receptor);
 
+    /// The paper's assembly order: cross-links first, dihedral constraints after. Attach the
+    /// torsion term now (the hook was built without one) and add the dihedral of every current
+    /// cross-link at its present geometry (phi0 = the dihedral now); later cross-links get theirs
+    /// when they form. Returns the number of dihedrals added.
+    std::size_t
+    attach_torsion(const ParticleSystem &system,
+                   const Box            &box,
+                   double                time,
+                   DihedralTorsion      &term);
+
     struct Counters
     {
       std::uint64_t bound_last_step = 0, unbound_last_step = 0;
@@ -155,6 +165,13 @@ namespace cellmech::particles::cytoskeleton
   private:
     void
     count_occupancy();
+    /// The dihedral (n1, first, second, n2) of a cross-link, at the present geometry.
+    void
+    add_torsion(const ParticleSystem &system,
+                const Box            &box,
+                double                time,
+                std::uint32_t         first,
+                std::uint32_t         second);
 
     std::string                hook_name;
     BellDemboParameters        params;

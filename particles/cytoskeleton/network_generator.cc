@@ -531,6 +531,42 @@ namespace cellmech::particles::cytoskeleton
     return t;
   }
 
+  std::size_t
+  add_crosslink_torsions(const ParticleSystem                            &system,
+                         const Box                                       &box,
+                         double                                           time,
+                         const Network                                   &net,
+                         const std::vector<std::array<std::uint32_t, 2>> &acp_bonds,
+                         DihedralTorsion                                 &term)
+  {
+    std::vector<std::vector<std::uint32_t>> held(net.map.filament_of.size());
+    for (const auto &[acp_id, bead] : acp_bonds)
+      held[acp_id].push_back(bead);
+    std::size_t added = 0;
+    for (const auto a : net.acps)
+      {
+        const auto &h = held[a];
+        if (h.size() != 2)
+          continue;
+        const std::array<std::uint32_t, 4> ids = {
+            {net.map.torsion_neighbour(h[0]), h[0], h[1], net.map.torsion_neighbour(h[1])}};
+        if (ids[0] == no_particle || ids[3] == no_particle)
+          continue;
+        double v[3][3];
+        for (int k = 0; k < 3; ++k)
+          {
+            const auto i = system.index(ids[k + 1]), j = system.index(ids[k]);
+            double     dx = system.x[i] - system.x[j], dy = system.y[i] - system.y[j],
+                   dz = system.z[i] - system.z[j], dv = 0;
+            box.minimum_image(dx, dy, dz, dv, time);
+            v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
+          }
+        term.add_dihedral(ids, DihedralTorsion::dihedral_angle(v[0], v[1], v[2]));
+        ++added;
+      }
+    return added;
+  }
+
   Network
   assemble_in_cell(ParticleSystem          &system,
                    SpeciesIndex             actin,

@@ -116,6 +116,18 @@ namespace cellmech::particles::cytoskeleton
                      const NetworkParameters &parameters,
                      double                   max_bond_length);
 
+  /// Dihedral constraints of every cross-link in `acp_bonds` (an ACP holding two beads) at the
+  /// present geometry of `system` (phi0 = the dihedral now), added to `term`: the paper's order
+  /// when the network was generated with `Network` torsions left out (the case adds them after
+  /// the relaxation). Returns the number added.
+  std::size_t
+  add_crosslink_torsions(const ParticleSystem                            &system,
+                         const Box                                       &box,
+                         double                                           time,
+                         const Network                                   &network,
+                         const std::vector<std::array<std::uint32_t, 2>> &acp_bonds,
+                         DihedralTorsion                                 &term);
+
   /// Whole-cell assembly: the network inside the sphere (center, radius) of the cell, kept
   /// `margin` inside the membrane.
   Network

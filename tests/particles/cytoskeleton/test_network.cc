@@ -184,3 +184,33 @@ TEST(CytoskeletonNetwork, WholeCellAssemblyLinksToGivenMembrane)
   EXPECT_EQ(cell.sigma_off, 1e-4);
   EXPECT_EQ(cell.ligand_capacity, 1u);
 }
+
+TEST(CytoskeletonNetwork, TorsionsAddedLaterMatchTheGeneratorsAtTheSameGeometry)
+{
+  // The case adds the dihedral constraints after the relaxation (the paper's order): on the
+  // unrelaxed geometry, add_crosslink_torsions must give the generator's own torsions, id for id
+  // and angle for angle (in a periodic box, across its boundaries).
+  NetworkParameters p;
+  p.n_beads           = 600;
+  p.n_acps            = 220;
+  p.seed              = 4;
+  const double      L = std::cbrt(600 / 1.26);
+  ParticleSystem    s(species());
+  const Network     net = generate_network(s, 1, 2, p, NetworkDomain::box({{L, L, L}}));
+  const Box         box({{L, L, L}}, {{true, true, true}});
+  DihedralTorsion   later("later", p.k_torsion);
+  const std::size_t added = add_crosslink_torsions(s, box, 0.0, net, net.acp_bonds, later);
+  ASSERT_EQ(added, net.torsions.size());
+  std::map<std::array<std::uint32_t, 4>, double> generated;
+  for (std::size_t t = 0; t < net.torsions.size(); ++t)
+    generated[net.torsions[t]] = net.torsion_rest[t];
+  double worst = 0;
+  for (std::size_t t = 0; t < later.dihedrals().size(); ++t)
+    {
+      const auto it = generated.find(later.dihedrals().ids(t));
+      ASSERT_NE(it, generated.end());
+      worst = std::max(worst, std::abs(later.rest_angle(t) - it->second));
+    }
+  std::cout << added << " torsions added later; max |phi0 - generator's| = " << worst << '\n';
+  EXPECT_LE(worst, 1e-12);
+}
