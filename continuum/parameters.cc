@@ -105,6 +105,12 @@ namespace cellmech::continuum
           Patterns::Selection("full|reduced"),
           "[-] reduced: selective reduced integration of the bulk term (locking-free for nu -> "
           "0.5; equivalent to a mixed u-p element with discontinuous pressure)");
+      prm.declare_entry("Face quadrature points",
+                        "0",
+                        Patterns::Integer(0, 12),
+                        "[-] Gauss points per direction on loaded boundary faces (tractions, "
+                        "suction, penalty contact); 0 = degree + 1. More points let the contact "
+                        "zone grow smoothly instead of node by node");
       prm.leave_subsection();
 
       prm.enter_subsection("Linear solver");
@@ -189,6 +195,7 @@ namespace cellmech::continuum
       prm.enter_subsection("Discretization");
       degree             = prm.get_integer("Polynomial degree");
       reduced_volumetric = prm.get("Volumetric integration") == "reduced";
+      face_quadrature    = prm.get_integer("Face quadrature points");
       prm.leave_subsection();
 
       prm.enter_subsection("Linear solver");

@@ -37,8 +37,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <map>
 
@@ -134,7 +136,7 @@ namespace cellmech::continuum
         , mapping(1)
         , quadrature(p.degree + 1)
         , vol_quadrature(p.reduced_volumetric ? p.degree : p.degree + 1)
-        , face_quadrature(p.degree + 1)
+        , face_quadrature(p.face_quadrature > 0 ? p.face_quadrature : p.degree + 1)
         , n_branches(static_cast<unsigned int>(p.material.branches.size()))
         , kappa(p.material.bulk())
     {
@@ -448,14 +450,28 @@ namespace cellmech::continuum
       return indenter || pipette;
     }
 
+    // X: reference position of the surface point, u: its displacement.
     Contact
-    cone_contact(const Point<dim> &x, const double t) const
+    cone_contact(const Point<dim> &X, const Tensor<1, dim> &u, const double t) const
     {
       Contact          c;
       const Point<dim> a  = to_point(indenter->apex(t));
-      const double     dx = x[0] - a[0], dy = x[1] - a[1], dz = x[2] - a[2];
-      const double     r  = std::hypot(dx, dy);
       const double     th = indenter->half_angle;
+      if (indenter->linearized)
+        {
+          // Small strain (Sneddon): the surface height z + u_z against the flank height at the
+          // reference radius, a_z + r cot(alpha); the obstacle pushes along -z.
+          const double r = std::hypot(X[0] - a[0], X[1] - a[1]);
+          const double d = X[2] + u[2] - a[2] - r / std::tan(th);
+          if (d <= 0)
+            return c;
+          c.depth     = d;
+          c.normal[2] = -1.0;
+          return c;
+        }
+      const Point<dim> x  = X + u;
+      const double     dx = x[0] - a[0], dy = x[1] - a[1], dz = x[2] - a[2];
+      const double     r = std::hypot(dx, dy);
       // Signed distance into the cone (positive inside) for points closer to the flank than to
       // the apex; below the apex nothing touches.
       const double d = dz * std::sin(th) - r * std::cos(th);
@@ -474,13 +490,14 @@ namespace cellmech::continuum
     }
 
     Contact
-    rim_contact(const Point<dim> &x) const
+    rim_contact(const Point<dim> &X, const Tensor<1, dim> &u) const
     {
-      Contact      c;
-      const double dx = x[0] - pipette->axis_point[0], dy = x[1] - pipette->axis_point[1];
-      const double r  = std::hypot(dx, dy);
-      const double dz = x[2] - pipette->mouth_z;
-      const double dr = r - pipette->inner_radius;
+      Contact          c;
+      const Point<dim> x  = pipette->linearized ? X : X + u;
+      const double     dx = x[0] - pipette->axis_point[0], dy = x[1] - pipette->axis_point[1];
+      const double     r  = std::hypot(dx, dy);
+      const double     dz = X[2] + u[2] - pipette->mouth_z;
+      const double     dr = r - pipette->inner_radius;
       // Only the rim face (the annulus R_p < r < R_p + wall at the mouth) pushes back, along -z.
       // Choosing between rim and inner wall by the shallower penetration made the normal jump at
       // the inner edge and Newton chatter; the wall matters only once the tongue is longer than
@@ -520,15 +537,15 @@ namespace cellmech::continuum
       const bool pip      = pipette && in(pipette->boundary_ids);
       for (unsigned int q = 0; q < face_quadrature.size(); ++q)
         {
-          Tensor<1, dim>   load;
-          const Point<dim> x = ffv.quadrature_point(q) + u_face[q];
+          Tensor<1, dim> load;
           if (traction != tractions.end())
             load += to_tensor(
                 traction->second(to_vec(ffv.quadrature_point(q)), to_vec(ffv.normal_vector(q)), t));
           std::array<std::pair<Contact, double>, 2> contacts;
           if (cone)
             {
-              contacts[0] = {cone_contact(x, t), indenter->penalty};
+              contacts[0] = {cone_contact(ffv.quadrature_point(q), u_face[q], t),
+                             indenter->penalty};
               if (cone_force)
                 *cone_force += indenter->penalty * contacts[0].first.depth *
                                contacts[0].first.normal * ffv.JxW(q);
@@ -541,7 +558,7 @@ namespace cellmech::continuum
               // a region that moved with the iterate would make Newton chatter.
               if (inside_mouth(ffv.quadrature_point(q)) && ffv.normal_vector(q)[2] > 0)
                 load += pipette->suction_pressure(t) * ffv.normal_vector(q);
-              contacts[1] = {rim_contact(x), pipette->penalty};
+              contacts[1] = {rim_contact(ffv.quadrature_point(q), u_face[q]), pipette->penalty};
               if (rim_force)
                 *rim_force += pipette->penalty * contacts[1].first.depth *
                               contacts[1].first.normal * ffv.JxW(q);
@@ -908,20 +925,25 @@ namespace cellmech::continuum
     equilibrate(const double t)
     {
       TrilinosWrappers::MPI::BlockVector res(partitioning, comm), dx(partitioning, comm);
-      double                             first = 0;
+      // Reference size of the residual: the larger of the first residual (the out-of-balance
+      // load) and the internal force int B^T sigma of the current state (which balances the
+      // loads already carried). Relative to the first residual alone, a state that is already in
+      // equilibrium (an output time with unchanged loads) would have to reduce its round-off.
+      residual(t, y, ydot, res, true);
+      double scale = res.block(0).l2_norm();
       for (unsigned int it = 0; it < 50; ++it)
         {
           residual(t, y, ydot, res, false);
           const double norm = res.block(0).l2_norm();
           if (it == 0)
-            first = norm;
+            scale = std::max(scale, norm);
           // The linear solves are inexact (relative tolerance), so the Newton residual cannot
-          // drop much below that tolerance times the first residual.
-          const double tol = std::max(1e-10, 10.0 * prm.linear_tolerance) * first;
+          // drop much below that tolerance times the reference.
+          const double tol = std::max(1e-10, 10.0 * prm.linear_tolerance) * scale;
           // Penalty contact is only semi-smooth: a quadrature point at the edge of the contact
           // zone may switch in and out; after 20 iterations a residual reduced by 1e-6 is taken.
-          if (norm == 0 || (it > 0 && (!has_contact() || norm <= tol)) ||
-              (it >= 20 && norm <= 1e-6 * first))
+          if (norm == 0 || norm <= tol || (it > 0 && !has_contact()) ||
+              (it >= 20 && norm <= 1e-6 * scale))
             break;
           setup_jacobian(t, y.block(0), std::numeric_limits<double>::infinity());
           res.block(1) = 0;

@@ -50,6 +50,7 @@ namespace cellmech::continuum
     // Discretization
     unsigned int degree             = 1;
     bool         reduced_volumetric = false; ///< selective reduced integration (locking-free)
+    unsigned int face_quadrature    = 0; ///< Gauss points per direction on loaded faces; 0: p + 1
     Material     material;
     // Linear solver
     std::string  linear_solver             = "cg-amg"; ///< cg-amg | gmres-amg | direct
@@ -81,18 +82,27 @@ namespace cellmech::continuum
 
   /// Rigid cone pressed along -z with its apex at `apex(t)`; frictionless penalty contact with
   /// the boundary faces listed in `boundary_ids`.
+  ///
+  /// `linearized` (default): the small-strain (Signorini) contact of Sneddon's theory, a vertical
+  /// gap between the surface height z + u_z and the cone flank at the point's reference radius,
+  /// force along -z. Otherwise the gap is the normal distance of the displaced point x + u to the
+  /// flank: radial displacements move surface points under deeper parts of the cone, a
+  /// finite-deformation effect outside Sneddon's theory (Hay et al. 1999) that made the 70-degree
+  /// indentation of docs/continuum.md 4 % stiffer.
   struct ConeIndenter
   {
     std::function<Vec3(double t)> apex;
     double                        half_angle = 0.0; ///< rad
     double                        penalty    = 0.0; ///< [pressure / length]
     std::vector<unsigned int>     boundary_ids;
+    bool                          linearized = true;
   };
 
   /// Holding pipette along +z (axis through `axis_point`), mouth at z = mouth_z, inner radius
   /// R_p, wall thickness. Suction pressure acts on the surface inside the mouth (decided in the
   /// reference configuration); the rim is a frictionless penalty plane z = mouth_z on the annulus
-  /// R_p < r < R_p + wall (no inner-wall contact).
+  /// R_p < r < R_p + wall (no inner-wall contact). With `linearized` (default, small strain) the
+  /// annulus is decided at the reference radius, otherwise at the displaced one.
   struct Pipette
   {
     Vec3                            axis_point{0, 0, 0};
@@ -102,6 +112,7 @@ namespace cellmech::continuum
     std::function<double(double t)> suction_pressure; ///< Delta P(t) >= 0 pulls into the pipette
     double                          penalty = 0.0;
     std::vector<unsigned int>       boundary_ids;
+    bool                            linearized = true;
   };
 
   struct PointValues

@@ -54,6 +54,12 @@ namespace cellmech
                         "0",
                         dealii::Patterns::Double(0),
                         "[s] time at each pressure (viscoelastic bodies creep into the pipette)");
+      prm.declare_entry("Contact gap",
+                        "linearized",
+                        dealii::Patterns::Selection("linearized|deformed"),
+                        "[-] linearized: small-strain contact, vertical gap at the reference "
+                        "position (the theory the result is compared with); deformed: gap of the "
+                        "displaced surface point to the obstacle");
       prm.declare_entry("Penalty factor",
                         "20",
                         dealii::Patterns::Double(),
@@ -81,6 +87,7 @@ namespace cellmech
       wall           = prm.get_double("Wall thickness");
       hold_time      = prm.get_double("Hold time");
       penalty_factor = prm.get_double("Penalty factor");
+      linearized     = prm.get("Contact gap") == "linearized";
       phi            = prm.get_double("Theret Phi");
       write_fields   = prm.get_bool("Write fields");
       try
@@ -162,6 +169,7 @@ namespace cellmech
       pip.mouth_z          = mouth_z;
       pip.inner_radius     = radius;
       pip.wall_thickness   = wall;
+      pip.linearized       = linearized;
       pip.penalty          = penalty_factor * E_inst / h_tip;
       pip.boundary_ids     = {ball ? 0u : 5u};
       const auto levels    = pressures;
@@ -222,6 +230,7 @@ namespace cellmech
     double                radius = 1, wall = 1, hold_time = 0, penalty_factor = 20, phi = 2.1;
     std::vector<double>   pressures;
     bool                  write_fields = true;
+    bool                  linearized   = true;
   };
 
   CELLMECH_REGISTER_EXPERIMENT(

@@ -34,6 +34,12 @@ namespace cellmech
           "Maximum depth", "1", dealii::Patterns::Double(), "[um] final indentation depth");
       prm.declare_entry("Speed", "1", dealii::Patterns::Double(), "[um/s] indentation speed");
       prm.declare_entry("Steps", "20", dealii::Patterns::Integer(1), "[-] recorded load steps");
+      prm.declare_entry("Contact gap",
+                        "linearized",
+                        dealii::Patterns::Selection("linearized|deformed"),
+                        "[-] linearized: small-strain contact, vertical gap at the reference "
+                        "position (the theory the result is compared with); deformed: gap of the "
+                        "displaced surface point to the obstacle");
       prm.declare_entry("Penalty factor",
                         "20",
                         dealii::Patterns::Double(),
@@ -66,6 +72,7 @@ namespace cellmech
       speed          = prm.get_double("Speed");
       steps          = prm.get_integer("Steps");
       penalty_factor = prm.get_double("Penalty factor");
+      linearized     = prm.get("Contact gap") == "linearized";
       fit_min        = prm.get_double("Fit depth min");
       fit_max        = prm.get_double("Fit depth max");
       write_fields   = prm.get_bool("Write fields");
@@ -124,6 +131,7 @@ namespace cellmech
         });
       continuum::ConeIndenter cone;
       cone.half_angle   = half_angle;
+      cone.linearized   = linearized;
       cone.penalty      = penalty_factor * E_inst / h_tip;
       cone.boundary_ids = {ball ? 0u : 5u};
       cone.apex         = [tip, v = speed](double t) {
@@ -177,6 +185,7 @@ namespace cellmech
     double       fit_min = 0.4, fit_max = 0.8;
     unsigned int steps        = 20;
     bool         write_fields = true;
+    bool         linearized   = true;
   };
 
   CELLMECH_REGISTER_EXPERIMENT(

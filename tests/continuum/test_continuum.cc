@@ -3,6 +3,7 @@
 // against G*(omega), AMG iteration counts, transfer operators, 1 vs N ranks, bad input.
 // Figures are printed on rank 0 ("[measure] ...") for docs/continuum.md.
 #include "cases/analysis/sinusoid_fit.h"
+#include "cases/analysis/sneddon_fit.h"
 #include "continuum/viscoelastic_solid.h"
 
 #include <deal.II/base/mpi.h>
@@ -496,6 +497,108 @@ TEST(ContinuumParallel, DistributedRunMatchesSingleRank)
   // IDA's step-size decisions see norms that differ by round-off between partitions, so the
   // runs agree to the time-integration tolerance (rtol = 1e-6), not to the linear one.
   EXPECT_LT(diff, 1e-5 * norm);
+}
+
+namespace
+{
+  // A large elastic block (half-space approximation) with its top face at z = 0, clamped at the
+  // bottom; the mesh is graded towards the origin, where probe or pipette act.
+  Parameters
+  half_space(const double half_width, const unsigned int local_refinements)
+  {
+    Parameters p;
+    p.geometry           = "block";
+    p.block_min          = {-half_width, -half_width, -half_width};
+    p.block_max          = {half_width, half_width, 0};
+    p.subdivisions       = {4, 4, 2};
+    p.global_refinements = 1;
+    p.refinement_center  = {0, 0, 0};
+    p.refinement_radius  = 2.5;
+    p.local_refinements  = local_refinements;
+    p.linear_tolerance   = 1e-8;
+    return p;
+  }
+
+  double
+  tip_cell_size(const Parameters &p)
+  {
+    return (p.block_max[0] - p.block_min[0]) / p.subdivisions[0] /
+           std::pow(2.0, p.global_refinements + p.local_refinements);
+  }
+} // namespace
+
+// Sneddon: a rigid 70-degree cone pressed 1 um into an elastic half-space (E = 1, nu = 0.3),
+// F = (2/pi) E/(1-nu^2) tan(alpha) d^2. Block 160 x 160 x 80 um (contact radius at 1 um depth
+// 1.75 um), tip cells 0.31 um, 6 x 6 contact points per face. The refinement study behind this
+// setting is in docs/continuum.md; a 40 x 40 x 20 block is 7 % stiff.
+TEST(ContinuumContact, ConeIndentationMatchesSneddon)
+{
+  Parameters   p                     = half_space(80, 6);
+  const double nu                    = 0.3;
+  const double E                     = 1.0;
+  p.material.long_term_shear_modulus = E / (2 * (1 + nu));
+  p.material.poisson_ratio           = nu;
+  p.face_quadrature                  = 6;
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
+  ConeIndenter cone;
+  cone.half_angle   = 70 * M_PI / 180;
+  cone.penalty      = 20 * E / tip_cell_size(p);
+  cone.boundary_ids = {5};
+  cone.apex         = [](double t) { return Vec3{0, 0, -t}; };
+  solid.set_indenter(cone);
+  solid.setup();
+  std::vector<double> depth{0}, force{0};
+  solid.advance_to(1.0, 0.1, [&](double t) {
+    depth.push_back(t);
+    force.push_back(-solid.indenter_force()[2]);
+  });
+  const auto fit =
+      cellmech::analysis::fit_sneddon_cone(depth, force, cone.half_angle, nu, 0.4, 0.8);
+  measure("Sneddon cone, " + std::to_string(solid.n_dofs()) +
+          " dofs: E_fit / E = " + sci(fit.young_modulus / E) +
+          " (least squares 0.4-0.8 um), two-point " + sci(fit.young_modulus_two_point / E));
+  EXPECT_NEAR(fit.young_modulus / E, 1.0, 0.05);
+  EXPECT_NEAR(fit.young_modulus_two_point / E, 1.0, 0.05);
+}
+
+// Theret et al. 1988: aspirated length L = 3 Phi Delta P R_p / (2 pi E) of an elastic half-space
+// (E = 1, nu = 0.49, locking-free integration) under a pipette of radius 1 and wall 1, Phi = 2.1,
+// for three suction pressures in sequence (load steps of one `advance_to` each). Block
+// 80 x 80 x 40, tip cells 0.31 um.
+TEST(ContinuumContact, AspirationMatchesTheret)
+{
+  Parameters   p                     = half_space(40, 5);
+  const double nu                    = 0.49;
+  const double E                     = 1.0;
+  p.material.long_term_shear_modulus = E / (2 * (1 + nu));
+  p.material.poisson_ratio           = nu;
+  p.reduced_volumetric               = true;
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
+  const std::vector<double> dp{0.05, 0.1, 0.2};
+  Pipette                   pipette;
+  pipette.inner_radius     = 1;
+  pipette.wall_thickness   = 1;
+  pipette.penalty          = 20 * E / tip_cell_size(p);
+  pipette.boundary_ids     = {5};
+  pipette.suction_pressure = [dp](double t) {
+    return dp[std::min(static_cast<std::size_t>(t), dp.size() - 1)];
+  };
+  solid.set_pipette(pipette);
+  solid.setup();
+  for (std::size_t i = 0; i < dp.size(); ++i)
+    {
+      solid.advance_to(i + 0.5);
+      const double length = solid.evaluate({{0, 0, 0}}).displacement[0][2];
+      const double theret = 3 * 2.1 * dp[i] * pipette.inner_radius / (2 * M_PI * E);
+      measure("Theret, Delta P = " + sci(dp[i]) + ", " + std::to_string(solid.n_dofs()) +
+              " dofs: L = " + sci(length) + ", L / L_Theret = " + sci(length / theret) +
+              "; rim force " + sci(-solid.pipette_rim_force()[2]) + " vs Delta P pi R_p^2 " +
+              sci(dp[i] * M_PI));
+      EXPECT_GT(length / theret, 0.9);
+      EXPECT_LT(length / theret, 1.1);
+    }
 }
 
 TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)
