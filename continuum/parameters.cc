@@ -105,6 +105,13 @@ namespace cellmech::continuum
           Patterns::Selection("full|reduced"),
           "[-] reduced: selective reduced integration of the bulk term (locking-free for nu -> "
           "0.5; equivalent to a mixed u-p element with discontinuous pressure)");
+      prm.declare_entry(
+          "Strain",
+          "small",
+          Patterns::Selection("small|finite"),
+          "[-] small: linear kinematics; finite: total Lagrangian, compressible neo-Hookean "
+          "elastic part (G_inf, K) with the Prony branches acting on the deviatoric Green-Lagrange "
+          "strain (full volumetric integration, nu <= 0.45)");
       prm.declare_entry("Face quadrature points",
                         "0",
                         Patterns::Integer(0, 12),
@@ -196,6 +203,7 @@ namespace cellmech::continuum
       degree             = prm.get_integer("Polynomial degree");
       reduced_volumetric = prm.get("Volumetric integration") == "reduced";
       face_quadrature    = prm.get_integer("Face quadrature points");
+      finite_strain      = prm.get("Strain") == "finite";
       prm.leave_subsection();
 
       prm.enter_subsection("Linear solver");
@@ -235,6 +243,11 @@ namespace cellmech::continuum
       throw ContinuumInputError("Ball radius", "must be positive");
     if (degree < 1 || degree > 3)
       throw ContinuumInputError("Polynomial degree", "must be 1, 2 or 3");
+    if (finite_strain && reduced_volumetric)
+      throw ContinuumInputError(
+          "Strain",
+          "finite strain needs Volumetric integration = full (no locking-free "
+          "finite-strain element yet)");
     if (linear_solver != "cg-amg" && linear_solver != "gmres-amg" && linear_solver != "direct")
       throw ContinuumInputError("Solver", "must be cg-amg, gmres-amg or direct");
     if (!(relative_tolerance > 0) || !(absolute_tolerance > 0))

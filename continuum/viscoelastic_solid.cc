@@ -43,6 +43,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <random>
 
 namespace cellmech::continuum
 {
@@ -157,17 +158,19 @@ namespace cellmech::continuum
     std::vector<IndexSet>                     partitioning;
     AffineConstraints<double>                 hanging, homogeneous, constraints_t;
     double constraints_time = std::numeric_limits<double>::quiet_NaN();
-    std::vector<types::global_dof_index>                              owned_constrained;
-    std::vector<unsigned char>                                        owned_component;
-    TrilinosWrappers::SparseMatrix                                    K_vol, K_dev, system_matrix;
-    std::unique_ptr<TrilinosWrappers::PreconditionAMG>                amg;
-    std::unique_ptr<Epetra_MultiVector>                               null_space;
-    SolverControl                                                     direct_control;
-    std::unique_ptr<TrilinosWrappers::SolverDirect>                   direct;
-    double                                                            alpha = 0;
-    TrilinosWrappers::MPI::BlockVector                                y, ydot;
-    TrilinosWrappers::MPI::Vector                                     point_load;
-    mutable TrilinosWrappers::MPI::Vector                             ghost_a, ghost_b;
+    std::vector<types::global_dof_index>               owned_constrained;
+    std::vector<unsigned char>                         owned_component;
+    TrilinosWrappers::SparseMatrix                     K_vol, K_dev, system_matrix;
+    std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
+    std::unique_ptr<Epetra_MultiVector>                null_space;
+    SolverControl                                      direct_control;
+    std::unique_ptr<TrilinosWrappers::SolverDirect>    direct;
+    double                                             alpha = 0;
+    TrilinosWrappers::MPI::BlockVector                 y, ydot;
+    TrilinosWrappers::MPI::Vector                      point_load;
+    mutable TrilinosWrappers::MPI::Vector              ghost_a, ghost_b;
+    TrilinosWrappers::MPI::Vector u_lin; ///< ghosted: where the finite-strain tangent was taken
+    TrilinosWrappers::MPI::BlockVector y_lin; ///< the same state with its branch strains
     CellDataStorage<Triangulation<dim>::cell_iterator, QPointHistory> history;
     types::global_dof_index                                           n_q_total = 0;
     double                                                            t_now     = 0;
@@ -338,10 +341,12 @@ namespace cellmech::continuum
           }
 
       y.reinit(partitioning, comm);
+      y_lin.reinit(partitioning, comm);
       ydot.reinit(partitioning, comm);
       point_load.reinit(owned, comm);
       ghost_a.reinit(owned, relevant, comm);
       ghost_b.reinit(owned, relevant, comm);
+      u_lin.reinit(owned, relevant, comm);
 
       owned_component.assign(owned.n_elements(), 0);
       std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
@@ -441,6 +446,101 @@ namespace cellmech::continuum
                 (*null_space)[5][lid] = (c == 2) ? -x[0] : (c == 0) ? x[2] : 0.0;
               }
           }
+    }
+
+    // ---------------------------------------------------------------- kinematics and stress
+    // The strain that drives the branches: eps = sym(H) (small) or the Green-Lagrange strain
+    // E = sym(H) + H^T H / 2 (finite), H = grad u.
+    SymmetricTensor<2, dim>
+    strain_of(const Tensor<2, dim> &H) const
+    {
+      if (!prm.finite_strain)
+        return symmetrize(H);
+      return symmetrize(H) + 0.5 * symmetrize(transpose(H) * H);
+    }
+
+    // Finite strain at one point: F, C^-1, ln J.
+    struct FiniteKinematics
+    {
+      Tensor<2, dim>          F;
+      SymmetricTensor<2, dim> Ci;
+      double                  log_J = 0;
+    };
+
+    FiniteKinematics
+    kinematics(const Tensor<2, dim> &H) const
+    {
+      FiniteKinematics k;
+      k.F = H;
+      for (unsigned int d = 0; d < dim; ++d)
+        k.F[d][d] += 1.0;
+      const double J = determinant(k.F);
+      if (!(J > 0))
+        throw std::runtime_error("continuum: inverted element (det F <= 0) in the finite-strain "
+                                 "solid; reduce the load step");
+      k.Ci    = invert(symmetrize(transpose(k.F) * k.F));
+      k.log_J = std::log(J);
+      return k;
+    }
+
+    double
+    lame_lambda() const
+    {
+      return kappa - 2.0 / 3.0 * prm.material.long_term_shear_modulus;
+    }
+
+    // Neo-Hookean S = G_inf (I - C^-1) + lambda ln J C^-1 (small-strain limit: K tr eps I +
+    // 2 G_inf dev eps).
+    SymmetricTensor<2, dim>
+    neo_hooke_stress(const FiniteKinematics &k) const
+    {
+      const double G = prm.material.long_term_shear_modulus;
+      return G * (unit_symmetric_tensor<dim>() - k.Ci) + lame_lambda() * k.log_J * k.Ci;
+    }
+
+    // dS for a Green-Lagrange increment dE with the branch strains eliminated (algorithmic shear
+    // modulus g_alg): 2 (G - lambda ln J) C^-1 dE C^-1 + lambda (C^-1 : dE) C^-1
+    // + 2 (g_alg - G) dev dE.
+    SymmetricTensor<2, dim>
+    stress_increment(const FiniteKinematics        &k,
+                     const SymmetricTensor<2, dim> &dE,
+                     const double                   g_alg) const
+    {
+      const double         G  = prm.material.long_term_shear_modulus;
+      const double         la = lame_lambda();
+      const Tensor<2, dim> ci(k.Ci);
+      return 2.0 * (G - la * k.log_J) * symmetrize(ci * Tensor<2, dim>(dE) * ci) +
+             la * (k.Ci * dE) * k.Ci + 2.0 * (g_alg - G) * deviator(dE);
+    }
+
+    // Cauchy stress from grad u and the branch strains (small strain: sigma itself).
+    SymmetricTensor<2, dim>
+    cauchy_stress(const Tensor<2, dim> &H, const std::vector<SymmetricTensor<2, dim>> &q) const
+    {
+      const auto                   &mat = prm.material;
+      const SymmetricTensor<2, dim> dev = deviator(strain_of(H));
+      SymmetricTensor<2, dim>       s;
+      for (unsigned int k = 0; k < n_branches; ++k)
+        s += 2.0 * mat.branches[k].shear_modulus * (dev - q[k]);
+      if (!prm.finite_strain)
+        return s + 2.0 * mat.long_term_shear_modulus * dev +
+               kappa * trace(symmetrize(H)) * unit_symmetric_tensor<dim>();
+      const FiniteKinematics k = kinematics(H);
+      s += neo_hooke_stress(k);
+      return symmetrize(k.F * Tensor<2, dim>(s) * transpose(k.F)) / std::exp(k.log_J);
+    }
+
+    std::vector<SymmetricTensor<2, dim>>
+    branch_strains(const Triangulation<dim>::cell_iterator &cell, const unsigned int q) const
+    {
+      std::vector<SymmetricTensor<2, dim>> qs(n_branches);
+      if (n_branches == 0)
+        return qs;
+      const auto hist = history.get_data(cell);
+      for (unsigned int k = 0; k < n_branches; ++k)
+        for (unsigned int c = 0; c < 6; ++c)
+          qs[k].access_raw_entry(c) = y.block(1)[hist[q]->first + 6 * k + c];
+      return qs;
     }
 
     // ---------------------------------------------------------------- contact geometry
@@ -622,7 +722,7 @@ namespace cellmech::continuum
       const unsigned int n = fe.n_dofs_per_cell();
       Vector<double>     local(n);
       std::vector<types::global_dof_index> dofs(n);
-      std::vector<SymmetricTensor<2, dim>> eps(quadrature.size());
+      std::vector<Tensor<2, dim>>          grad(quadrature.size());
       std::vector<double>                  div(vol_quadrature.size());
       std::vector<Tensor<1, dim>>          u_face(face_quadrature.size());
       for (const auto &cell : dof_handler.active_cell_iterators())
@@ -630,12 +730,16 @@ namespace cellmech::continuum
           {
             local = 0;
             fv.reinit(cell);
-            fv[disp].get_function_symmetric_gradients(ghost_a, eps);
+            fv[disp].get_function_gradients(ghost_a, grad);
             const auto hist = history.get_data(cell);
             for (unsigned int q = 0; q < quadrature.size(); ++q)
               {
-                const SymmetricTensor<2, dim> dev = deviator(eps[q]);
-                SymmetricTensor<2, dim>       s   = 2.0 * mat.long_term_shear_modulus * dev;
+                const SymmetricTensor<2, dim> strain = strain_of(grad[q]);
+                const SymmetricTensor<2, dim> dev    = deviator(strain);
+                SymmetricTensor<2, dim>       s =
+                    prm.finite_strain
+                              ? SymmetricTensor<2, dim>()
+                              : SymmetricTensor<2, dim>(2.0 * mat.long_term_shear_modulus * dev);
                 for (unsigned int k = 0; k < n_branches; ++k)
                   {
                     SymmetricTensor<2, dim> qk, qk_dot;
@@ -653,10 +757,22 @@ namespace cellmech::continuum
                           res.block(1)[hist[q]->first + 6 * k + c] = f.access_raw_entry(c);
                       }
                   }
-                if (!prm.reduced_volumetric)
-                  s += kappa * trace(eps[q]) * unit_symmetric_tensor<dim>();
-                for (unsigned int i = 0; i < n; ++i)
-                  local(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
+                if (prm.finite_strain)
+                  {
+                    // Total Lagrangian: int grad N : P, P = F S.
+                    const FiniteKinematics k = kinematics(grad[q]);
+                    s += neo_hooke_stress(k);
+                    const Tensor<2, dim> P = k.F * Tensor<2, dim>(s);
+                    for (unsigned int i = 0; i < n; ++i)
+                      local(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
+                  }
+                else
+                  {
+                    if (!prm.reduced_volumetric)
+                      s += kappa * trace(strain) * unit_symmetric_tensor<dim>();
+                    for (unsigned int i = 0; i < n; ++i)
+                      local(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
+                  }
                 if (body_force && !internal_only)
                   {
                     const Tensor<1, dim> b =
@@ -743,15 +859,83 @@ namespace cellmech::continuum
           }
     }
 
+    // Second Piola-Kirchhoff stress at a point of the state yy (finite strain).
+    SymmetricTensor<2, dim>
+    piola_kirchhoff_2(const FiniteKinematics                            &k,
+                      const Tensor<2, dim>                              &H,
+                      const TrilinosWrappers::MPI::BlockVector          &yy,
+                      const std::vector<std::shared_ptr<QPointHistory>> &hist,
+                      const unsigned int                                 q) const
+    {
+      const SymmetricTensor<2, dim> dev = deviator(strain_of(H));
+      SymmetricTensor<2, dim>       S   = neo_hooke_stress(k);
+      for (unsigned int b = 0; b < n_branches; ++b)
+        {
+          SymmetricTensor<2, dim> qb;
+          for (unsigned int c = 0; c < 6; ++c)
+            qb.access_raw_entry(c) = yy.block(1)[hist[q]->first + 6 * b + c];
+          S += 2.0 * prm.material.branches[b].shear_modulus * (dev - qb);
+        }
+      return S;
+    }
+
+    // Finite strain: K_ij = int grad N_i : (grad N_j S + F dS(sym(F^T grad N_j))) at u, with the
+    // branch strains eliminated (algorithmic shear modulus g_alg).
     void
-    setup_jacobian(const double t, const TrilinosWrappers::MPI::Vector &u, const double a)
+    assemble_finite_tangent(const TrilinosWrappers::MPI::BlockVector &yy, const double g_alg)
+    {
+      u_lin         = yy.block(0);
+      y_lin         = yy;
+      system_matrix = 0;
+      FEValues<dim>      fv(mapping, fe, quadrature, update_gradients | update_JxW_values);
+      const unsigned int n = fe.n_dofs_per_cell();
+      FullMatrix<double> km(n, n);
+      std::vector<types::global_dof_index> dofs(n);
+      std::vector<Tensor<2, dim>>          grad(quadrature.size()), dP(n);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            km = 0;
+            fv.reinit(cell);
+            fv[disp].get_function_gradients(u_lin, grad);
+            const auto hist =
+                n_branches ? history.get_data(cell) : std::vector<std::shared_ptr<QPointHistory>>();
+            for (unsigned int q = 0; q < quadrature.size(); ++q)
+              {
+                const FiniteKinematics k = kinematics(grad[q]);
+                const Tensor<2, dim>   St(piola_kirchhoff_2(k, grad[q], yy, hist, q));
+                for (unsigned int j = 0; j < n; ++j)
+                  {
+                    const Tensor<2, dim> gj = fv[disp].gradient(j, q);
+                    dP[j]                   = gj * St + k.F * Tensor<2, dim>(stress_increment(
+                                                k, symmetrize(transpose(k.F) * gj), g_alg));
+                  }
+                for (unsigned int i = 0; i < n; ++i)
+                  {
+                    const Tensor<2, dim> gi = fv[disp].gradient(i, q);
+                    for (unsigned int j = 0; j < n; ++j)
+                      km(i, j) += scalar_product(gi, dP[j]) * fv.JxW(q);
+                  }
+              }
+            cell->get_dof_indices(dofs);
+            homogeneous.distribute_local_to_global(km, dofs, system_matrix);
+          }
+    }
+
+    void
+    setup_jacobian(const double t, const TrilinosWrappers::MPI::BlockVector &yy, const double a)
     {
       ++stats.jacobian_setups;
       alpha = a;
-      system_matrix.copy_from(K_vol);
-      system_matrix.add(prm.material.algorithmic_shear_modulus(a), K_dev);
+      if (prm.finite_strain)
+        assemble_finite_tangent(yy, prm.material.algorithmic_shear_modulus(a));
+      else
+        {
+          system_matrix.copy_from(K_vol);
+          system_matrix.add(prm.material.algorithmic_shear_modulus(a), K_dev);
+        }
       if (has_contact())
-        assemble_contact_matrix(t, u);
+        assemble_contact_matrix(t, yy.block(0));
       system_matrix.compress(VectorOperation::add);
       if (prm.linear_solver == "direct")
         {
@@ -830,7 +1014,9 @@ namespace cellmech::continuum
       Vector<double>     local(n);
       std::vector<types::global_dof_index> dofs(n);
       std::vector<SymmetricTensor<2, dim>> eps_d(quadrature.size());
+      std::vector<Tensor<2, dim>>          grad_d(quadrature.size()), grad_lin(quadrature.size());
       std::vector<double>                  div_d(vol_quadrature.size());
+      const bool                           finite    = prm.finite_strain;
       const bool                           need_loop = n_branches > 0 || has_d;
       if (need_loop)
         for (const auto &cell : dof_handler.active_cell_iterators())
@@ -839,12 +1025,20 @@ namespace cellmech::continuum
               local = 0;
               fv.reinit(cell);
               if (has_d)
-                fv[disp].get_function_symmetric_gradients(ghost_b, eps_d);
+                {
+                  fv[disp].get_function_symmetric_gradients(ghost_b, eps_d);
+                  fv[disp].get_function_gradients(ghost_b, grad_d);
+                }
+              if (finite)
+                fv[disp].get_function_gradients(u_lin, grad_lin);
               const auto hist = n_branches > 0 ? history.get_data(cell)
                                                : std::vector<std::shared_ptr<QPointHistory>>();
               for (unsigned int q = 0; q < quadrature.size(); ++q)
                 {
                   SymmetricTensor<2, dim> s;
+                  FiniteKinematics        kin;
+                  if (finite)
+                    kin = kinematics(grad_lin[q]);
                   for (unsigned int k = 0; k < n_branches; ++k)
                     {
                       SymmetricTensor<2, dim> bq;
@@ -853,6 +1047,19 @@ namespace cellmech::continuum
                       const double tau = mat.branches[k].relaxation_time;
                       s += 2.0 * mat.branches[k].shear_modulus * bq /
                            (std::isinf(alpha) ? 1e300 : alpha + 1.0 / tau);
+                    }
+                  if (finite)
+                    {
+                      // -K d with the finite-strain tangent, + the branch part of b_q.
+                      Tensor<2, dim> P = kin.F * Tensor<2, dim>(s);
+                      if (has_d)
+                        P -= grad_d[q] * Tensor<2, dim>(
+                                             piola_kirchhoff_2(kin, grad_lin[q], y_lin, hist, q)) +
+                             kin.F * Tensor<2, dim>(stress_increment(
+                                         kin, symmetrize(transpose(kin.F) * grad_d[q]), g_alg));
+                      for (unsigned int i = 0; i < n; ++i)
+                        local(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
+                      continue;
                     }
                   if (has_d)
                     {
@@ -891,16 +1098,21 @@ namespace cellmech::continuum
       if (n_branches == 0)
         return;
       ghost_b = xu;
-      std::vector<SymmetricTensor<2, dim>> eps(quadrature.size());
+      std::vector<Tensor<2, dim>> gx(quadrature.size());
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fv.reinit(cell);
-            fv[disp].get_function_symmetric_gradients(ghost_b, eps);
+            fv[disp].get_function_gradients(ghost_b, gx);
+            if (finite)
+              fv[disp].get_function_gradients(u_lin, grad_lin);
             const auto hist = history.get_data(cell);
             for (unsigned int q = 0; q < quadrature.size(); ++q)
               {
-                const SymmetricTensor<2, dim> dev = deviator(eps[q]);
+                // the strain increment of x_u: sym(grad x) or sym(F^T grad x)
+                const SymmetricTensor<2, dim> dev =
+                    deviator(finite ? symmetrize(transpose(kinematics(grad_lin[q]).F) * gx[q])
+                                    : symmetrize(gx[q]));
                 for (unsigned int k = 0; k < n_branches; ++k)
                   {
                     const double tau = mat.branches[k].relaxation_time;
@@ -942,16 +1154,16 @@ namespace cellmech::continuum
           const double tol = std::max(1e-10, 10.0 * prm.linear_tolerance) * scale;
           // Penalty contact is only semi-smooth: a quadrature point at the edge of the contact
           // zone may switch in and out; after 20 iterations a residual reduced by 1e-6 is taken.
-          if (norm == 0 || norm <= tol || (it > 0 && !has_contact()) ||
-              (it >= 20 && norm <= 1e-6 * scale))
+          const bool linear = !has_contact() && !prm.finite_strain;
+          if (norm == 0 || norm <= tol || (it > 0 && linear) || (it >= 20 && norm <= 1e-6 * scale))
             break;
-          setup_jacobian(t, y.block(0), std::numeric_limits<double>::infinity());
+          setup_jacobian(t, y, std::numeric_limits<double>::infinity());
           res.block(1) = 0;
           solve_jacobian(res, dx);
           y.block(0) -= dx.block(0);
           // With contact the active set may cycle between iterates (piecewise-linear penalty):
           // halve the step while the residual grows.
-          if (has_contact())
+          if (!linear)
             for (double step = 0.5; step > 1.0 / 64; step *= 0.5)
               {
                 residual(t, y, ydot, res, false);
@@ -960,7 +1172,8 @@ namespace cellmech::continuum
                 y.block(0).add(step, dx.block(0));
               }
           if (it == 49)
-            throw std::runtime_error("continuum: equilibrium Newton did not converge (contact)");
+            throw std::runtime_error(
+                "continuum: equilibrium Newton did not converge (contact or finite strain)");
         }
       update_rates();
     }
@@ -971,17 +1184,17 @@ namespace cellmech::continuum
       if (n_branches == 0)
         return;
       ghost_a = y.block(0);
-      FEValues<dim>                        fv(mapping, fe, quadrature, update_gradients);
-      std::vector<SymmetricTensor<2, dim>> eps(quadrature.size());
+      FEValues<dim>               fv(mapping, fe, quadrature, update_gradients);
+      std::vector<Tensor<2, dim>> grad(quadrature.size());
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())
           {
             fv.reinit(cell);
-            fv[disp].get_function_symmetric_gradients(ghost_a, eps);
+            fv[disp].get_function_gradients(ghost_a, grad);
             const auto hist = history.get_data(cell);
             for (unsigned int q = 0; q < quadrature.size(); ++q)
               {
-                const SymmetricTensor<2, dim> dev = deviator(eps[q]);
+                const SymmetricTensor<2, dim> dev = deviator(strain_of(grad[q]));
                 for (unsigned int k = 0; k < n_branches; ++k)
                   for (unsigned int c = 0; c < 6; ++c)
                     {
@@ -1054,7 +1267,7 @@ namespace cellmech::continuum
         return guarded([&] { residual(t, yy, yp, res, false); });
       };
       ida.setup_jacobian = [this](const double t, const auto &yy, const auto &, const double a) {
-        return guarded([&] { setup_jacobian(t, yy.block(0), a); });
+        return guarded([&] { setup_jacobian(t, yy, a); });
       };
       ida.solve_with_jacobian = [this](const auto &rhs, auto &dst, const double) {
         return guarded([&] { solve_jacobian(rhs, dst); });
@@ -1095,6 +1308,35 @@ namespace cellmech::continuum
       y     = y_work;
       ydot  = yp_work;
       t_now = t_end;
+    }
+
+    double
+    jacobian_consistency_error(const double a, const double h, const unsigned int seed)
+    {
+      std::mt19937 gen(seed + 7919 * Utilities::MPI::this_mpi_process(comm));
+      std::uniform_real_distribution<double> d(-1.0, 1.0);
+      TrilinosWrappers::MPI::BlockVector     v(partitioning, comm);
+      for (const auto i : owned)
+        v.block(0)[i] = homogeneous.is_constrained(i) ? 0.0 : d(gen);
+      if (!std::isinf(a))
+        for (const auto i : q_owned)
+          v.block(1)[i] = d(gen);
+      v.compress(VectorOperation::insert);
+      const double                       yp_factor = std::isinf(a) ? 0.0 : a;
+      TrilinosWrappers::MPI::BlockVector yy(y), yp(ydot), rp(partitioning, comm),
+          rm(partitioning, comm), x(partitioning, comm);
+      yy.add(h, v);
+      yp.add(yp_factor * h, v);
+      residual(t_now, yy, yp, rp, false);
+      yy.add(-2 * h, v);
+      yp.add(-2 * yp_factor * h, v);
+      residual(t_now, yy, yp, rm, false);
+      rp -= rm;
+      rp /= 2 * h;
+      setup_jacobian(t_now, y, a);
+      solve_jacobian(rp, x);
+      x -= v;
+      return x.l2_norm() / v.l2_norm();
     }
 
     template <typename F>
@@ -1422,6 +1664,14 @@ namespace cellmech::continuum
     m.ydot.block(0) = 0;
   }
 
+  double
+  ViscoelasticSolid::jacobian_consistency_error(const double       alpha,
+                                                const double       h,
+                                                const unsigned int seed)
+  {
+    return impl->jacobian_consistency_error(alpha, h, seed);
+  }
+
   std::array<double, 6>
   ViscoelasticSolid::average_stress() const
   {
@@ -1429,28 +1679,17 @@ namespace cellmech::continuum
     // sigma at the quadrature points, recomputed from u and q the same way as in the residual
     FEValues<dim> fv(m.mapping, m.fe, m.quadrature, update_gradients | update_JxW_values);
     m.ghost_a = m.y.block(0);
-    std::vector<SymmetricTensor<2, dim>> eps(m.quadrature.size());
-    SymmetricTensor<2, dim>              sum;
-    double                               volume = 0;
+    std::vector<Tensor<2, dim>> grad(m.quadrature.size());
+    SymmetricTensor<2, dim>     sum;
+    double                      volume = 0;
     for (const auto &cell : m.dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fv.reinit(cell);
-          fv[m.disp].get_function_symmetric_gradients(m.ghost_a, eps);
-          const auto hist = m.n_branches ? m.history.get_data(cell)
-                                         : std::vector<std::shared_ptr<QPointHistory>>();
+          fv[m.disp].get_function_gradients(m.ghost_a, grad);
           for (unsigned int q = 0; q < m.quadrature.size(); ++q)
             {
-              const SymmetricTensor<2, dim> dev = deviator(eps[q]);
-              SymmetricTensor<2, dim>       s = 2.0 * m.prm.material.long_term_shear_modulus * dev +
-                                          m.kappa * trace(eps[q]) * unit_symmetric_tensor<dim>();
-              for (unsigned int k = 0; k < m.n_branches; ++k)
-                {
-                  SymmetricTensor<2, dim> qk;
-                  for (unsigned int c = 0; c < 6; ++c)
-                    qk.access_raw_entry(c) = m.y.block(1)[hist[q]->first + 6 * k + c];
-                  s += 2.0 * m.prm.material.branches[k].shear_modulus * (dev - qk);
-                }
+              const SymmetricTensor<2, dim> s = m.cauchy_stress(grad[q], m.branch_strains(cell, q));
               sum += s * fv.JxW(q);
               volume += fv.JxW(q);
             }
@@ -1476,29 +1715,19 @@ namespace cellmech::continuum
     std::vector<Vector<float>> strain(6, Vector<float>(m.tria.n_active_cells()));
     std::vector<Vector<float>> stress(6, Vector<float>(m.tria.n_active_cells()));
     FEValues<dim> fv(m.mapping, m.fe, m.quadrature, update_gradients | update_JxW_values);
-    std::vector<SymmetricTensor<2, dim>> eps(m.quadrature.size());
+    std::vector<Tensor<2, dim>> grad(m.quadrature.size());
     for (const auto &cell : m.dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fv.reinit(cell);
-          fv[m.disp].get_function_symmetric_gradients(m.ghost_a, eps);
-          const auto              hist = m.n_branches ? m.history.get_data(cell)
-                                                      : std::vector<std::shared_ptr<QPointHistory>>();
+          fv[m.disp].get_function_gradients(m.ghost_a, grad);
           SymmetricTensor<2, dim> e_avg, s_avg;
           double                  vol = 0;
           for (unsigned int q = 0; q < m.quadrature.size(); ++q)
             {
-              const SymmetricTensor<2, dim> dev = deviator(eps[q]);
-              SymmetricTensor<2, dim>       s = 2.0 * m.prm.material.long_term_shear_modulus * dev +
-                                          m.kappa * trace(eps[q]) * unit_symmetric_tensor<dim>();
-              for (unsigned int k = 0; k < m.n_branches; ++k)
-                {
-                  SymmetricTensor<2, dim> qk;
-                  for (unsigned int c = 0; c < 6; ++c)
-                    qk.access_raw_entry(c) = m.y.block(1)[hist[q]->first + 6 * k + c];
-                  s += 2.0 * m.prm.material.branches[k].shear_modulus * (dev - qk);
-                }
-              e_avg += eps[q] * fv.JxW(q);
+              // strain: eps (small) or Green-Lagrange E (finite); stress: Cauchy
+              const SymmetricTensor<2, dim> s = m.cauchy_stress(grad[q], m.branch_strains(cell, q));
+              e_avg += m.strain_of(grad[q]) * fv.JxW(q);
               s_avg += s * fv.JxW(q);
               vol += fv.JxW(q);
             }

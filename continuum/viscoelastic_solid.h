@@ -1,7 +1,7 @@
 #pragma once
-// Finite-element viscoelastic solid (small strain, generalized Maxwell), quasi-static, on a
-// parallel::distributed::Triangulation; time integration by SUNDIALS IDA, linear algebra by
-// Trilinos.
+// Finite-element viscoelastic solid (generalized Maxwell; small strain, or finite strain with a
+// neo-Hookean elastic part), quasi-static, on a parallel::distributed::Triangulation; time
+// integration by SUNDIALS IDA, linear algebra by Trilinos.
 //
 // The unknowns form one index-1 DAE  F(t, y, y') = 0  with y = (u, q):
 //   F_u = int B^T sigma(u, q) - f_ext(t)       (algebraic: equilibrium, no inertia)
@@ -51,7 +51,10 @@ namespace cellmech::continuum
     unsigned int degree             = 1;
     bool         reduced_volumetric = false; ///< selective reduced integration (locking-free)
     unsigned int face_quadrature    = 0; ///< Gauss points per direction on loaded faces; 0: p + 1
-    Material     material;
+    /// Total Lagrangian finite strain: S = G_inf (I - C^-1) + lambda ln J C^-1 (lambda = K -
+    /// 2 G_inf / 3) + sum_k 2 G_k (dev E - q_k), dq_k/dt = (dev E - q_k) / tau_k, E = (C - I)/2.
+    bool     finite_strain = false;
+    Material material;
     // Linear solver
     std::string  linear_solver             = "cg-amg"; ///< cg-amg | gmres-amg | direct
     double       linear_tolerance          = 1e-10;    ///< relative residual
@@ -196,7 +199,13 @@ namespace cellmech::continuum
     /// initial states.
     void
     interpolate_displacement(const VectorField &u);
-    /// Volume-averaged stress (xx, yy, zz, xy, xz, yz).
+    /// Consistency of the Newton matrix: for a random direction v = (v_u, v_q) (zero on the
+    /// constrained rows), w = [F(y + h v, y' + alpha h v) - F(y - h v, y' - alpha h v)] / (2h) is
+    /// the finite-difference Jacobian times v; returns |J^-1 w - v| / |v| with the solver's J^-1
+    /// (alpha = infinity: the instantaneous matrix, v_q = 0). For tests.
+    double
+    jacobian_consistency_error(double alpha, double h, unsigned int seed);
+    /// Volume-averaged stress (xx, yy, zz, xy, xz, yz); Cauchy stress with finite strain.
     std::array<double, 6>
     average_stress() const;
 

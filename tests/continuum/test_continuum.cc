@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -213,12 +214,15 @@ namespace
   }
 
   double
-  creep_error(const double rtol)
+  creep_error(const double rtol, const bool finite_strain = false, const double sigma0 = 0.1)
   {
-    const Parameters p      = sls_block(rtol);
-    const Material  &m      = p.material;
-    const double     sigma0 = 0.1, G0 = m.long_term_shear_modulus, G1 = m.branches[0].shear_modulus;
-    const double     tau_c = m.branches[0].relaxation_time * (G0 + G1) / G0;
+    Parameters p    = sls_block(rtol);
+    p.finite_strain = finite_strain;
+    // The absolute tolerance is on the viscous strains, which scale with the load.
+    p.absolute_tolerance *= sigma0 / 0.1;
+    const Material   &m  = p.material;
+    const double      G0 = m.long_term_shear_modulus, G1 = m.branches[0].shear_modulus;
+    const double      tau_c = m.branches[0].relaxation_time * (G0 + G1) / G0;
     ViscoelasticSolid solid(p, MPI_COMM_WORLD);
     rollers(solid);
     solid.add_traction(1, [=](const Vec3 &, const Vec3 &, double) { return Vec3{sigma0, 0, 0}; });
@@ -601,6 +605,150 @@ TEST(ContinuumContact, AspirationMatchesTheret)
     }
 }
 
+// ------------------------------------------------------------------ finite strain
+namespace
+{
+  Vec3
+  deformation_field(const Vec3 &x, const double amplitude)
+  {
+    return {amplitude * std::sin(x[0] + 0.5 * x[1]) * x[0],
+            amplitude * x[0] * (x[2] - 0.3),
+            amplitude * std::cos(x[1]) * x[0] * x[2]};
+  }
+} // namespace
+
+// The Newton matrix (with the branch strains eliminated) against central differences of the
+// residual, on a strongly deformed state (|grad u| ~ 0.3): for Q1 and Q2, alpha = 10 (an IDA step)
+// and alpha = infinity (the instantaneous matrix of the equilibrium Newton).
+TEST(ContinuumFiniteStrain, NewtonMatrixMatchesFiniteDifferences)
+{
+  for (const unsigned int degree : {1u, 2u})
+    for (const bool finite : {true, false})
+      {
+        Parameters p                       = unit_cube(degree == 1 ? 2 : 1, degree);
+        p.finite_strain                    = finite;
+        p.material.long_term_shear_modulus = 1.0;
+        p.material.poisson_ratio           = 0.3;
+        p.material.branches                = {{0.5, 0.2}, {0.3, 2.0}};
+        p.linear_solver                    = "direct";
+        ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+        solid.add_dirichlet(0, {true, true, true}, [](const Vec3 &, double) {
+          return Vec3{0, 0, 0};
+        });
+        solid.setup();
+        solid.interpolate_displacement(
+            [](const Vec3 &x, double) { return deformation_field(x, 0.3); });
+        for (const double alpha : {10.0, std::numeric_limits<double>::infinity()})
+          {
+            const double e = solid.jacobian_consistency_error(alpha, 1e-6, 3);
+            measure(std::string(finite ? "finite" : "small") + " strain, Q" +
+                    std::to_string(degree) + ", alpha " + sci(alpha) +
+                    ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(e));
+            EXPECT_LT(e, 1e-6);
+          }
+      }
+}
+
+// A tiny load: finite and small strain agree to the order of the strain (~1e-5).
+TEST(ContinuumFiniteStrain, SmallLoadLimitEqualsSmallStrain)
+{
+  std::vector<Vec3> points{{2, 0.5, 0.5}, {1, 1, 1}, {1.5, 0.2, 0.8}};
+  std::vector<Vec3> u[2];
+  for (const bool finite : {false, true})
+    {
+      Parameters p                       = unit_cube(2, 2);
+      p.block_max                        = {2, 1, 1};
+      p.subdivisions                     = {4, 2, 2};
+      p.finite_strain                    = finite;
+      p.material.long_term_shear_modulus = 1.0;
+      p.material.poisson_ratio           = 0.3;
+      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+      solid.add_dirichlet(0, {true, true, true}, [](const Vec3 &, double) {
+        return Vec3{0, 0, 0};
+      });
+      solid.add_traction(1, [](const Vec3 &, const Vec3 &, double) {
+        return Vec3{1e-6, 0.5e-6, 1e-6};
+      });
+      solid.setup();
+      u[finite] = solid.evaluate(points).displacement;
+    }
+  double diff = 0, norm = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (unsigned int d = 0; d < 3; ++d)
+      {
+        diff = std::max(diff, std::abs(u[1][i][d] - u[0][i][d]));
+        norm = std::max(norm, std::abs(u[0][i][d]));
+      }
+  measure("small-load limit (traction 1e-6 G): max |u_finite - u_small| / max |u| = " +
+          sci(diff / norm) + ", max |u| = " + sci(norm));
+  EXPECT_LT(diff, 1e-4 * norm);
+}
+
+// Homogeneous uniaxial stretch to lambda = 1.6 (rollers on x-, y-, z-, u_x prescribed on x+,
+// lateral faces free) in 5 load steps: the nominal stress P_11 (reaction on the unit reference
+// face) and the lateral stretch mu against the analytic compressible neo-Hookean solution,
+// S_22 = G (1 - 1/mu^2) + lambda_L ln(lambda mu^2) / mu^2 = 0.
+TEST(ContinuumFiniteStrain, UniaxialStretchMatchesNeoHooke)
+{
+  const double G = 1.0, nu = 0.3, stretch = 1.6;
+  Parameters   p                     = unit_cube(1, 1);
+  p.finite_strain                    = true;
+  p.material.long_term_shear_modulus = G;
+  p.material.poisson_ratio           = nu;
+  p.linear_solver                    = "direct";
+  const double      K                = p.material.bulk();
+  const double      lam              = K - 2.0 / 3.0 * G;
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  auto              zero = [](const Vec3 &, double) { return Vec3{0, 0, 0}; };
+  solid.add_dirichlet(0, {true, false, false}, zero);
+  solid.add_dirichlet(2, {false, true, false}, zero);
+  solid.add_dirichlet(4, {false, false, true}, zero);
+  solid.add_dirichlet(1, {true, false, false}, [=](const Vec3 &, double t) {
+    return Vec3{(stretch - 1) * t, 0, 0};
+  });
+  solid.setup();
+  double worst_p = 0, worst_mu = 0;
+  solid.advance_to(1.0, 0.2, [&](double t) {
+    const double l  = 1 + (stretch - 1) * t;
+    double       mu = 1;
+    for (int it = 0; it < 50; ++it)
+      {
+        const double f = G * (1 - 1 / (mu * mu)) + lam * std::log(l * mu * mu) / (mu * mu);
+        const double df =
+            2 * G / (mu * mu * mu) + lam * (2 / mu - 2 * std::log(l * mu * mu)) / (mu * mu * mu);
+        mu -= f / df;
+      }
+    const double S11  = G * (1 - 1 / (l * l)) + lam * std::log(l * mu * mu) / (l * l);
+    const double P11  = l * S11;
+    const double P_h  = solid.boundary_reaction(1)[0];
+    const double mu_h = 1 + solid.evaluate({{1, 1, 1}}).displacement[0][1];
+    worst_p           = std::max(worst_p, std::abs(P_h - P11) / P11);
+    worst_mu          = std::max(worst_mu, std::abs(mu_h - mu) / (1 - mu));
+    if (t > 0.99)
+      measure("uniaxial stretch " + sci(l) + ": P_11 = " + sci(P_h) + " (neo-Hooke " + sci(P11) +
+              ", small strain " + sci(9 * K * G / (3 * K + G) * (l - 1)) + "), lateral stretch " +
+              sci(mu_h) + " (neo-Hooke " + sci(mu) + ")");
+  });
+  measure("uniaxial stretch to 1.6 in 5 steps: max rel. error P_11 " + sci(worst_p) +
+          ", lateral contraction " + sci(worst_mu));
+  EXPECT_LT(worst_p, 1e-6);
+  EXPECT_LT(worst_mu, 1e-6);
+}
+
+// SLS creep of the finite-strain solid under a small load (sigma_0 = 1e-4 G_inf): the small-
+// strain analytic creep curve within 1 %, as the small-strain solid.
+TEST(ContinuumFiniteStrain, CreepInTheSmallLoadLimit)
+{
+  const double finite = creep_error(1e-5, true, 1e-4);
+  const double small  = creep_error(1e-5, false, 1e-4);
+  measure("SLS creep, sigma0 = 1e-4, rtol 1e-5: max rel. error of u(t) finite strain " +
+          sci(finite) + ", small strain " + sci(small));
+  // Criterion of the issue: 1 %. The small-strain error is IDA's (as in the creep test); the
+  // finite-strain solid adds an O(strain) = O(1e-4) difference.
+  EXPECT_LT(finite, 1e-2);
+  EXPECT_LT(std::abs(finite - small), 1e-3);
+}
+
 TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)
 {
   auto refused = [](const Parameters &p, const std::string &parameter) {
@@ -626,6 +774,10 @@ TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)
   p                        = unit_cube(1, 1);
   p.material.poisson_ratio = 0.5;
   refused(p, "Poisson ratio");
+  Parameters finite         = unit_cube(1, 1);
+  finite.finite_strain      = true;
+  finite.reduced_volumetric = true;
+  refused(finite, "Strain");
   p.material.poisson_ratio = 0.49;
   refused(p, "Poisson ratio");
   p.reduced_volumetric = true;
