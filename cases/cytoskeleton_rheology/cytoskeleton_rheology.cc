@@ -336,32 +336,23 @@ namespace cellmech
           }
         context.progress.end_phase();
         total_steps += relaxation_steps;
-        if (torsion && torsions_after)
-          {
-            // Cross-links first, then the dihedral constraints (paper's order), at the relaxed
-            // twist; from here on the kinetics add one for every new cross-link.
-            std::size_t added = 0;
-            if (hook)
-              added = hook->attach_torsion(system, eng.box(), system.time, *torsion);
-            else
-              {
-                std::vector<std::array<std::uint32_t, 2>> bonds;
-                for (std::size_t b = 0; b < acp_bonds->bonds().size(); ++b)
-                  bonds.push_back(acp_bonds->bonds().ids(b));
-                added =
-                    add_crosslink_torsions(system, eng.box(), system.time, *net, bonds, *torsion);
-              }
-            context.results.set_result("torsions_added_after_relaxation",
-                                       static_cast<double>(added));
-          }
         if (acp_bonds)
           {
-            const Connectivity c = connectivity(*net, [&] {
-              std::vector<std::array<std::uint32_t, 2>> bonds;
-              for (std::size_t b = 0; b < acp_bonds->bonds().size(); ++b)
-                bonds.push_back(acp_bonds->bonds().ids(b));
-              return bonds;
-            }());
+            std::vector<std::array<std::uint32_t, 2>> bonds;
+            for (std::size_t b = 0; b < acp_bonds->bonds().size(); ++b)
+              bonds.push_back(acp_bonds->bonds().ids(b));
+            if (torsions_after)
+              {
+                // Cross-links first, then the dihedral constraints (paper's order), at the
+                // relaxed twist; from here on the kinetics add one for every new cross-link.
+                const std::size_t added =
+                    hook ? hook->attach_torsion(system, eng.box(), system.time, *torsion)
+                         : add_crosslink_torsions(
+                               system, eng.box(), system.time, *net, bonds, *torsion);
+                context.results.set_result("torsions_added_after_relaxation",
+                                           static_cast<double>(added));
+              }
+            const Connectivity c = connectivity(*net, bonds);
             context.results.set_result("relaxed_crosslinks", static_cast<double>(c.n_crosslinks));
             context.results.set_result("relaxed_largest_cluster_fraction",
                                        c.largest_cluster_fraction);
