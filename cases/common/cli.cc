@@ -9,6 +9,7 @@
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
+#include "particles/core/parameter_error.h"
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/logstream.h>
@@ -193,6 +194,12 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
         {
           // The case knows which parameters clash but not which file they came from.
           throw InputError::at(scene.file().string(), 0, "", error.what());
+        }
+      catch (const particles::ParameterError &error)
+        {
+          // A value the particle library refuses while the case checks its scene (a pair table,
+          // a pipette's geometry): a bad input like any other.
+          throw InputError::at(scene.file().string(), 0, error.path(), error.reason());
         }
 
       const std::filesystem::path output =

@@ -10,7 +10,6 @@
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
 #include "particles/builders/fluid_fill.h"
-#include "particles/core/parameter_error.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/io/particle_output.h"
@@ -255,18 +254,11 @@ namespace cellmech
     p.parse_parameters(prm);
     SpeciesTable species;
     species.add("fluid", p.mass);
-    double cutoff = 0;
-    try
-      {
-        const PairDpd   pair(p.pair, species);
-        PairCutoffTable table(1);
-        pair.request_cutoffs(table);
-        cutoff = table.max_cutoff();
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    double          cutoff = 0;
+    const PairDpd   pair(p.pair, species);
+    PairCutoffTable table(1);
+    pair.request_cutoffs(table);
+    cutoff             = table.max_cutoff();
     const double reach = cutoff + p.engine.skin;
     for (unsigned int d = 0; d < 3; ++d)
       if (p.box_size[d] < 2 * reach)

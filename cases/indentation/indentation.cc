@@ -248,14 +248,7 @@ namespace cellmech
   void
   Indentation::parse_parameters(dealii::ParameterHandler &prm)
   {
-    try
-      {
-        cell.parse_parameters(prm);
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    cell.parse_parameters(prm);
     prm.enter_subsection("Probe");
     probe.half_angle = prm.get_double("Half angle") * M_PI / 180;
     probe.height     = prm.get_double("Height");
@@ -303,19 +296,14 @@ namespace cellmech
                        " um is shallower than Analysis/Depth max");
     if (!(substrate_side >= cell.radius))
       throw InputError("Substrate/Side: must be at least Cell/Radius, the cell would roll off");
-    try
-      {
-        probe.validate("Probe/");
-        substrate.validate("Substrate/");
-        SpeciesTable s;
-        for (const char *n : {"membrane", "actin", "acp", "probe", "substrate"})
-          s.add(n, 1.0);
-        const PairDpd check(pair, s);
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    {
+      probe.validate("Probe/");
+      substrate.validate("Substrate/");
+      SpeciesTable s;
+      for (const char *n : {"membrane", "actin", "acp", "probe", "substrate"})
+        s.add(n, 1.0);
+      const PairDpd check(pair, s);
+    }
     lay_out();
     // Bad geometry: the probe must start outside the cell (with a cutoff of clearance).
     const auto   points    = cone_probe_points(probe);

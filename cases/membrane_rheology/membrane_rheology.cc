@@ -12,7 +12,6 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
-#include "particles/core/parameter_error.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_area.h"
@@ -302,14 +301,9 @@ namespace cellmech
     p.parse_parameters(prm);
     SpeciesTable species;
     species.add("membrane", p.mass);
-    try
-      {
-        const PairDpd pair(p.pair, species);
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError::at("", 0, e.path(), e.reason());
-      }
+    {
+      const PairDpd pair(p.pair, species);
+    }
     if (p.tracked > p.vertices)
       throw InputError::at("",
                            0,

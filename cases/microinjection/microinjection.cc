@@ -215,14 +215,7 @@ namespace cellmech
   void
   Microinjection::parse_parameters(dealii::ParameterHandler &prm)
   {
-    try
-      {
-        cell.parse_parameters(prm);
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    cell.parse_parameters(prm);
     cell.stop_at_rupture = true;
     auto pipette         = [&](const char *name, PipetteGeometry &g, double &gap) {
       prm.enter_subsection(name);
@@ -279,19 +272,14 @@ namespace cellmech
       throw InputError("Relaxation/Aspiration max steps: below Relaxation/Aspiration min steps");
     if (!reference_histogram.empty() && !std::filesystem::is_regular_file(reference_histogram))
       throw InputError("Strain/Reference histogram: no such file '" + reference_histogram + "'");
-    try
-      {
-        holding.validate("Holding pipette/");
-        injection.validate("Injection pipette/");
-        SpeciesTable s;
-        for (const char *n : {"membrane", "actin", "acp", "holding", "injection"})
-          s.add(n, 1.0);
-        const PairDpd check(pair, s);
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    {
+      holding.validate("Holding pipette/");
+      injection.validate("Injection pipette/");
+      SpeciesTable s;
+      for (const char *n : {"membrane", "actin", "acp", "holding", "injection"})
+        s.add(n, 1.0);
+      const PairDpd check(pair, s);
+    }
     if (holding_enabled && !(holding.inner_radius < cell.radius))
       throw InputError("Holding pipette/Inner radius: must be smaller than Cell/Radius");
 
