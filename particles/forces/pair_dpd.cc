@@ -335,8 +335,19 @@ namespace cellmech::particles
             total += rate[t];
           }
         if (total > 0 && std::all_of(rate.begin(), rate.end(), [](double r) { return r > 0; }))
-          for (std::size_t t = 0; t < rate.size(); ++t)
-            thread_share[t] = 0.8 * thread_share[t] + 0.2 * rate[t] / total;
+          {
+            // Every thread keeps a floor of a quarter of an equal share, so that it always has
+            // blocks to be timed on (a thread without blocks would never get any back).
+            const double floor = 0.25 / static_cast<double>(rate.size());
+            double       sum   = 0;
+            for (std::size_t t = 0; t < rate.size(); ++t)
+              {
+                thread_share[t] = std::max(floor, 0.8 * thread_share[t] + 0.2 * rate[t] / total);
+                sum += thread_share[t];
+              }
+            for (double &share : thread_share)
+              share /= sum;
+          }
       }
     if (context.tallies)
       for (std::size_t b = 0; b < n_blocks; ++b)
