@@ -228,6 +228,9 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       summary.timers    = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
       summary.wall_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      // Under mpirun only rank 0 writes and prints (the continuum cases are MPI-parallel).
+      if (!writes_output())
+        return 0;
       write_summary(output / "summary.json", summary, results);
 
       if (!options.quiet)

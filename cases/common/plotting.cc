@@ -1,5 +1,7 @@
 #include "cases/common/plotting.h"
 
+#include "cases/common/result_sink.h"
+
 #include <cstdlib>
 #include <iostream>
 
@@ -22,6 +24,9 @@ namespace cellmech
              const std::filesystem::path &output_directory,
              bool                         quiet)
   {
+    // Under mpirun the plots are drawn once, by the rank that wrote the files.
+    if (!writes_output())
+      return false;
     const std::string python = "/usr/bin/python3";
     if (!std::filesystem::exists(python) || !std::filesystem::exists(script))
       return false;

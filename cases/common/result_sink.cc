@@ -2,6 +2,8 @@
 
 #include "cases/common/errors.h"
 
+#include <mpi.h>
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -65,7 +67,35 @@ namespace cellmech
   struct CsvTable::Impl
   {
     std::ofstream stream;
+    bool          discarding = false; ///< rows are checked, not written
+    bool          closed     = false; ///< only used while discarding
   };
+
+
+  bool
+  writes_output()
+  {
+    int initialised = 0, finalised = 0;
+    MPI_Initialized(&initialised);
+    MPI_Finalized(&finalised);
+    if (!initialised || finalised)
+      return true;
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    return rank == 0;
+  }
+
+
+  CsvTable
+  CsvTable::discarding(std::filesystem::path path, std::vector<std::string> columns)
+  {
+    CsvTable table;
+    table.final_path       = std::move(path);
+    table.columns          = std::move(columns);
+    table.impl             = std::make_unique<Impl>();
+    table.impl->discarding = true;
+    return table;
+  }
 
 
   CsvTable::CsvTable(std::filesystem::path path, std::vector<std::string> column_names)
@@ -125,13 +155,16 @@ namespace cellmech
   void
   CsvTable::add_row(const std::vector<double> &values)
   {
-    if (!impl || !impl->stream.is_open())
+    const bool open = impl && (impl->discarding ? !impl->closed : impl->stream.is_open());
+    if (!open)
       throw std::logic_error("CsvTable::add_row() on a closed table " + final_path.string());
     if (values.size() != columns.size())
       throw std::logic_error("CsvTable " + final_path.string() + ": a row of " +
                              std::to_string(values.size()) + " values for " +
                              std::to_string(columns.size()) + " columns");
 
+    if (impl->discarding)
+      return;
     for (std::size_t c = 0; c < values.size(); ++c)
       impl->stream << (c == 0 ? "" : ",") << format_double(values[c]);
     impl->stream << '\n';
@@ -141,6 +174,13 @@ namespace cellmech
   void
   CsvTable::close()
   {
+    if (impl && impl->discarding)
+      {
+        if (impl->closed)
+          throw std::logic_error("CsvTable::close() on a closed table " + final_path.string());
+        impl->closed = true;
+        return;
+      }
     if (!impl || !impl->stream.is_open())
       throw std::logic_error("CsvTable::close() on a closed table " + final_path.string());
 
@@ -201,6 +241,8 @@ namespace cellmech
   CsvTable
   ResultSink::open_csv(const std::string &file_name, const std::vector<std::string> &columns) const
   {
+    if (!writes_output())
+      return CsvTable::discarding(output_directory / file_name, columns);
     return CsvTable(output_directory / file_name, columns);
   }
 
@@ -215,6 +257,9 @@ namespace cellmech
   void
   ResultSink::commit_file(const std::string &file_name) const
   {
-    rename_into_place(temporary_path(file_name), output_directory / file_name);
+    // Files written by all ranks together (HDF5) are complete once the collective write returned:
+    // rank 0 renames them.
+    if (writes_output())
+      rename_into_place(temporary_path(file_name), output_directory / file_name);
   }
 } // namespace cellmech

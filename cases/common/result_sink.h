@@ -43,7 +43,14 @@ namespace cellmech
       return final_path;
     }
 
+    /// A table that checks its rows but writes nothing: what the ranks other than 0 of an MPI
+    /// run get, so that each file is written once.
+    static CsvTable
+    discarding(std::filesystem::path path, std::vector<std::string> columns);
+
   private:
+    CsvTable() = default;
+
     /// Close and remove the temporary file of a table that was not closed.
     void
     discard() noexcept;
@@ -129,6 +136,12 @@ namespace cellmech
     unsigned long long                 n_steps     = 0;
     unsigned long long                 n_particles = 0;
   };
+
+  /// Whether this process writes the run's files and prints its results: always, except on the
+  /// ranks other than 0 of an MPI job (the continuum cases run under mpirun; MPI is initialised
+  /// by the case itself, so this is asked when writing, not at start-up).
+  bool
+  writes_output();
 
   /// Write `text` to `path` atomically: into "<path>.tmp", then rename. Readers either see the old
   /// file or the complete new one, never a half-written file. Throws RunFailure on I/O errors.

@@ -179,3 +179,16 @@ cellmech_add_dpd_fluid_input_error_test(more_blocks_than_samples
   "${error}.*/dpd_fluid_small\\.prm: DPD fluid/Blocks: fewer samples \\(500\\) than blocks \\(1000\\)$"
   --set "DPD fluid/Blocks=1000")
 add_subdirectory(sweep)
+
+# A continuum case under mpirun -np 2: one set of files, written by rank 0 (cases/common/result_sink.h,
+# writes_output()).
+find_program(CELLMECH_CLI_MPIEXEC NAMES mpiexec mpirun)
+if(CELLMECH_CLI_MPIEXEC)
+  add_test(NAME cli.continuum_mpi2_writes_once
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi_output.sh ${CELLMECH_CLI_MPIEXEC}
+            $<TARGET_FILE:cellmech> ${PROJECT_SOURCE_DIR}/cases/continuum_aspiration/continuum_aspiration.prm
+            ${work}/continuum_mpi2)
+  set_tests_properties(cli.continuum_mpi2_writes_once PROPERTIES
+    LABELS regression TIMEOUT 300
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
