@@ -3,7 +3,7 @@
 
 BUILD_DIR     ?= build
 BUILD_TYPE    ?= Release
-DEFAULT_SCENE ?= cases/dpd_fluid/dpd_fluid.prm
+DEFAULT_SCENE ?= cases/indentation/indentation_small.prm
 JOBS          ?= $(shell nproc)
 TEST_JOBS     ?= 2
 
