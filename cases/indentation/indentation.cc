@@ -299,10 +299,7 @@ namespace cellmech
     {
       probe.validate("Probe/");
       substrate.validate("Substrate/");
-      SpeciesTable s;
-      for (const char *n : {"membrane", "actin", "acp", "probe", "substrate"})
-        s.add(n, 1.0);
-      const PairDpd check(pair, s);
+      const PairDpd check(pair, whole_cell_species({"probe", "substrate"}));
     }
     lay_out();
     // Bad geometry: the probe must start outside the cell (with a cutoff of clearance).
@@ -333,11 +330,9 @@ namespace cellmech
   void
   Indentation::run(RunContext &context)
   {
-    SpeciesTable species;
-    for (const char *n : {"membrane", "actin", "acp", "probe", "substrate"})
-      species.add(n, 1.0);
-    ParticleSystem system(species);
-    WholeCell      wc;
+    const SpeciesTable species = whole_cell_species({"probe", "substrate"});
+    ParticleSystem     system(species);
+    WholeCell          wc;
     try
       {
         wc = build_whole_cell(system, cell);

@@ -275,10 +275,7 @@ namespace cellmech
     {
       holding.validate("Holding pipette/");
       injection.validate("Injection pipette/");
-      SpeciesTable s;
-      for (const char *n : {"membrane", "actin", "acp", "holding", "injection"})
-        s.add(n, 1.0);
-      const PairDpd check(pair, s);
+      const PairDpd check(pair, whole_cell_species({"holding", "injection"}));
     }
     if (holding_enabled && !(holding.inner_radius < cell.radius))
       throw InputError("Holding pipette/Inner radius: must be smaller than Cell/Radius");
@@ -308,11 +305,9 @@ namespace cellmech
   void
   Microinjection::run(RunContext &context)
   {
-    SpeciesTable species;
-    for (const char *n : {"membrane", "actin", "acp", "holding", "injection"})
-      species.add(n, 1.0);
-    ParticleSystem system(species);
-    WholeCell      wc;
+    const SpeciesTable species = whole_cell_species({"holding", "injection"});
+    ParticleSystem     system(species);
+    WholeCell          wc;
     try
       {
         wc = build_whole_cell(system, cell);

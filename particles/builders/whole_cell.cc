@@ -182,6 +182,18 @@ namespace cellmech::particles
     return ids;
   }
 
+  SpeciesTable
+  whole_cell_species(const std::vector<std::string> &tools)
+  {
+    SpeciesTable species;
+    for (const char *name : {"membrane", "actin", "acp"})
+      species.add(name, 1.0);
+    for (const auto &name : tools)
+      species.add(name, 1.0);
+    return species;
+  }
+
+
   WholeCell
   build_whole_cell(ParticleSystem &system, const WholeCellParameters &p)
   {

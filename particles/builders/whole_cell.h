@@ -104,6 +104,11 @@ namespace cellmech::particles
     cytoskeleton_ids() const;
   };
 
+  /// The species of a whole-cell scene, all of unit mass: the cell's own ("membrane", "actin",
+  /// "acp") followed by the scene's tools (probe, substrate, pipettes), in this order.
+  SpeciesTable
+  whole_cell_species(const std::vector<std::string> &tools);
+
   /// Create the cell's particles: species "membrane", "actin" and "acp" must be in the table.
   /// Throws ParameterError (e.g. "Cytoskeleton/Actin number" when the filaments do not fit).
   WholeCell
