@@ -123,8 +123,32 @@ namespace cellmech::continuum
     {
       double         depth = 0;
       Tensor<1, dim> normal;
+      bool           on_wall = false;
     };
   } // namespace
+
+  LipGap
+  rounded_lip_gap(const Pipette &pipette, const double r, const double z)
+  {
+    const double a  = 0.5 * pipette.wall_thickness;
+    const double qr = pipette.inner_radius + a;
+    const double z0 = pipette.mouth_z + a;
+    const double z1 = pipette.mouth_z + std::max(a, pipette.wall_length);
+    const double qz = std::clamp(z, z0, z1);
+    const double dr = r - qr, dz = z - qz;
+    const double d = std::hypot(dr, dz);
+    LipGap       g;
+    g.gap     = d - a;
+    g.on_wall = qz > z0;
+    if (d > 1e-14 * a)
+      {
+        g.normal_r = dr / d;
+        g.normal_z = dz / d;
+      }
+    else
+      g.normal_r = -1.0; // on the segment itself, a full half-wall deep: push towards the axis
+    return g;
+  }
 
   struct ViscoelasticSolid::Impl
   {
@@ -595,13 +619,34 @@ namespace cellmech::continuum
       Contact          c;
       const Point<dim> x  = pipette->linearized ? X : X + u;
       const double     dx = x[0] - pipette->axis_point[0], dy = x[1] - pipette->axis_point[1];
-      const double     r  = std::hypot(dx, dy);
-      const double     dz = X[2] + u[2] - pipette->mouth_z;
-      const double     dr = r - pipette->inner_radius;
-      // Only the rim face (the annulus R_p < r < R_p + wall at the mouth) pushes back, along -z.
-      // Choosing between rim and inner wall by the shallower penetration made the normal jump at
-      // the inner edge and Newton chatter; the wall matters only once the tongue is longer than
-      // R_p, beyond the small-strain range of this model.
+      double           r = std::hypot(dx, dy);
+      const double     z = X[2] + u[2];
+      if (pipette->lip == Pipette::Lip::rounded)
+        {
+          // One capsule (lip and inner wall) with a smooth normal. The radial position: reference
+          // radius plus the radial displacement (small strain) or the displaced radius.
+          Tensor<1, dim> er;
+          if (r > 1e-14)
+            {
+              er[0] = dx / r;
+              er[1] = dy / r;
+            }
+          if (pipette->linearized)
+            r += u * er;
+          const LipGap g = rounded_lip_gap(*pipette, r, z);
+          if (g.gap >= 0)
+            return c;
+          c.depth     = -g.gap;
+          c.normal    = g.normal_r * er;
+          c.normal[2] = g.normal_z;
+          c.on_wall   = g.on_wall;
+          return c;
+        }
+      const double dz = z - pipette->mouth_z;
+      const double dr = r - pipette->inner_radius;
+      // Flat rim: only the rim face (the annulus R_p < r < R_p + wall at the mouth) pushes back,
+      // along -z. Choosing between rim and inner wall by the shallower penetration made the normal
+      // jump at the inner edge and Newton chatter; the rounded lip replaces that.
       if (dz <= 0 || dr <= 0 || r > pipette->inner_radius + pipette->wall_thickness)
         return c;
       c.depth     = dz;
@@ -626,7 +671,7 @@ namespace cellmech::continuum
                Vector<double>                    *local,
                FullMatrix<double>                *matrix,
                Tensor<1, dim>                    *cone_force,
-               Tensor<1, dim>                    *rim_force) const
+               PipetteContact                    *rim_force) const
     {
       const unsigned int n  = fe.n_dofs_per_cell();
       auto               in = [&](const std::vector<unsigned int> &ids) {
@@ -659,9 +704,16 @@ namespace cellmech::continuum
               if (inside_mouth(ffv.quadrature_point(q)) && ffv.normal_vector(q)[2] > 0)
                 load += pipette->suction_pressure(t) * ffv.normal_vector(q);
               contacts[1] = {rim_contact(ffv.quadrature_point(q), u_face[q]), pipette->penalty};
-              if (rim_force)
-                *rim_force += pipette->penalty * contacts[1].first.depth *
-                              contacts[1].first.normal * ffv.JxW(q);
+              if (rim_force && contacts[1].first.depth > 0)
+                {
+                  const Contact &c  = contacts[1].first;
+                  const double   tr = pipette->penalty * c.depth;
+                  for (unsigned int d = 0; d < dim; ++d)
+                    rim_force->force[d] += tr * c.normal[d] * ffv.JxW(q);
+                  (c.on_wall ? rim_force->wall_force : rim_force->lip_force) += tr * ffv.JxW(q);
+                  rim_force->max_depth    = std::max(rim_force->max_depth, c.depth);
+                  rim_force->max_traction = std::max(rim_force->max_traction, tr);
+                }
             }
           for (const auto &[c, eps] : contacts)
             if (c.depth > 0)
@@ -702,7 +754,7 @@ namespace cellmech::continuum
              TrilinosWrappers::MPI::BlockVector       &res,
              const bool                                internal_only,
              Tensor<1, dim>                           *cone_force = nullptr,
-             Tensor<1, dim>                           *rim_force  = nullptr)
+             PipetteContact                           *rim_force  = nullptr)
     {
       ++stats.residuals;
       res                    = 0;
@@ -1528,6 +1580,9 @@ namespace cellmech::continuum
       throw ContinuumInputError("Contact penalty", "must be positive");
     if (!(pipette.wall_thickness > 0))
       throw ContinuumInputError("Pipette wall thickness", "must be positive");
+    if (pipette.lip == Pipette::Lip::rounded &&
+        !(pipette.wall_length >= 0.5 * pipette.wall_thickness))
+      throw ContinuumInputError("Pipette wall length", "must be at least half the wall thickness");
     impl->pipette = std::make_unique<Pipette>(pipette);
   }
 
@@ -1599,13 +1654,26 @@ namespace cellmech::continuum
   Vec3
   ViscoelasticSolid::pipette_rim_force() const
   {
-    auto &m = *impl;
+    return pipette_contact().force;
+  }
+
+  PipetteContact
+  ViscoelasticSolid::pipette_contact() const
+  {
+    auto          &m = *impl;
+    PipetteContact c;
     if (!m.pipette)
-      return {0, 0, 0};
+      return c;
     TrilinosWrappers::MPI::BlockVector res(m.partitioning, m.comm);
-    Tensor<1, dim>                     f;
-    m.residual(m.t_now, m.y, m.ydot, res, false, nullptr, &f);
-    return to_vec(Utilities::MPI::sum(f, m.comm));
+    m.residual(m.t_now, m.y, m.ydot, res, false, nullptr, &c);
+    double f[3] = {c.force[0], c.force[1], c.force[2]}, g[3];
+    Utilities::MPI::sum(f, m.comm, g);
+    c.force        = {g[0], g[1], g[2]};
+    c.wall_force   = Utilities::MPI::sum(c.wall_force, m.comm);
+    c.lip_force    = Utilities::MPI::sum(c.lip_force, m.comm);
+    c.max_depth    = Utilities::MPI::max(c.max_depth, m.comm);
+    c.max_traction = Utilities::MPI::max(c.max_traction, m.comm);
+    return c;
   }
 
   Vec3

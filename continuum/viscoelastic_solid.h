@@ -20,6 +20,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mpi.h>
 #include <string>
@@ -102,12 +103,24 @@ namespace cellmech::continuum
   };
 
   /// Holding pipette along +z (axis through `axis_point`), mouth at z = mouth_z, inner radius
-  /// R_p, wall thickness. Suction pressure acts on the surface inside the mouth (decided in the
-  /// reference configuration); the rim is a frictionless penalty plane z = mouth_z on the annulus
-  /// R_p < r < R_p + wall (no inner-wall contact). With `linearized` (default, small strain) the
-  /// annulus is decided at the reference radius, otherwise at the displaced one.
+  /// R_p, wall thickness w. Suction pressure acts on the surface inside the mouth (decided in the
+  /// reference configuration). Frictionless penalty contact with the pipette depends on `lip`:
+  ///  - `flat`: the rim only, the plane z = mouth_z on the annulus R_p < r < R_p + w, along -z
+  ///    (no inner-wall contact).
+  ///  - `rounded`: the wall's cross-section in the (r, z) half-plane is a capsule, the segment
+  ///    from (R_p + w/2, mouth_z + w/2) to (R_p + w/2, mouth_z + wall_length) with radius w/2 (a
+  ///    fire-polished lip); its lowest point touches z = mouth_z and its inner side is r = R_p.
+  ///    One smooth normal covers the rim and the inner wall (rounded_lip_gap).
+  /// With `linearized` (default, small strain) the radial position is the reference radius (flat)
+  /// or the reference radius plus the radial displacement along the reference radial direction
+  /// (rounded); otherwise the displaced point's radius and radial direction.
   struct Pipette
   {
+    enum class Lip
+    {
+      flat,
+      rounded
+    };
     Vec3                            axis_point{0, 0, 0};
     double                          mouth_z        = 0.0;
     double                          inner_radius   = 0.0;
@@ -116,6 +129,33 @@ namespace cellmech::continuum
     double                          penalty = 0.0;
     std::vector<unsigned int>       boundary_ids;
     bool                            linearized = true;
+    Lip                             lip        = Lip::flat;
+    /// Height of the capsule segment's top above the mouth (rounded lip), >= w/2.
+    double wall_length = std::numeric_limits<double>::infinity();
+  };
+
+  /// Rounded lip in the (r, z) half-plane: gap g = |p - q| - w/2 of the point p = (r, z) with q
+  /// the closest point of the capsule segment, and the unit normal (p - q)/|p - q| (components
+  /// along the radial direction and z) that pushes the body out of the wall; g < 0 is
+  /// penetration. `on_wall`: q lies above the lip's lowest circle centre (inner wall contact).
+  struct LipGap
+  {
+    double gap      = 0;
+    double normal_r = 0;
+    double normal_z = 0;
+    bool   on_wall  = false;
+  };
+  LipGap
+  rounded_lip_gap(const Pipette &pipette, double r, double z);
+
+  /// Pipette contact measured on the current state (the penalty tractions integrated).
+  struct PipetteContact
+  {
+    Vec3   force;            ///< net force of the rim/lip/wall on the body
+    double wall_force   = 0; ///< magnitude of the force from inner-wall points (on_wall)
+    double lip_force    = 0; ///< magnitude of the force from the lip or flat rim
+    double max_depth    = 0; ///< deepest penetration at a contact quadrature point
+    double max_traction = 0; ///< largest penalty traction eps * depth
   };
 
   struct PointValues
@@ -183,9 +223,12 @@ namespace cellmech::continuum
     /// Net force of the cone on the body (penalty contact).
     Vec3
     indenter_force() const;
-    /// Net force of the pipette rim on the body.
+    /// Net force of the pipette rim (and, with a rounded lip, the inner wall) on the body.
     Vec3
     pipette_rim_force() const;
+    /// Pipette contact forces split into lip and inner wall, deepest penetration.
+    PipetteContact
+    pipette_contact() const;
     /// Total of the current point-load vector N^T f, component by component.
     Vec3
     total_point_load() const;

@@ -569,40 +569,192 @@ TEST(ContinuumContact, ConeIndentationMatchesSneddon)
 // Theret et al. 1988: aspirated length L = 3 Phi Delta P R_p / (2 pi E) of an elastic half-space
 // (E = 1, nu = 0.49, locking-free integration) under a pipette of radius 1 and wall 1, Phi = 2.1,
 // for three suction pressures in sequence (load steps of one `advance_to` each). Block
-// 80 x 80 x 40, tip cells 0.31 um.
+// 80 x 80 x 40, tip cells 0.31 um. The same run with the flat rim and with the rounded lip
+// (capsule rim and inner wall).
+namespace
+{
+  struct AspirationRun
+  {
+    std::vector<double>         length;
+    std::vector<PipetteContact> contact;
+    unsigned long               n_dofs = 0;
+  };
+
+  AspirationRun
+  aspirate(const Pipette::Lip lip, const std::vector<double> &dp, const double wall)
+  {
+    Parameters   p                     = half_space(40, 5);
+    const double nu                    = 0.49;
+    const double E                     = 1.0;
+    p.material.long_term_shear_modulus = E / (2 * (1 + nu));
+    p.material.poisson_ratio           = nu;
+    p.reduced_volumetric               = true;
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
+    Pipette pipette;
+    pipette.inner_radius     = 1;
+    pipette.wall_thickness   = wall;
+    pipette.penalty          = 20 * E / tip_cell_size(p);
+    pipette.boundary_ids     = {5};
+    pipette.lip              = lip;
+    pipette.suction_pressure = [dp](double t) {
+      return dp[std::min(static_cast<std::size_t>(t), dp.size() - 1)];
+    };
+    solid.set_pipette(pipette);
+    solid.setup();
+    AspirationRun run;
+    run.n_dofs = solid.n_dofs();
+    for (std::size_t i = 0; i < dp.size(); ++i)
+      {
+        solid.advance_to(i + 0.5);
+        run.length.push_back(solid.evaluate({{0, 0, 0}}).displacement[0][2]);
+        run.contact.push_back(solid.pipette_contact());
+      }
+    return run;
+  }
+} // namespace
+
 TEST(ContinuumContact, AspirationMatchesTheret)
 {
-  Parameters   p                     = half_space(40, 5);
-  const double nu                    = 0.49;
-  const double E                     = 1.0;
-  p.material.long_term_shear_modulus = E / (2 * (1 + nu));
-  p.material.poisson_ratio           = nu;
-  p.reduced_volumetric               = true;
-  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-  solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
   const std::vector<double> dp{0.05, 0.1, 0.2};
-  Pipette                   pipette;
-  pipette.inner_radius     = 1;
-  pipette.wall_thickness   = 1;
-  pipette.penalty          = 20 * E / tip_cell_size(p);
-  pipette.boundary_ids     = {5};
-  pipette.suction_pressure = [dp](double t) {
-    return dp[std::min(static_cast<std::size_t>(t), dp.size() - 1)];
-  };
-  solid.set_pipette(pipette);
-  solid.setup();
-  for (std::size_t i = 0; i < dp.size(); ++i)
+  for (const auto lip : {Pipette::Lip::flat, Pipette::Lip::rounded})
     {
-      solid.advance_to(i + 0.5);
-      const double length = solid.evaluate({{0, 0, 0}}).displacement[0][2];
-      const double theret = 3 * 2.1 * dp[i] * pipette.inner_radius / (2 * M_PI * E);
-      measure("Theret, Delta P = " + sci(dp[i]) + ", " + std::to_string(solid.n_dofs()) +
-              " dofs: L = " + sci(length) + ", L / L_Theret = " + sci(length / theret) +
-              "; rim force " + sci(-solid.pipette_rim_force()[2]) + " vs Delta P pi R_p^2 " +
-              sci(dp[i] * M_PI));
-      EXPECT_GT(length / theret, 0.9);
-      EXPECT_LT(length / theret, 1.1);
+      const AspirationRun run  = aspirate(lip, dp, 1.0);
+      const std::string   name = lip == Pipette::Lip::flat ? "flat rim" : "rounded lip";
+      for (std::size_t i = 0; i < dp.size(); ++i)
+        {
+          const double theret = 3 * 2.1 * dp[i] / (2 * M_PI);
+          const auto  &c      = run.contact[i];
+          measure("Theret, " + name + ", Delta P = " + sci(dp[i]) + ", " +
+                  std::to_string(run.n_dofs) + " dofs: L = " + sci(run.length[i]) +
+                  ", L / L_Theret = " + sci(run.length[i] / theret) + "; rim force " +
+                  sci(-c.force[2]) + " vs Delta P pi R_p^2 " + sci(dp[i] * M_PI) + "; lip " +
+                  sci(c.lip_force) + ", wall " + sci(c.wall_force));
+          if (lip == Pipette::Lip::flat)
+            {
+              EXPECT_GT(run.length[i] / theret, 0.9);
+              EXPECT_LT(run.length[i] / theret, 1.1);
+            }
+          else
+            {
+              // Theret's formula is for a sharp flat rim. The rounded lip (radius w/2 = 0.5)
+              // touches the flat surface first at r = R_p + w/2 and the surface between R_p and
+              // R_p + w/2 is free to rise, so the tongue lies between Theret's length at R_p and
+              // at R_p + w/2 (L is proportional to the radius): measured 1.19-1.21 x L_Theret(R_p).
+              EXPECT_GT(run.length[i] / theret, 1.0);
+              EXPECT_LT(run.length[i] / theret, 1.5);
+            }
+        }
     }
+}
+
+// The rounded lip in the (r, z) half-plane (R_p = 1, w = 1, mouth at z = 0, wall up to z = 5):
+// gap and normal below the lip, beside the inner wall and around the lip's corner; the normal is
+// continuous along a vertical line through the corner region; the normal is the gradient of the
+// gap and the normal-normal penalty tangent eps n n^T matches finite differences of the force.
+TEST(ContinuumContact, RoundedLipGapAndNormal)
+{
+  Pipette pipette;
+  pipette.inner_radius   = 1;
+  pipette.wall_thickness = 1;
+  pipette.wall_length    = 5;
+  pipette.lip            = Pipette::Lip::rounded;
+  // Below the lip's lowest point (1.5, 0): vertical normal, gap = distance to z = 0.
+  LipGap g = rounded_lip_gap(pipette, 1.5, -0.2);
+  EXPECT_NEAR(g.gap, 0.2, 1e-14);
+  EXPECT_NEAR(g.normal_r, 0.0, 1e-14);
+  EXPECT_NEAR(g.normal_z, -1.0, 1e-14);
+  EXPECT_FALSE(g.on_wall);
+  // Beside the inner wall r = 1: radial normal towards the axis.
+  g = rounded_lip_gap(pipette, 0.9, 2.0);
+  EXPECT_NEAR(g.gap, 0.1, 1e-14);
+  EXPECT_NEAR(g.normal_r, -1.0, 1e-14);
+  EXPECT_NEAR(g.normal_z, 0.0, 1e-14);
+  EXPECT_TRUE(g.on_wall);
+  // Penetrating the wall: negative gap.
+  g = rounded_lip_gap(pipette, 1.02, 3.0);
+  EXPECT_NEAR(g.gap, -0.02, 1e-14);
+  EXPECT_TRUE(g.on_wall);
+  // Around the lip's lower half, from the inner wall (phi = pi) through the lowest point
+  // (phi = 3 pi / 2) to the outer side: points at distance 0.6 from the circle's centre (1.5, 0.5).
+  for (double phi = M_PI; phi <= 2 * M_PI + 1e-12; phi += M_PI / 12)
+    {
+      g = rounded_lip_gap(pipette, 1.5 + 0.6 * std::cos(phi), 0.5 + 0.6 * std::sin(phi));
+      EXPECT_NEAR(g.gap, 0.1, 1e-13) << "phi = " << phi;
+      EXPECT_NEAR(g.normal_r, std::cos(phi), 1e-13);
+      EXPECT_NEAR(g.normal_z, std::sin(phi), 1e-13);
+      if (phi > M_PI + 1e-9) // phi = pi is where the lip meets the straight wall
+        {
+          EXPECT_FALSE(g.on_wall);
+        }
+    }
+  // Continuity along r = 0.95 from below the mouth to beside the wall: the normal turns from
+  // (-0.83, -0.55) to (-1, 0) with |dn/dz| <= 1 / distance to the segment (>= 0.55).
+  const double h     = 1e-3;
+  double       worst = 0;
+  LipGap       prev  = rounded_lip_gap(pipette, 0.95, -1.0);
+  for (double z = -1.0 + h; z <= 2.0; z += h)
+    {
+      const LipGap next = rounded_lip_gap(pipette, 0.95, z);
+      worst =
+          std::max(worst, std::hypot(next.normal_r - prev.normal_r, next.normal_z - prev.normal_z));
+      EXPECT_LT(std::abs(next.gap - prev.gap), 1.0001 * h);
+      prev = next;
+    }
+  measure("rounded lip: largest normal change along r = 0.95 per dz = 1e-3: " + sci(worst));
+  EXPECT_LT(worst, 1.01 * h / 0.55); // attained at z = 0.5, where the normal turns fastest
+  // Gradient of the gap and the penalty tangent by central differences at penetrating points
+  // below the lip, in the corner and beside the wall.
+  const double eps   = 10;
+  auto         force = [&](const double r, const double z) {
+    const LipGap l = rounded_lip_gap(pipette, r, z);
+    const double d = std::max(-l.gap, 0.0);
+    return std::array<double, 2>{eps * d * l.normal_r, eps * d * l.normal_z};
+  };
+  double worst_grad = 0, worst_tangent = 0;
+  for (const auto &[r, z] : std::vector<std::pair<double, double>>{
+           {1.5, 0.01}, {1.3, 0.05}, {1.05, 0.3}, {1.02, 0.5}, {1.01, 2.0}, {1.2, 0.2}})
+    {
+      const double fd = 1e-6;
+      g               = rounded_lip_gap(pipette, r, z);
+      ASSERT_LT(g.gap, 0.0);
+      const double dg_dr =
+          (rounded_lip_gap(pipette, r + fd, z).gap - rounded_lip_gap(pipette, r - fd, z).gap) /
+          (2 * fd);
+      const double dg_dz =
+          (rounded_lip_gap(pipette, r, z + fd).gap - rounded_lip_gap(pipette, r, z - fd).gap) /
+          (2 * fd);
+      worst_grad = std::max(worst_grad, std::hypot(dg_dr - g.normal_r, dg_dz - g.normal_z));
+      // n . dF/dp . n = -eps: the body's residual -F has the tangent eps n n^T along n.
+      const auto   fp = force(r + fd * g.normal_r, z + fd * g.normal_z);
+      const auto   fm = force(r - fd * g.normal_r, z - fd * g.normal_z);
+      const double nn = ((fp[0] - fm[0]) * g.normal_r + (fp[1] - fm[1]) * g.normal_z) / (2 * fd);
+      worst_tangent   = std::max(worst_tangent, std::abs(-nn - eps) / eps);
+    }
+  measure("rounded lip: |grad g - n| <= " + sci(worst_grad) + ", normal-normal tangent error " +
+          sci(worst_tangent));
+  EXPECT_LT(worst_grad, 1e-6);
+  EXPECT_LT(worst_tangent, 1e-6);
+}
+
+// A large suction (Delta P = 1.5 E on the half-space of AspirationMatchesTheret, aspirated length
+// about 1.5 R_p, a soft-body stand-in) with a thin rounded wall (w = 0.5) pushes the tongue against
+// the inner wall: nonzero force from wall points; the deepest penetration is the penalty depth of a
+// contact pressure below 2 Delta P (suction pulls the tongue onto the lip with about Delta P, with
+// a concentration at the inner edge) and a fifth of the lip radius w/2.
+TEST(ContinuumContact, AspiratedTongueTouchesInnerWall)
+{
+  const AspirationRun run = aspirate(Pipette::Lip::rounded, {1.5}, 0.5);
+  const auto         &c   = run.contact[0];
+  const double        eps = 20 / tip_cell_size(half_space(40, 5));
+  measure("tongue against the wall, Delta P = 1.5: L = " + sci(run.length[0]) + "; lip force " +
+          sci(c.lip_force) + ", wall force " + sci(c.wall_force) + ", net z " + sci(-c.force[2]) +
+          " vs Delta P pi R_p^2 " + sci(1.5 * M_PI) + "; deepest " + sci(c.max_depth) +
+          ", largest traction " + sci(c.max_traction) + " (eps = " + sci(eps) + ")");
+  EXPECT_GT(c.wall_force, 0.0);
+  EXPECT_NEAR(c.max_depth, c.max_traction / eps, 1e-12);
+  EXPECT_LT(c.max_depth, 2 * 1.5 / eps);
+  EXPECT_LT(c.max_depth, 0.2 * 0.25);
 }
 
 // ------------------------------------------------------------------ finite strain
