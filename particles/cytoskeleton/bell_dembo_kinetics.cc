@@ -181,16 +181,7 @@ namespace cellmech::particles::cytoskeleton
     if (n1 == no_particle || n2 == no_particle)
       return;
     const std::array<std::uint32_t, 4> ids = {{n1, first, second, n2}};
-    double                             v[3][3];
-    for (int k = 0; k < 3; ++k)
-      {
-        const auto a = system.index(ids[k + 1]), b = system.index(ids[k]);
-        double     dx = system.x[a] - system.x[b], dy = system.y[a] - system.y[b],
-               dz = system.z[a] - system.z[b], dv = 0;
-        box.minimum_image(dx, dy, dz, dv, time);
-        v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
-      }
-    torsion->add_dihedral(ids, DihedralTorsion::dihedral_angle(v[0], v[1], v[2]));
+    torsion->add_dihedral(ids, DihedralTorsion::current_angle(system, box, time, ids));
   }
 
   std::size_t

@@ -90,6 +90,24 @@ namespace cellmech::particles::cytoskeleton
   }
 
   double
+  DihedralTorsion::current_angle(const ParticleSystem               &system,
+                                 const Box                          &box,
+                                 double                              time,
+                                 const std::array<std::uint32_t, 4> &ids)
+  {
+    double v[3][3];
+    for (int k = 0; k < 3; ++k)
+      {
+        const auto a = system.index(ids[k + 1]), b = system.index(ids[k]);
+        double     dx = system.x[a] - system.x[b], dy = system.y[a] - system.y[b],
+               dz = system.z[a] - system.z[b], dv = 0;
+        box.minimum_image(dx, dy, dz, dv, time);
+        v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
+      }
+    return dihedral_angle(v[0], v[1], v[2]);
+  }
+
+  double
   DihedralTorsion::dihedral_angle(const double a_in[3], const double b_in[3], const double c_in[3])
   {
     const Vec a(a_in[0], a_in[1], a_in[2]), b(b_in[0], b_in[1], b_in[2]),

@@ -20,6 +20,8 @@
 #include "particles/core/topology.h"
 #include "particles/forces/force_term.h"
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -77,6 +79,14 @@ namespace cellmech::particles::cytoskeleton
     /// The dihedral angle of the bond vectors a, b, c (see above); 0 where undefined.
     static double
     dihedral_angle(const double a[3], const double b[3], const double c[3]);
+
+    /// The dihedral angle of the particles `ids` (by id) in their current positions, with
+    /// minimum-image bond vectors: the rest angle of a torsion added to a built network.
+    static double
+    current_angle(const ParticleSystem               &system,
+                  const Box                          &box,
+                  double                              time,
+                  const std::array<std::uint32_t, 4> &ids);
 
     /// Energy and forces f[m][d] on the four members for bond vectors a = x1 - x0, b = x2 - x1,
     /// c = x3 - x2; `axis_cutoff` is b_c (see above).

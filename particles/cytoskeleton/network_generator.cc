@@ -552,16 +552,7 @@ namespace cellmech::particles::cytoskeleton
             {net.map.torsion_neighbour(h[0]), h[0], h[1], net.map.torsion_neighbour(h[1])}};
         if (ids[0] == no_particle || ids[3] == no_particle)
           continue;
-        double v[3][3];
-        for (int k = 0; k < 3; ++k)
-          {
-            const auto i = system.index(ids[k + 1]), j = system.index(ids[k]);
-            double     dx = system.x[i] - system.x[j], dy = system.y[i] - system.y[j],
-                   dz = system.z[i] - system.z[j], dv = 0;
-            box.minimum_image(dx, dy, dz, dv, time);
-            v[k][0] = dx, v[k][1] = dy, v[k][2] = dz;
-          }
-        term.add_dihedral(ids, DihedralTorsion::dihedral_angle(v[0], v[1], v[2]));
+        term.add_dihedral(ids, DihedralTorsion::current_angle(system, box, time, ids));
         ++added;
       }
     return added;
