@@ -60,6 +60,11 @@ namespace cellmech
                         "[-] linearized: small-strain contact, vertical gap at the reference "
                         "position (the theory the result is compared with); deformed: gap of the "
                         "displaced surface point to the obstacle");
+      prm.declare_entry("Pipette lip",
+                        "flat",
+                        dealii::Patterns::Selection("flat|rounded"),
+                        "[-] flat: rim plane only (Theret's geometry); rounded: capsule lip of "
+                        "radius wall/2 and the inner wall, one smooth contact normal");
       prm.declare_entry("Penalty factor",
                         "20",
                         dealii::Patterns::Double(),
@@ -88,6 +93,7 @@ namespace cellmech
       hold_time      = prm.get_double("Hold time");
       penalty_factor = prm.get_double("Penalty factor");
       linearized     = prm.get("Contact gap") == "linearized";
+      rounded_lip    = prm.get("Pipette lip") == "rounded";
       phi            = prm.get_double("Theret Phi");
       write_fields   = prm.get_bool("Write fields");
       try
@@ -165,12 +171,13 @@ namespace cellmech
       // Piecewise-constant suction: step i holds pressures[i] on [i, i+1) * step time.
       const double       step_time = hold_time > 0 ? hold_time : 1.0;
       continuum::Pipette pip;
-      pip.axis_point       = {cx, cy, mouth_z};
-      pip.mouth_z          = mouth_z;
-      pip.inner_radius     = radius;
-      pip.wall_thickness   = wall;
-      pip.linearized       = linearized;
-      pip.penalty          = penalty_factor * E_inst / h_tip;
+      pip.axis_point     = {cx, cy, mouth_z};
+      pip.mouth_z        = mouth_z;
+      pip.inner_radius   = radius;
+      pip.wall_thickness = wall;
+      pip.linearized     = linearized;
+      pip.lip     = rounded_lip ? continuum::Pipette::Lip::rounded : continuum::Pipette::Lip::flat;
+      pip.penalty = penalty_factor * E_inst / h_tip;
       pip.boundary_ids     = {ball ? 0u : 5u};
       const auto levels    = pressures;
       pip.suction_pressure = [levels, step_time](double t) {
@@ -231,6 +238,7 @@ namespace cellmech
     std::vector<double>   pressures;
     bool                  write_fields = true;
     bool                  linearized   = true;
+    bool                  rounded_lip  = false;
   };
 
   CELLMECH_REGISTER_EXPERIMENT(
