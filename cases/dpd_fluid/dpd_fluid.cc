@@ -254,12 +254,10 @@ namespace cellmech
     p.parse_parameters(prm);
     SpeciesTable species;
     species.add("fluid", p.mass);
-    double          cutoff = 0;
     const PairDpd   pair(p.pair, species);
     PairCutoffTable table(1);
     pair.request_cutoffs(table);
-    cutoff             = table.max_cutoff();
-    const double reach = cutoff + p.engine.skin;
+    const double reach = table.max_cutoff() + p.engine.skin;
     for (unsigned int d = 0; d < 3; ++d)
       if (p.box_size[d] < 2 * reach)
         throw InputError(
