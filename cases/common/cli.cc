@@ -217,7 +217,16 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       ResultSink results(output);
       RunContext context{threads, options.quiet, timer, progress, results};
 
-      experiment->run(context);
+      try
+        {
+          experiment->run(context);
+        }
+      catch (const particles::ParameterError &error)
+        {
+          // A value refused only once the run builds its system (filaments that do not fit in
+          // the cell): the run failed, with the parameter named.
+          throw RunFailure(error.path() + ": " + error.reason());
+        }
 
       RunSummary summary;
       summary.case_name = case_name;

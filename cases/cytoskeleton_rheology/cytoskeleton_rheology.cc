@@ -12,7 +12,6 @@
 #include "cases/common/result_sink.h"
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 #include "particles/builders/fluid_fill.h"
-#include "particles/core/parameter_error.h"
 #include "particles/cytoskeleton/network_generator.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
@@ -230,21 +229,16 @@ namespace cellmech
     binding.kBT          = pair.kBT;
     binding.rest_length  = network.acp_rest_length;
     binding.ligand_angle = network.acp_angle;
-    try
-      {
-        SpeciesTable s;
-        s.add("actin", 1.0);
-        s.add("acp", 1.0);
-        s.add("fluid", 1.0);
-        const PairDpd check(pair, s);
-        if (!fluid && check.coefficients(0, 1).rc < binding.d_on)
-          throw InputError("Kinetics/Binding distance: d_on exceeds the actin-acp cutoff of "
-                           "Pair DPD/Interactions, binding candidates would be missed");
-      }
-    catch (const ParameterError &e)
-      {
-        throw InputError(e.path() + ": " + e.reason());
-      }
+    {
+      SpeciesTable s;
+      s.add("actin", 1.0);
+      s.add("acp", 1.0);
+      s.add("fluid", 1.0);
+      const PairDpd check(pair, s);
+      if (!fluid && check.coefficients(0, 1).rc < binding.d_on)
+        throw InputError("Kinetics/Binding distance: d_on exceeds the actin-acp cutoff of "
+                         "Pair DPD/Interactions, binding candidates would be missed");
+    }
     const double side = fluid ? fluid_box : std::cbrt(network.n_beads / bead_density);
     if (side < 3.0)
       throw InputError(std::string(fluid ? "Sample/Fluid box" : "Network/Actin number") +

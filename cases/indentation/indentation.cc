@@ -17,7 +17,6 @@
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/substrate.h"
 #include "particles/builders/whole_cell.h"
-#include "particles/core/parameter_error.h"
 #include "particles/core/region.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
@@ -332,18 +331,10 @@ namespace cellmech
   {
     const SpeciesTable species = whole_cell_species({"probe", "substrate"});
     ParticleSystem     system(species);
-    WholeCell          wc;
-    try
-      {
-        wc = build_whole_cell(system, cell);
-      }
-    catch (const ParameterError &e)
-      {
-        throw RunFailure(e.path() + ": " + e.reason());
-      }
-    const auto probe_points = cone_probe_points(probe);
-    const auto probe_ids    = add_particles(system, species.index("probe"), probe_points);
-    const auto slab_ids =
+    WholeCell          wc           = build_whole_cell(system, cell);
+    const auto         probe_points = cone_probe_points(probe);
+    const auto         probe_ids    = add_particles(system, species.index("probe"), probe_points);
+    const auto         slab_ids =
         add_particles(system, species.index("substrate"), substrate_points(substrate));
     const auto membrane_ids = wc.membrane_ids();
 

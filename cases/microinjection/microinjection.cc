@@ -22,7 +22,6 @@
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/pipette.h"
 #include "particles/builders/whole_cell.h"
-#include "particles/core/parameter_error.h"
 #include "particles/core/region.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
@@ -305,17 +304,9 @@ namespace cellmech
   void
   Microinjection::run(RunContext &context)
   {
-    const SpeciesTable species = whole_cell_species({"holding", "injection"});
-    ParticleSystem     system(species);
-    WholeCell          wc;
-    try
-      {
-        wc = build_whole_cell(system, cell);
-      }
-    catch (const ParameterError &e)
-      {
-        throw RunFailure(e.path() + ": " + e.reason());
-      }
+    const SpeciesTable         species = whole_cell_species({"holding", "injection"});
+    ParticleSystem             system(species);
+    WholeCell                  wc = build_whole_cell(system, cell);
     std::vector<std::uint32_t> holding_ids;
     if (holding_enabled)
       holding_ids = add_particles(system, species.index("holding"), pipette_points(holding));
