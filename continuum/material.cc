@@ -25,6 +25,27 @@ namespace cellmech::continuum
   }
 
   double
+  Material::long_term_poisson_ratio() const
+  {
+    if (!(bulk_modulus > 0))
+      return poisson_ratio;
+    return (3 * bulk_modulus - 2 * long_term_shear_modulus) /
+           (2 * (3 * bulk_modulus + long_term_shear_modulus));
+  }
+
+  double
+  Material::long_term_young_modulus() const
+  {
+    return 2 * long_term_shear_modulus * (1 + long_term_poisson_ratio());
+  }
+
+  double
+  Material::instantaneous_young_modulus() const
+  {
+    return 2 * instantaneous_shear_modulus() * (1 + long_term_poisson_ratio());
+  }
+
+  double
   Material::instantaneous_shear_modulus() const
   {
     double g = long_term_shear_modulus;

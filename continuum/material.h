@@ -53,6 +53,15 @@ namespace cellmech::continuum
     bulk() const;
     double
     instantaneous_shear_modulus() const;
+    /// Poisson ratio with respect to G_inf (from the bulk modulus where that is given).
+    double
+    long_term_poisson_ratio() const;
+    /// Young's moduli 2 G (1 + nu) of the relaxed and of the instantaneous response, both with the
+    /// long-term Poisson ratio (what the indentation and aspiration cases compare with).
+    double
+    long_term_young_modulus() const;
+    double
+    instantaneous_young_modulus() const;
     /// Shear relaxation modulus G(t) = G_inf + sum G_k exp(-t/tau_k).
     double
     relaxation_shear_modulus(double t) const;

@@ -6,6 +6,7 @@
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
 
+#include <cmath>
 #include <sstream>
 
 namespace cellmech::continuum
@@ -252,5 +253,12 @@ namespace cellmech::continuum
       throw ContinuumInputError("Solver", "must be cg-amg, gmres-amg or direct");
     if (!(relative_tolerance > 0) || !(absolute_tolerance > 0))
       throw ContinuumInputError("Relative tolerance", "IDA tolerances must be positive");
+  }
+  double
+  Parameters::finest_cell_size() const
+  {
+    const double coarse =
+        geometry == "ball" ? ball_radius : (block_max[0] - block_min[0]) / subdivisions[0];
+    return coarse / std::pow(2.0, global_refinements + local_refinements);
   }
 } // namespace cellmech::continuum

@@ -48,6 +48,10 @@ namespace cellmech::continuum
     Vec3         refinement_center{0, 0, 0};
     double       refinement_radius = 0.0;
     unsigned int local_refinements = 0;
+    /// Edge of the finest cells, those around the refinement centre (contact penalties scale
+    /// with it).
+    double
+    finest_cell_size() const;
     // Discretization
     unsigned int degree             = 1;
     bool         reduced_volumetric = false; ///< selective reduced integration (locking-free)

@@ -141,18 +141,10 @@ namespace cellmech
           ball ? solid.ball_center[2] +
                      std::sqrt(solid.ball_radius * solid.ball_radius - radius * radius)
                : solid.block_max[2];
-      const double top_z = ball ? solid.ball_center[2] + solid.ball_radius : solid.block_max[2];
-      const double h_coarse =
-          ball ? solid.ball_radius
-               : (solid.block_max[0] - solid.block_min[0]) / solid.subdivisions[0];
-      const double h_tip =
-          h_coarse / std::pow(2.0, solid.global_refinements + solid.local_refinements);
-      const auto  &m      = solid.material;
-      const double nu     = m.bulk_modulus > 0 ? (3 * m.bulk() - 2 * m.long_term_shear_modulus) /
-                                                 (2 * (3 * m.bulk() + m.long_term_shear_modulus))
-                                               : m.poisson_ratio;
-      const double E_long = 2 * m.long_term_shear_modulus * (1 + nu);
-      const double E_inst = 2 * m.instantaneous_shear_modulus() * (1 + nu);
+      const double top_z  = ball ? solid.ball_center[2] + solid.ball_radius : solid.block_max[2];
+      const double h_tip  = solid.finest_cell_size();
+      const double E_long = solid.material.long_term_young_modulus();
+      const double E_inst = solid.material.instantaneous_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
       if (ball)
