@@ -261,4 +261,20 @@ namespace cellmech::continuum
         geometry == "ball" ? ball_radius : (block_max[0] - block_min[0]) / subdivisions[0];
     return coarse / std::pow(2.0, global_refinements + local_refinements);
   }
+  void
+  declare_contact_gap_parameter(ParameterHandler &prm)
+  {
+    prm.declare_entry("Contact gap",
+                      "linearized",
+                      Patterns::Selection("linearized|deformed"),
+                      "[-] linearized: small-strain contact, vertical gap at the reference "
+                      "position (the theory the result is compared with); deformed: gap of the "
+                      "displaced surface point to the obstacle");
+  }
+
+  bool
+  contact_gap_is_linearized(const ParameterHandler &prm)
+  {
+    return prm.get("Contact gap") == "linearized";
+  }
 } // namespace cellmech::continuum

@@ -97,6 +97,14 @@ namespace cellmech::continuum
   /// flank: radial displacements move surface points under deeper parts of the cone, a
   /// finite-deformation effect outside Sneddon's theory (Hay et al. 1999) that made the 70-degree
   /// indentation of docs/continuum.md 4 % stiffer.
+  /// Declares `Contact gap` (linearized | deformed) in the current subsection: the gap
+  /// convention of the cone and pipette contacts (ConeIndenter::linearized, Pipette::linearized).
+  void
+  declare_contact_gap_parameter(dealii::ParameterHandler &prm);
+  /// Whether the `Contact gap` of the current subsection is `linearized`.
+  bool
+  contact_gap_is_linearized(const dealii::ParameterHandler &prm);
+
   struct ConeIndenter
   {
     std::function<Vec3(double t)> apex;

@@ -54,12 +54,7 @@ namespace cellmech
                         "0",
                         dealii::Patterns::Double(0),
                         "[s] time at each pressure (viscoelastic bodies creep into the pipette)");
-      prm.declare_entry("Contact gap",
-                        "linearized",
-                        dealii::Patterns::Selection("linearized|deformed"),
-                        "[-] linearized: small-strain contact, vertical gap at the reference "
-                        "position (the theory the result is compared with); deformed: gap of the "
-                        "displaced surface point to the obstacle");
+      continuum::declare_contact_gap_parameter(prm);
       prm.declare_entry("Pipette lip",
                         "flat",
                         dealii::Patterns::Selection("flat|rounded"),
@@ -92,7 +87,7 @@ namespace cellmech
       wall           = prm.get_double("Wall thickness");
       hold_time      = prm.get_double("Hold time");
       penalty_factor = prm.get_double("Penalty factor");
-      linearized     = prm.get("Contact gap") == "linearized";
+      linearized     = continuum::contact_gap_is_linearized(prm);
       rounded_lip    = prm.get("Pipette lip") == "rounded";
       phi            = prm.get_double("Theret Phi");
       write_fields   = prm.get_bool("Write fields");

@@ -34,12 +34,7 @@ namespace cellmech
           "Maximum depth", "1", dealii::Patterns::Double(), "[um] final indentation depth");
       prm.declare_entry("Speed", "1", dealii::Patterns::Double(), "[um/s] indentation speed");
       prm.declare_entry("Steps", "20", dealii::Patterns::Integer(1), "[-] recorded load steps");
-      prm.declare_entry("Contact gap",
-                        "linearized",
-                        dealii::Patterns::Selection("linearized|deformed"),
-                        "[-] linearized: small-strain contact, vertical gap at the reference "
-                        "position (the theory the result is compared with); deformed: gap of the "
-                        "displaced surface point to the obstacle");
+      continuum::declare_contact_gap_parameter(prm);
       prm.declare_entry("Penalty factor",
                         "20",
                         dealii::Patterns::Double(),
@@ -72,7 +67,7 @@ namespace cellmech
       speed          = prm.get_double("Speed");
       steps          = prm.get_integer("Steps");
       penalty_factor = prm.get_double("Penalty factor");
-      linearized     = prm.get("Contact gap") == "linearized";
+      linearized     = continuum::contact_gap_is_linearized(prm);
       fit_min        = prm.get_double("Fit depth min");
       fit_max        = prm.get_double("Fit depth max");
       write_fields   = prm.get_bool("Write fields");
