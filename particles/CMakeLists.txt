@@ -14,6 +14,7 @@ add_library(cellmech_particles
   engine.cc
   forces/external_field.cc
   forces/force_term.cc
+  forces/langevin_thermostat.cc
   forces/pair_dpd.cc
   forces/pair_dpd_kernel_generic.cc
   forces/pair_dpd_kernel_avx512.cc

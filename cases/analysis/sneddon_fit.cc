@@ -1,6 +1,7 @@
 #include "cases/analysis/sneddon_fit.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -96,13 +97,34 @@ namespace cellmech::analysis
     // One unknown: var(E) = sigma^2 / sum x^2 with sigma^2 = SSR / (n - 1).
     fit.young_modulus_stderr = std::sqrt(ssr / static_cast<double>(n - 1) / sxx);
 
-    if (force[first] < 0 || force[last] < 0)
-      throw std::invalid_argument(
-          "fit_sneddon_cone: negative force at an end of the depth window (is the contact point "
-          "right?)");
-    const double slope =
-        (std::sqrt(force[last]) - std::sqrt(force[first])) / (depth[last] - depth[first]);
-    fit.young_modulus_two_point = slope * slope / c;
+    // Two-point: the slope of sqrt F between the window's ends. Each end is the mean over the
+    // samples in its outer fifth of the window (depth and signed root sign(F) sqrt|F|), so one
+    // noisy sample does not decide it; for noise-free data sqrt F is linear in depth and the
+    // means stay on that line, so the estimate is still exact.
+    const double fifth = 0.2 * (depth_max - depth_min);
+    double       d_lo = 0, r_lo = 0, d_hi = 0, r_hi = 0;
+    std::size_t  n_lo = 0, n_hi = 0;
+    auto         signed_root = [](double f) { return f < 0 ? -std::sqrt(-f) : std::sqrt(f); };
+    for (std::size_t k = 0; k < depth.size(); ++k)
+      {
+        const double d = depth[k];
+        if (d < depth_min || d > depth_max)
+          continue;
+        if (d <= depth_min + fifth)
+          d_lo += d, r_lo += signed_root(force[k]), ++n_lo;
+        if (d >= depth_max - fifth)
+          d_hi += d, r_hi += signed_root(force[k]), ++n_hi;
+      }
+    if (n_lo == 0)
+      d_lo = depth[first], r_lo = signed_root(force[first]), n_lo = 1;
+    if (n_hi == 0)
+      d_hi = depth[last], r_hi = signed_root(force[last]), n_hi = 1;
+    d_lo /= static_cast<double>(n_lo), r_lo /= static_cast<double>(n_lo);
+    d_hi /= static_cast<double>(n_hi), r_hi /= static_cast<double>(n_hi);
+    const double slope = d_hi > d_lo ? (r_hi - r_lo) / (d_hi - d_lo) : 0.0;
+    // A force that does not grow across the window has no two-point modulus.
+    fit.young_modulus_two_point =
+        slope > 0 && r_lo >= 0 ? slope * slope / c : std::numeric_limits<double>::quiet_NaN();
     return fit;
   }
 

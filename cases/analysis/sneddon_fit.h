@@ -29,8 +29,9 @@ namespace cellmech::analysis
   };
 
   /// Throws std::invalid_argument on mismatched lengths, a bad angle or Poisson ratio, an empty or
-  /// inverted window, fewer than two samples in the window, or a negative force under the square
-  /// root of the two-point estimate. The samples need not be sorted.
+  /// inverted window or fewer than two samples in the window. The two-point estimate is NaN when
+  /// the force does not grow across the window (or is negative at its start). The samples need
+  /// not be sorted.
   SneddonFit
   fit_sneddon_cone(const std::vector<double> &depth,
                    const std::vector<double> &force,

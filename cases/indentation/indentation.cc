@@ -20,6 +20,7 @@
 #include "particles/core/region.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
+#include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_rupture.h"
 
@@ -79,6 +80,26 @@ namespace cellmech
       return e;
     }
 
+    /// The highest of `ids` within `radius` of the vertical axis through `tip` (the cell's top
+    /// under the probe; the highest of all of them if none is that close).
+    double
+    highest_point_near_axis(const ParticleSystem             &s,
+                            const std::vector<std::uint32_t> &ids,
+                            const Eigen::Vector3d            &tip,
+                            double                            radius)
+    {
+      double near = -1e300, any = -1e300;
+      for (const auto id : ids)
+        {
+          const auto   i  = s.index(id);
+          const double dx = s.x[i] - tip.x(), dy = s.y[i] - tip.y();
+          any = std::max(any, s.z[i]);
+          if (dx * dx + dy * dy <= radius * radius)
+            near = std::max(near, s.z[i]);
+        }
+      return near > -1e300 ? near : any;
+    }
+
     /// Height (z extent) of the membrane.
     double
     cell_height(const ParticleSystem &s, const std::vector<std::uint32_t> &ids)
@@ -114,12 +135,12 @@ namespace cellmech
     SubstrateGeometry   substrate;
     double              gap = 0.5, speed = 0.05, max_depth = 1.2;
     double              substrate_side  = 13;
-    double              settling_force  = 0.5;
+    double              settling_force  = 1e-3;
     unsigned int        sample_interval = 50;
     // Relaxation plateau.
-    unsigned int relax_min = 2000, relax_max = 20000, relax_check = 500, relax_checks = 3;
-    double       energy_tolerance = 1e-3, shape_tolerance = 1e-3;
-    double       shrink_rate = 1e-4;
+    unsigned int           relax_min = 2000, relax_max = 20000, relax_check = 500, relax_checks = 3;
+    double                 energy_tolerance = 1e-3, shape_tolerance = 1e-3;
+    CellAssemblyParameters assembly;
     // Analysis.
     double                poisson = 0.5, window_min_um = 0.4, window_max_um = 0.8;
     double                contact_force   = 20;
@@ -153,8 +174,9 @@ namespace cellmech
     prm.declare_entry("Gap",
                       "0.5",
                       dealii::Patterns::Double(),
-                      "[length] Distance from the tip to the top of the undeformed cell at the "
-                      "start (must leave the probe outside the cell).");
+                      "[length] Distance from the tip to the top of the cell: of the built cell "
+                      "at the start (must leave the probe outside it), then of the relaxed cell, "
+                      "which the probe approaches after the relaxation (the cell settles).");
     prm.declare_entry(
         "Speed", "0.05", Double(0.0), "[length/time] Constant approach speed of the probe.");
     prm.declare_entry("Max depth",
@@ -175,12 +197,14 @@ namespace cellmech
                       "radius).");
     prm.declare_entry("Layers", "2", Integer(1), "[count] Particle layers of the substrate.");
     prm.declare_entry("Settling force",
-                      "0.5",
+                      "1e-3",
                       Double(0.0),
                       "[force] Downward force on every cell particle (sedimentation): keeps the "
                       "cell resting on the substrate instead of drifting off it within the "
                       "cutoff of the substrate's repulsion (0: none). The substrate carries it; "
-                      "the probe force does not contain it.");
+                      "the probe force does not contain it. Keep it small: 0.5 per particle "
+                      "(2.9 nN on the default cell, more than any probe force) flattened a bare "
+                      "5000-vertex membrane from height 16 to 11.");
     prm.declare_entry("Spacing", "0.2", Double(0.0), "[length] Particle spacing of the substrate.");
     prm.leave_subsection();
 
@@ -206,10 +230,7 @@ namespace cellmech
                       "1e-3",
                       Double(0.0),
                       "[-] ...and the cell's height by less than this fraction.");
-    prm.declare_entry("Rest length shrink rate",
-                      "1e-4",
-                      Double(0.0),
-                      "[length/step] As-built ACP bonds approach the ACP rest length this fast.");
+    CellAssemblyParameters::declare_parameters(prm, "0");
     prm.leave_subsection();
 
     prm.enter_subsection("Analysis");
@@ -272,7 +293,7 @@ namespace cellmech
     relax_checks     = prm.get_integer("Consecutive checks");
     energy_tolerance = prm.get_double("Energy tolerance");
     shape_tolerance  = prm.get_double("Shape tolerance");
-    shrink_rate      = prm.get_double("Rest length shrink rate");
+    assembly.parse_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Analysis");
     poisson         = prm.get_double("Poisson ratio");
@@ -343,12 +364,11 @@ namespace cellmech
     eng.set_failure_state_path(context.results.directory() / "last_good_state.h5");
     eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
     install(wc, eng, cell);
+    LangevinThermostat *relaxation_damping =
+        add_relaxation_damping(eng, species, assembly.friction, pair.kBT);
     if (settling_force > 0)
       {
-        std::vector<bool> mask(species.size(), false);
-        for (const char *n : {"membrane", "actin", "acp"})
-          mask[species.index(n)] = true;
-        eng.add_force_term(std::make_unique<ExternalField>(mask,
+        eng.add_force_term(std::make_unique<ExternalField>(whole_cell_mask(species),
                                                            Region::everywhere(),
                                                            ExternalField::Shape::uniform,
                                                            Eigen::Vector3d(0, 0, -settling_force),
@@ -366,7 +386,6 @@ namespace cellmech
                                  Eigen::Vector3d(substrate.lower.x(), substrate.lower.y(), 0)));
     context.results.set_particle_count(system.size());
     context.results.set_result("probe_particles", static_cast<double>(probe_ids.size()));
-    context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
     context.results.set_result("mean_edge_length_um", units.length_um(wc.mean_edge_length));
 
     unsigned long long steps = 0;
@@ -381,17 +400,26 @@ namespace cellmech
         double       last_energy = potential_energy(obs);
         double       last_height = cell_height(system, membrane_ids);
         unsigned int passed = 0, s = 0;
-        bool         plateau = false;
+        bool         plateau = false, assembled = false;
+        unsigned int assembled_step = 0;
         context.progress.begin_phase("relaxation", relax_max);
         while (s < relax_max)
           {
             for (unsigned int k = 0; k < relax_check && s < relax_max; ++k, ++s)
               {
-                if (wc.acp_bonds)
-                  wc.acp_bonds->shrink_rest_lengths(cell.network.acp_rest_length, shrink_rate);
+                if (!assembled && assembly_step(wc, system, cell, assembly.shrink_rate))
+                  {
+                    assembled      = true;
+                    assembled_step = s;
+                    context.results.set_result("assembled_at_step", static_cast<double>(s));
+                  }
                 eng.step();
                 context.progress.update(s + 1, system.time);
+                if (wc.rupture->count() > 0)
+                  break;
               }
+            if (wc.rupture->count() > 0)
+              break;
             eng.observe_now(obs);
             const double energy = potential_energy(obs);
             const double height = cell_height(system, membrane_ids);
@@ -407,7 +435,7 @@ namespace cellmech
             passed      = ok ? passed + 1 : 0;
             last_energy = energy;
             last_height = height;
-            if (passed >= relax_checks && s >= relax_min)
+            if (passed >= relax_checks && s >= relax_min && assembled)
               {
                 plateau = true;
                 break;
@@ -418,6 +446,7 @@ namespace cellmech
         steps += s;
         context.results.set_result("relaxation_steps", static_cast<double>(s));
         context.results.set_result("relaxation_plateau", plateau ? 1.0 : 0.0);
+        context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
         context.results.set_result("relaxed_cell_height_um", units.length_um(last_height));
         {
           std::ostringstream line;
@@ -425,11 +454,51 @@ namespace cellmech
                << (plateau ? "plateau reached" : "NO plateau within Relaxation/Max steps")
                << " (energy and height changes below " << energy_tolerance << " and "
                << shape_tolerance << " for " << relax_checks << " checks of " << relax_check
-               << " steps)";
+               << " steps); network contracted and " << wc.links.size()
+               << " membrane links made at step " << assembled_step;
           context.results.add_headline(line.str());
         }
         if (wc.rupture->count() > 0)
-          throw RunFailure("a membrane bond broke during the relaxation");
+          {
+            eng.write_checkpoint(context.results.temporary_path("rupture_state.h5"));
+            context.results.commit_file("rupture_state.h5");
+            throw RunFailure("a membrane bond broke during the relaxation: " +
+                             wc.rupture->describe_first() + " (state saved: rupture_state.h5)");
+          }
+        if (!assembled)
+          throw RunFailure("Relaxation/Max steps: the as-built ACP bonds had not shrunk to their "
+                           "rest length after " +
+                           std::to_string(s) +
+                           " steps, so the membrane was never linked to the network (raise it or "
+                           "Relaxation/Rest length shrink rate)");
+
+        if (relaxation_damping)
+          relaxation_damping->set_friction(0);
+
+        // Approach: the probe moves (fast, the cell out of its reach) to Gap above the relaxed
+        // cell's top under the tip, so the indentation starts where the scene says.
+        const double top = highest_point_near_axis(
+            system, membrane_ids, probe.tip, std::max(0.5, wc.mean_edge_length));
+        const double approach       = probe.tip.z() - (top + gap);
+        const double approach_speed = std::max(speed, 1.0);
+        const auto   approach_steps = static_cast<unsigned long long>(
+            std::ceil(std::abs(approach) / approach_speed / eng.time_step()));
+        if (approach_steps > 0)
+          {
+            eng.rigid_bodies()[0] = RigidBody(
+                "probe",
+                probe_ids,
+                system,
+                PrescribedMotion::constant_velocity(Eigen::Vector3d(
+                    0, 0, -approach / (static_cast<double>(approach_steps) * eng.time_step()))),
+                pivot,
+                system.time);
+            for (unsigned long long k = 0; k < approach_steps; ++k)
+              eng.step();
+            steps += approach_steps;
+            pivot.z() -= approach;
+          }
+        context.results.set_result("probe_approach_um", units.length_um(approach));
 
         // Indentation: the probe moves down at constant speed from here.
         RigidBody &body = eng.rigid_bodies()[0];

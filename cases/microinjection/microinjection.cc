@@ -25,6 +25,7 @@
 #include "particles/core/region.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
+#include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_rupture.h"
 
@@ -72,13 +73,14 @@ namespace cellmech
     run(RunContext &context) override;
 
   private:
-    WholeCellParameters cell;
-    bool                holding_enabled = true;
-    PipetteGeometry     holding, injection;
-    double              holding_gap = 0.3, injection_gap = 0.5;
-    double              pressure_kPa = 1.0, suction_reach = 1.0;
-    double              speed = 0.1, max_travel = 8;
-    unsigned int        relax_steps = 1000, asp_min = 1000, asp_max = 10000, asp_check = 500,
+    WholeCellParameters    cell;
+    bool                   holding_enabled = true;
+    PipetteGeometry        holding, injection;
+    double                 holding_gap = 0.3, injection_gap = 0.5;
+    double                 pressure_kPa = 1.0, suction_reach = 1.0;
+    double                 speed = 0.1, max_travel = 8;
+    CellAssemblyParameters assembly;
+    unsigned int           relax_steps = 1000, asp_min = 1000, asp_max = 10000, asp_check = 500,
                  asp_checks      = 3;
     double       asp_tolerance   = 0.02;
     unsigned int sample_interval = 100;
@@ -154,7 +156,12 @@ namespace cellmech
     prm.leave_subsection();
 
     prm.enter_subsection("Relaxation");
-    prm.declare_entry("Steps", "1000", Integer(0), "[steps] Free relaxation before suction.");
+    prm.declare_entry("Steps",
+                      "1000",
+                      Integer(0),
+                      "[steps] Free relaxation before suction, after the cell's assembly (the "
+                      "network's contraction and the membrane links).");
+    CellAssemblyParameters::declare_parameters(prm, "0");
     prm.declare_entry("Aspiration min steps", "1000", Integer(0), "[steps]");
     prm.declare_entry("Aspiration max steps",
                       "10000",
@@ -240,7 +247,8 @@ namespace cellmech
     suction_reach = prm.get_double("Reach");
     prm.leave_subsection();
     prm.enter_subsection("Relaxation");
-    relax_steps   = prm.get_integer("Steps");
+    relax_steps = prm.get_integer("Steps");
+    assembly.parse_parameters(prm);
     asp_min       = prm.get_integer("Aspiration min steps");
     asp_max       = prm.get_integer("Aspiration max steps");
     asp_check     = prm.get_integer("Check interval");
@@ -322,6 +330,8 @@ namespace cellmech
     eng.set_failure_state_path(context.results.directory() / "last_good_state.h5");
     eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
     install(wc, eng, cell);
+    LangevinThermostat *relaxation_damping =
+        add_relaxation_damping(eng, species, assembly.friction, pair.kBT);
     // Suction: f = dP a_p along the pipette axis, on membrane particles in the bore or within
     // Reach of the mouth; switched on after the free relaxation (the field is built with its
     // force then).
@@ -342,7 +352,6 @@ namespace cellmech
     (void)holding_body;
     const bool suction = holding_enabled && f_suction > 0;
     context.results.set_particle_count(system.size());
-    context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
 
     auto aspirated_length = [&]() {
       double best = 0;
@@ -362,16 +371,38 @@ namespace cellmech
     try
       {
         eng.setup();
+        // Assembly (the network contracts, then the links form), then the free relaxation.
+        const unsigned long long max_assembly   = 200000;
+        unsigned long long       assembly_steps = 0;
+        context.progress.begin_phase("assembly", 0);
+        while (!assembly_step(wc, system, cell, assembly.shrink_rate))
+          {
+            eng.step();
+            context.progress.update(++assembly_steps, system.time);
+            if (assembly_steps >= max_assembly || wc.rupture->count() > 0)
+              break;
+          }
+        context.progress.end_phase();
+        steps += assembly_steps;
+        if (wc.rupture->count() > 0)
+          throw RunFailure("a membrane bond broke while the network contracted: " +
+                           wc.rupture->describe_first());
+        if (!wc.linked)
+          throw RunFailure("Relaxation/Rest length shrink rate: the network had not contracted "
+                           "after " +
+                           std::to_string(max_assembly) + " steps");
+        context.results.set_result("assembly_steps", static_cast<double>(assembly_steps));
+        context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
         context.progress.begin_phase("relaxation", relax_steps);
         for (unsigned int s = 1; s <= relax_steps; ++s)
           {
-            if (wc.acp_bonds)
-              wc.acp_bonds->shrink_rest_lengths(cell.network.acp_rest_length, 1e-4);
             eng.step();
             context.progress.update(s, system.time);
           }
         context.progress.end_phase();
         steps += relax_steps;
+        if (relaxation_damping)
+          relaxation_damping->set_friction(0);
 
         // Aspiration: the field joins the engine now (setup() again computes the forces of
         // the current state with it).
@@ -423,7 +454,9 @@ namespace cellmech
         eng.write_checkpoint(context.results.temporary_path("aspirated_state.h5"));
         context.results.commit_file("aspirated_state.h5");
         if (wc.rupture->count() > 0)
-          throw RunFailure("a membrane bond broke during the aspiration (lower Suction/Pressure)");
+          throw RunFailure(
+              "a membrane bond broke during the aspiration (lower Suction/Pressure): " +
+              wc.rupture->describe_first());
         const auto reference = positions(system, strain_ids);
 
         // Injection towards the cell centre (-y).

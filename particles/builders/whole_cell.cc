@@ -3,6 +3,7 @@
 #include "particles/core/parameter_error.h"
 #include "particles/cytoskeleton/bell_dembo_kinetics.h"
 #include "particles/engine.h"
+#include "particles/forces/langevin_thermostat.h"
 #include "particles/membrane/membrane_area.h"
 #include "particles/membrane/membrane_bending_kantor.h"
 #include "particles/membrane/membrane_rupture.h"
@@ -94,6 +95,16 @@ namespace cellmech::particles
                       Double(0.0),
                       "[energy/length^2] k of the membrane-filament links (U = k (r - r0)^2; "
                       "default k_A of Table 1).");
+    prm.declare_entry("Link after contraction",
+                      "false",
+                      Bool(),
+                      "Link the membrane to the network only once the as-built ACP bonds have "
+                      "shrunk to their rest length (the network contracts first, then the links "
+                      "form at their current length; few form: 10 on the default cell, whose "
+                      "network pulls away from the membrane). false: link at generation; a "
+                      "contracting network then drags the linked vertices inward (dents of up "
+                      "to 2.3 on radius 8), which tore a 5000-vertex membrane "
+                      "(docs/wholecell.md).");
     prm.enter_subsection("ACP kinetics");
     prm.declare_entry("Enabled", "true", Bool(), "Bell-Dembo binding and unbinding of ACPs.");
     BellDemboParameters::declare_parameters(prm, false);
@@ -129,10 +140,11 @@ namespace cellmech::particles
     prm.enter_subsection("Cytoskeleton");
     cytoskeleton = prm.get_bool("Enabled");
     network.parse_parameters(prm);
-    margin          = prm.get_double("Membrane margin");
-    max_bond_length = prm.get_double("Max bond length");
-    link_reach      = prm.get_double("Link reach");
-    link_stiffness  = prm.get_double("Link spring constant");
+    margin                 = prm.get_double("Membrane margin");
+    max_bond_length        = prm.get_double("Max bond length");
+    link_reach             = prm.get_double("Link reach");
+    link_stiffness         = prm.get_double("Link spring constant");
+    link_after_contraction = prm.get_bool("Link after contraction");
     prm.enter_subsection("ACP kinetics");
     acp_kinetics = prm.get_bool("Enabled");
     acp_binding.parse_parameters(prm);
@@ -299,15 +311,12 @@ namespace cellmech::particles
     // the run counts them as over-stretched.
     auto links = std::make_unique<BondHarmonic>(
         "membrane links", p.link_stiffness, std::max(p.max_bond_length, 2 * p.link_reach));
-    for (const auto &l : cell.links)
-      {
-        const auto   a = system.index(l[0]), b = system.index(l[1]);
-        const double r = std::sqrt(std::pow(system.x[a] - system.x[b], 2) +
-                                   std::pow(system.y[a] - system.y[b], 2) +
-                                   std::pow(system.z[a] - system.z[b], 2));
-        links->add_bond(l[0], l[1], r);
-      }
     cell.link_bonds = links.get();
+    cell.linked     = !p.link_after_contraction;
+    if (cell.linked)
+      add_links_at_current_length(cell, system);
+    else
+      cell.links.clear();
     engine.add_force_term(std::move(links));
 
     if (p.acp_kinetics)
@@ -328,6 +337,94 @@ namespace cellmech::particles
                                                                  net.map,
                                                                  *cell.link_bonds));
       }
+  }
+
+  namespace
+  {
+    double
+    distance(const ParticleSystem &system, std::uint32_t id_a, std::uint32_t id_b)
+    {
+      const auto a = system.index(id_a), b = system.index(id_b);
+      return std::sqrt(std::pow(system.x[a] - system.x[b], 2) +
+                       std::pow(system.y[a] - system.y[b], 2) +
+                       std::pow(system.z[a] - system.z[b], 2));
+    }
+  } // namespace
+
+  void
+  add_links_at_current_length(WholeCell &cell, const ParticleSystem &system)
+  {
+    for (const auto &l : cell.links)
+      cell.link_bonds->add_bond(l[0], l[1], distance(system, l[0], l[1]));
+  }
+
+  bool
+  assembly_step(WholeCell                 &cell,
+                const ParticleSystem      &system,
+                const WholeCellParameters &p,
+                double                     shrink_rate)
+  {
+    if (!cell.network)
+      return true;
+    // Without a shrink the as-built rest lengths stay: there is no contraction to wait for.
+    const std::size_t above =
+        shrink_rate > 0
+            ? cell.acp_bonds->shrink_rest_lengths(p.network.acp_rest_length, shrink_rate)
+            : 0;
+    if (above == 0 && !cell.linked)
+      {
+        cell.links = link_to_membrane(system, *cell.network, cell.mesh.particle_id, p.link_reach);
+        add_links_at_current_length(cell, system);
+        cell.linked = true;
+      }
+    return above == 0 && cell.linked;
+  }
+
+  void
+  CellAssemblyParameters::declare_parameters(dealii::ParameterHandler &prm,
+                                             const std::string        &shrink_rate_default)
+  {
+    prm.declare_entry("Rest length shrink rate",
+                      shrink_rate_default,
+                      dealii::Patterns::Double(0.0),
+                      "[length/step] As-built ACP bonds approach the ACP rest length this fast "
+                      "(0: they keep their built length, and the network the cell's shape); the "
+                      "membrane is linked to the network when they all have if "
+                      "Cytoskeleton/Link after contraction is set.");
+    prm.declare_entry("Friction",
+                      "10",
+                      dealii::Patterns::Double(0.0),
+                      "[mass/time] Langevin friction on the cell's particles during the "
+                      "relaxation only (0: none): removes the energy the shrinking ACP bonds "
+                      "release, which the DPD thermostat barely damps (docs/wholecell.md).");
+  }
+
+  void
+  CellAssemblyParameters::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    shrink_rate = prm.get_double("Rest length shrink rate");
+    friction    = prm.get_double("Friction");
+  }
+
+  std::vector<bool>
+  whole_cell_mask(const SpeciesTable &species)
+  {
+    std::vector<bool> mask(species.size(), false);
+    for (const char *n : {"membrane", "actin", "acp"})
+      mask[species.index(n)] = true;
+    return mask;
+  }
+
+  LangevinThermostat *
+  add_relaxation_damping(Engine &engine, const SpeciesTable &species, double friction, double kBT)
+  {
+    if (!(friction > 0))
+      return nullptr;
+    auto  term = std::make_unique<LangevinThermostat>(whole_cell_mask(species),
+                                                     LangevinThermostat::Parameters{friction, kBT});
+    auto *raw  = term.get();
+    engine.add_force_term(std::move(term));
+    return raw;
   }
 
   Eigen::Vector3d

@@ -35,6 +35,7 @@ namespace cellmech::particles
   class MembraneRupture;
   class MembraneVolume;
   class MembraneArea;
+  class LangevinThermostat;
 
   struct WholeCellParameters
   {
@@ -58,12 +59,13 @@ namespace cellmech::particles
     // Cytoskeleton.
     bool                              cytoskeleton = true;
     cytoskeleton::NetworkParameters   network;
-    double                            margin          = 0.5;
-    double                            max_bond_length = 1.0;
-    double                            link_reach      = 1.0;
-    double                            link_stiffness  = 8e3;
-    bool                              acp_kinetics    = true;
-    bool                              link_kinetics   = true;
+    double                            margin                 = 0.5;
+    double                            max_bond_length        = 1.0;
+    double                            link_reach             = 1.0;
+    double                            link_stiffness         = 8e3;
+    bool                              acp_kinetics           = true;
+    bool                              link_kinetics          = true;
+    bool                              link_after_contraction = false;
     cytoskeleton::BellDemboParameters acp_binding;
     cytoskeleton::BellDemboParameters link_binding = cytoskeleton::membrane_link_parameters();
 
@@ -75,12 +77,30 @@ namespace cellmech::particles
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
+  /// How a case relaxes the cell it built (entries of the case's `Relaxation` subsection): the
+  /// as-built ACP bonds shrink at `shrink_rate` until the network has contracted (then the
+  /// membrane is linked to it, see assembly_step), under a Langevin friction that damps the
+  /// energy this releases (LangevinThermostat; the case switches it off after the relaxation).
+  struct CellAssemblyParameters
+  {
+    double shrink_rate = 0;  ///< length/step; 0: the ACP bonds keep their built length
+    double friction    = 10; ///< mass/time; 0: no damping
+
+    /// Declares "Rest length shrink rate" and "Friction" in the current subsection.
+    static void
+    declare_parameters(dealii::ParameterHandler &prm, const std::string &shrink_rate_default);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
   struct WholeCell
   {
-    MembraneMesh                              mesh;
-    std::optional<cytoskeleton::Network>      network;
-    std::vector<std::array<std::uint32_t, 2>> links; ///< (membrane id, bead id) as built
-    double                                    mean_edge_length = 0;
+    MembraneMesh                         mesh;
+    std::optional<cytoskeleton::Network> network;
+    /// (membrane id, bead id): as built, or as made after the contraction (then empty before it).
+    std::vector<std::array<std::uint32_t, 2>> links;
+    bool   linked           = false; ///< the links exist (set by install() and assembly_step())
+    double mean_edge_length = 0;
 
     // Set by install(); owned by the engine.
     MembraneWlcPow             *wlc        = nullptr;
@@ -118,6 +138,30 @@ namespace cellmech::particles
   /// engine (call before Engine::setup()).
   void
   install(WholeCell &cell, Engine &engine, const WholeCellParameters &parameters);
+
+  /// One step of the cell's assembly, called before each step of a relaxation: the as-built ACP
+  /// bonds shrink by `shrink_rate` towards the ACP rest length; once none is above it, the
+  /// membrane is linked to the network at the current positions (force-free) if the scene
+  /// deferred the links (`Cytoskeleton/Link after contraction`). Returns true once the cell is
+  /// contracted and linked (always for a bare membrane).
+  bool
+  assembly_step(WholeCell                 &cell,
+                const ParticleSystem      &system,
+                const WholeCellParameters &parameters,
+                double                     shrink_rate);
+
+  /// Species mask of the cell's own species (membrane, actin, acp) in `species`.
+  std::vector<bool>
+  whole_cell_mask(const SpeciesTable &species);
+
+  /// Add the relaxation's Langevin damping of the cell's particles to the engine (nullptr when
+  /// `friction` is 0); the caller switches it off with set_friction(0) when the relaxation ends.
+  LangevinThermostat *
+  add_relaxation_damping(Engine &engine, const SpeciesTable &species, double friction, double kBT);
+
+  /// Add cell.links to the link term at their current lengths (force-free).
+  void
+  add_links_at_current_length(WholeCell &cell, const ParticleSystem &system);
 
   /// Centre of mass (unwrapped positions are not needed: the cell scenes are open boxes).
   Eigen::Vector3d

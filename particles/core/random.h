@@ -33,6 +33,7 @@ namespace cellmech::particles
     binding        = 2,
     unbinding      = 3,
     filament_bonds = 4,
+    langevin       = 5,
     user           = 16 ///< first stream free for tests and new terms
   };
 

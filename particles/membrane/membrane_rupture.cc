@@ -1,5 +1,6 @@
 #include "particles/membrane/membrane_rupture.h"
 
+#include <sstream>
 #include <stdexcept>
 
 namespace cellmech::particles
@@ -48,6 +49,21 @@ namespace cellmech::particles
       if (viscous)
         viscous->remove_bond(broken[e].id_a, broken[e].id_b);
     wlc.remove_bonds([&](std::size_t k) { return breaks[k] != 0; });
+  }
+
+  std::string
+  MembraneRupture::describe_first() const
+  {
+    if (broken.empty())
+      return {};
+    const Event       &e = broken.front();
+    std::ostringstream out;
+    out << "bond " << e.id_a << "-" << e.id_b << " (length " << e.length << " > " << prm.threshold
+        << " l0) at (" << e.position[0] << ", " << e.position[1] << ", " << e.position[2]
+        << "), step " << e.step << ", t = " << e.time;
+    if (broken.size() > 1)
+      out << "; " << broken.size() << " bonds broken in all";
+    return out.str();
   }
 
   void

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 namespace cellmech::particles
@@ -68,6 +69,10 @@ namespace cellmech::particles
     {
       return broken.size();
     }
+    /// "bond 12-40 (length 1.71 > 1.58 = 2 l0) at (x, y, z), step 6138, t = 3.07" for the first
+    /// break, so a failure says what broke, where and when; empty while nothing broke.
+    std::string
+    describe_first() const;
     /// A bond broke and the scene asked to stop there.
     bool
     stop_requested() const

@@ -167,3 +167,18 @@ TEST(ContactPoint, DetectionThenFitRecoversTheModulus)
   EXPECT_NEAR(fit.young_modulus_two_point, 12.0, 1e-9);
   EXPECT_NEAR(fit.young_modulus, 12.0, 0.03 * 12.0); // depth 0.005 too small: ~ +2 %
 }
+
+TEST(SneddonFit, TwoPointIsNotANumberWhenTheForceDoesNotGrow)
+{
+  // A flat, noisy force (a probe that slips past the cell) has a least-squares E but no
+  // two-point one; negative single samples at the window's ends no longer stop the fit.
+  std::vector<double> depth, force;
+  for (int k = 0; k <= 100; ++k)
+    {
+      depth.push_back(0.01 * k);
+      force.push_back(k % 2 ? 0.05 : -0.03);
+    }
+  const auto fit = fit_sneddon_cone(depth, force, alpha, nu, 0.4, 0.8);
+  EXPECT_TRUE(std::isnan(fit.young_modulus_two_point));
+  EXPECT_TRUE(std::isfinite(fit.young_modulus));
+}

@@ -8,6 +8,7 @@
 #include "particles/builders/substrate.h"
 #include "particles/builders/whole_cell.h"
 #include "particles/core/parameter_error.h"
+#include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_rupture.h"
@@ -220,6 +221,67 @@ TEST(WholeCell, SmallCellBuildsInstallsAndRuns)
     engine.step();
   EXPECT_EQ(cell.rupture->count(), 0u);
   EXPECT_LT((centroid(system, cell.membrane_ids()) - p.centre).norm(), 0.2);
+}
+
+TEST(WholeCell, DeferredLinksFormForceFreeOnceTheNetworkHasContracted)
+{
+  SpeciesTable s;
+  s.add("membrane", 1.0);
+  s.add("actin", 1.0);
+  s.add("acp", 1.0);
+  ParticleSystem      system(s);
+  WholeCellParameters p;
+  p.radius                 = 3.0;
+  p.vertices               = 200;
+  p.network.n_beads        = 120;
+  p.network.n_acps         = 40;
+  p.centre                 = Eigen::Vector3d(5, 5, 5);
+  p.link_reach             = 1.5;
+  p.link_after_contraction = true;
+  WholeCell          cell  = build_whole_cell(system, p);
+  Engine::Parameters ep;
+  ep.time_step = 5e-4;
+  Engine                       engine(system, Box({{10, 10, 10}}, {{false, false, false}}), ep);
+  std::vector<DpdCoefficients> table(9, DpdCoefficients{100, 45, 0.5});
+  for (std::size_t a = 1; a < 3; ++a)
+    for (std::size_t b = 1; b < 3; ++b)
+      table[a * 3 + b] = DpdCoefficients{100, 65, 0.25};
+  engine.add_force_term(std::make_unique<PairDpd>(1.0, 3, table));
+  install(cell, engine, p);
+  EXPECT_FALSE(cell.linked);
+  EXPECT_EQ(cell.link_bonds->bonds().size(), 0u);
+  engine.setup();
+  double longest = 0;
+  for (std::size_t k = 0; k < cell.acp_bonds->bonds().size(); ++k)
+    longest = std::max(longest, cell.acp_bonds->rest_length(k));
+  const double rate  = 1e-3;
+  int          steps = 0;
+  while (!assembly_step(cell, system, p, rate) && steps < 5000)
+    {
+      EXPECT_FALSE(cell.linked);
+      engine.step();
+      ++steps;
+    }
+  ASSERT_TRUE(cell.linked);
+  // The call that brought the longest ACP bond to the rest length (it shrinks `rate` per call)
+  // made the links.
+  EXPECT_EQ(steps + 1,
+            static_cast<int>(std::ceil((longest - p.network.acp_rest_length) / rate - 1e-9)));
+  for (std::size_t k = 0; k < cell.acp_bonds->bonds().size(); ++k)
+    EXPECT_EQ(cell.acp_bonds->rest_length(k), p.network.acp_rest_length);
+  ASSERT_EQ(cell.link_bonds->bonds().size(), cell.links.size());
+  std::cout << "deferred links: " << cell.links.size() << " after " << steps << " steps\n";
+  for (std::size_t k = 0; k < cell.links.size(); ++k)
+    {
+      const auto   a = system.index(cell.links[k][0]), b = system.index(cell.links[k][1]);
+      const double r = std::sqrt(std::pow(system.x[a] - system.x[b], 2) +
+                                 std::pow(system.y[a] - system.y[b], 2) +
+                                 std::pow(system.z[a] - system.z[b], 2));
+      EXPECT_DOUBLE_EQ(cell.link_bonds->rest_length(k), r); // force-free when made
+      EXPECT_LT(r, p.link_reach);
+    }
+  // Without a shrink the cell is assembled at once.
+  EXPECT_TRUE(assembly_step(cell, system, p, 0.0));
 }
 
 TEST(WholeCell, ParametersCheckLmaxAgainstTheRestLength)
