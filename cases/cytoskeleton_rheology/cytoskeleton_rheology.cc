@@ -46,6 +46,12 @@ namespace cellmech
     }
   } // namespace
 
+  /// [force] Confining force on fluid particles that enter a plate's height range (Driving =
+  /// plates, Material = fluid): stops a particle of thermal energy within kBT / 100 = 0.01, holds
+  /// the fluid's pressure (~24) with a layer of 0.24 / 3 = 0.08 inside the plate, and changes a
+  /// velocity by 100 dt per step (0.05 at dt = 5e-4).
+  constexpr double fluid_wall_force = 100;
+
   class CytoskeletonRheology : public Experiment
   {
   public:
@@ -72,6 +78,7 @@ namespace cellmech
     std::vector<double>           frequencies;
     rheology::OscillationProtocol protocol;
     double                        immobilized = 0.05;
+    bool                          plates      = false;
     analysis::Units               units;
   };
 
@@ -156,7 +163,18 @@ namespace cellmech
                       "0.05",
                       Double(0.0, 0.5),
                       "[-] Particles in this bottom fraction of the height are held fixed "
-                      "(paper: 5 %).");
+                      "(paper: 5 %). With plates: the bottom plate is this fraction of the "
+                      "height, the top plate as much at the top.");
+    prm.declare_entry("Driving",
+                      "lees-edwards",
+                      Selection("lees-edwards|plates"),
+                      "lees-edwards: the Lees-Edwards boundary of the periodic box shears the "
+                      "sample, the immobilized bottom slab and its sliding image act as the "
+                      "plates, stress from the virial. plates: after the relaxation the sample "
+                      "is cut into a slab (box open in y, the bonds across the y boundary "
+                      "removed), its bottom fraction a fixed rigid plate, its top fraction a "
+                      "rigid plate moved along x by H gamma(t) (H: distance of the plates' mean "
+                      "heights); stress = -(x-force on the top plate) / (L_x L_z).");
     prm.leave_subsection();
 
     Engine::Parameters::declare_parameters(prm);
@@ -216,7 +234,10 @@ namespace cellmech
     protocol.samples_per_cycle = prm.get_integer("Samples per cycle");
     protocol.ramp_cycles       = prm.get_integer("Ramp cycles");
     immobilized                = prm.get_double("Immobilized fraction");
+    plates                     = prm.get("Driving") == "plates";
     prm.leave_subsection();
+    if (plates && !(immobilized > 0))
+      throw InputError("Rheology/Immobilized fraction: the plates need a positive fraction");
     if (protocol.ramp_cycles > protocol.discard_cycles)
       throw InputError("Rheology/Ramp cycles: must not exceed Rheology/Discarded cycles (" +
                        std::to_string(protocol.discard_cycles) + ")");
@@ -351,9 +372,38 @@ namespace cellmech
             context.results.set_result("relaxed_largest_cluster_fraction",
                                        c.largest_cluster_fraction);
           }
-        const auto fixed        = rheology::immobilize_bottom(system, immobilized, L);
-        protocol.profile_origin = fixed.empty() ? 0.5 * L : 0.0;
-        context.results.set_result("immobilized_particles", static_cast<double>(fixed.size()));
+        rheology::ShearPlates shear_plates;
+        if (plates)
+          {
+            // A fluid streams through a plate of its own frozen particles: confining walls.
+            shear_plates =
+                rheology::make_shear_plates(eng, immobilized, fluid ? fluid_wall_force : 0.0);
+            protocol.plates = &shear_plates;
+            auto &r         = context.results;
+            r.set_result("immobilized_particles",
+                         static_cast<double>(shear_plates.bottom_ids.size()));
+            r.set_result("top_plate_particles", static_cast<double>(shear_plates.top_ids.size()));
+            r.set_result("plate_gap", shear_plates.gap);
+            r.set_result("cut_bonds", static_cast<double>(shear_plates.cut_bonds));
+            r.set_result("cut_angles", static_cast<double>(shear_plates.cut_angles));
+            r.set_result("cut_dihedrals", static_cast<double>(shear_plates.cut_dihedrals));
+            r.set_result("cut_tuples_with_free_members",
+                         static_cast<double>(shear_plates.cut_with_free_members));
+            std::ostringstream line;
+            line << "plates: " << shear_plates.bottom_ids.size() << " + "
+                 << shear_plates.top_ids.size() << " particles, gap H = " << shear_plates.gap
+                 << "; cut across y: " << shear_plates.cut_bonds << " bonds, "
+                 << shear_plates.cut_angles << " angles, " << shear_plates.cut_dihedrals
+                 << " dihedrals (" << shear_plates.cut_with_free_members
+                 << " with a member between the plates)";
+            context.results.add_headline(line.str());
+          }
+        else
+          {
+            const auto fixed        = rheology::immobilize_bottom(system, immobilized, L);
+            protocol.profile_origin = fixed.empty() ? 0.5 * L : 0.0;
+            context.results.set_result("immobilized_particles", static_cast<double>(fixed.size()));
+          }
 
         CsvTable stress_csv = context.results.open_csv(
             "stress.csv", {"frequency", "time", "strain", "stress", "stress_fit"});
@@ -405,6 +455,7 @@ namespace cellmech
           }
         stress_csv.close();
         moduli_csv.close();
+        protocol.plates = nullptr;
 
         const auto spectrum = rheology::analyse_spectrum(results);
         context.results.set_result(

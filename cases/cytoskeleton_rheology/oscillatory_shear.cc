@@ -1,5 +1,11 @@
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 
+#include "particles/core/region.h"
+#include "particles/cytoskeleton/angle_harmonic.h"
+#include "particles/cytoskeleton/bond_harmonic.h"
+#include "particles/cytoskeleton/dihedral_torsion.h"
+#include "particles/forces/external_field.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -10,6 +16,105 @@
 namespace cellmech::rheology
 {
   using namespace cellmech::particles;
+
+  ShearPlates
+  make_shear_plates(Engine &engine, double fraction, double wall_force)
+  {
+    if (!(fraction > 0 && fraction < 0.5))
+      throw std::invalid_argument("shear plates: the plate fraction must lie in (0, 0.5)");
+    ParticleSystem &system = engine.system();
+    const auto      L      = engine.box().lengths();
+    const double    height = L[1];
+    const double    y_low = fraction * height, y_high = (1 - fraction) * height;
+    ShearPlates     plates;
+    plates.area = L[0] * L[2];
+
+    // The cut: a tuple whose members lie on both sides of the periodic y boundary would, in the
+    // open box, join the bottom to the top of the slab across the whole height.
+    const auto in_plate = [&](double y) { return y < y_low || y >= y_high; };
+    const auto crosses  = [&](const auto &ids) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      bool   free_member = false;
+      for (const auto id : ids)
+        {
+          const double y = system.y[system.index(id)];
+          lo             = std::min(lo, y);
+          hi             = std::max(hi, y);
+          free_member    = free_member || !in_plate(y);
+        }
+      const bool crossing = hi - lo > 0.5 * height;
+      if (crossing && free_member)
+        ++plates.cut_with_free_members;
+      return crossing;
+    };
+    for (const auto &term : engine.force_terms())
+      {
+        if (auto *b = dynamic_cast<cytoskeleton::BondHarmonic *>(term.get()))
+          plates.cut_bonds +=
+              b->remove_bonds_if([&](std::size_t k) { return crosses(b->bonds().ids(k)); });
+        else if (auto *a = dynamic_cast<cytoskeleton::AngleHarmonic *>(term.get()))
+          plates.cut_angles +=
+              a->remove_angles_if([&](std::size_t k) { return crosses(a->angles().ids(k)); });
+        else if (auto *d = dynamic_cast<cytoskeleton::DihedralTorsion *>(term.get()))
+          plates.cut_dihedrals +=
+              d->remove_dihedrals_if([&](std::size_t k) { return crosses(d->dihedrals().ids(k)); });
+      }
+    const auto &periodic = engine.box().periodic();
+    engine.box()         = Box(L, {{periodic[0], false, periodic[2]}});
+
+    double bottom_sum = 0, top_sum = 0;
+    for (std::size_t i = 0; i < system.size(); ++i)
+      if (system.y[i] < y_low)
+        {
+          plates.bottom_ids.push_back(system.id[i]);
+          bottom_sum += system.y[i];
+        }
+      else if (system.y[i] >= y_high)
+        {
+          plates.top_ids.push_back(system.id[i]);
+          top_sum += system.y[i];
+        }
+    if (plates.bottom_ids.empty() || plates.top_ids.empty())
+      throw std::invalid_argument("shear plates: a plate would hold no particle (fraction too "
+                                  "small for the sample)");
+    plates.bottom_height = bottom_sum / static_cast<double>(plates.bottom_ids.size());
+    plates.top_height    = top_sum / static_cast<double>(plates.top_ids.size());
+    plates.gap           = plates.top_height - plates.bottom_height;
+    engine.add_rigid_body(RigidBody("bottom plate",
+                                    plates.bottom_ids,
+                                    system,
+                                    PrescribedMotion::fixed(),
+                                    Eigen::Vector3d(0.5 * L[0], plates.bottom_height, 0.5 * L[2])));
+    plates.bottom_body = engine.rigid_bodies().size() - 1;
+    engine.add_rigid_body(RigidBody("top plate",
+                                    plates.top_ids,
+                                    system,
+                                    PrescribedMotion::fixed(),
+                                    Eigen::Vector3d(0.5 * L[0], plates.top_height, 0.5 * L[2])));
+    plates.top_body = engine.rigid_bodies().size() - 1;
+
+    if (wall_force > 0)
+      {
+        const std::vector<bool> all(system.species_table().size(), true);
+        const double            far = 1e9;
+        engine.add_force_term(std::make_unique<ExternalField>(
+            all,
+            Region::block(Eigen::Vector3d(-far, -far, -far), Eigen::Vector3d(far, y_low, far)),
+            ExternalField::Shape::uniform,
+            Eigen::Vector3d(0, wall_force, 0),
+            Eigen::Vector3d::UnitY(),
+            0.0));
+        engine.add_force_term(std::make_unique<ExternalField>(
+            all,
+            Region::block(Eigen::Vector3d(-far, y_high, -far), Eigen::Vector3d(far, far, far)),
+            ExternalField::Shape::uniform,
+            Eigen::Vector3d(0, -wall_force, 0),
+            Eigen::Vector3d::UnitY(),
+            0.0));
+      }
+    engine.setup();
+    return plates;
+  }
 
   std::vector<std::uint32_t>
   immobilize_bottom(ParticleSystem &system, double fraction, double height)
@@ -58,35 +163,98 @@ namespace cellmech::rheology
       return protocol.strain_amplitude * envelope;
     };
 
-    ParticleSystem &system = engine.system();
-    system.time            = 0;
-    engine.box().set_lees_edwards(LeesEdwardsMode::oscillatory, 0, amplitude(0), frequency);
+    ParticleSystem    &system = engine.system();
+    const ShearPlates *plates = protocol.plates;
+    const double       omega  = 2 * M_PI * frequency;
+    system.time               = 0;
+    if (plates)
+      {
+        // The top plate's path: gap * gamma(t) along x, the ramps included, held at its last
+        // point (zero displacement after the stop ramp) once the run is over.
+        const double spacing = 1.0 / (frequency * protocol.plate_path_points_per_cycle);
+        const auto   n_points =
+            static_cast<std::size_t>(std::ceil(static_cast<double>(total) * dt / spacing)) + 2;
+        std::vector<double>          times;
+        std::vector<Eigen::Vector3d> points;
+        times.reserve(n_points);
+        points.reserve(n_points);
+        for (std::size_t k = 0; k < n_points; ++k)
+          {
+            const double t = static_cast<double>(k) * spacing;
+            times.push_back(t);
+            points.emplace_back(plates->gap * amplitude(t) * std::sin(omega * t), 0.0, 0.0);
+          }
+        auto            &bodies = engine.rigid_bodies();
+        const RigidBody &top    = bodies.at(plates->top_body);
+        const auto      &L      = engine.box().lengths();
+        RigidBody        driven_plate(top.name(),
+                               top.members(),
+                               system,
+                               PrescribedMotion::path(std::move(times), std::move(points)),
+                               Eigen::Vector3d(0.5 * L[0], plates->top_height, 0.5 * L[2]),
+                               0.0);
+        bodies[plates->top_body] = std::move(driven_plate);
+      }
+    else
+      engine.box().set_lees_edwards(LeesEdwardsMode::oscillatory, 0, amplitude(0), frequency);
     engine.setup();
 
     FrequencyResult r;
-    r.frequency         = frequency;
-    const double volume = engine.box().volume();
+    r.frequency          = frequency;
+    const double volume  = engine.box().volume();
+    const double at_rest = plates ? plates->bottom_height : protocol.profile_origin;
     Observables  obs;
     double       temperature_sum = 0;
+    // Plates: the top plate's x-force of every step since the last sample, and their times.
+    double       force_sum = 0, time_sum = 0;
+    unsigned int summed = 0;
     for (unsigned long long s = 1; s <= total; ++s)
       {
         // The amplitude of this step at its midpoint (the box is read at both ends of it).
-        engine.box().set_lees_edwards(
-            LeesEdwardsMode::oscillatory, 0, amplitude(system.time + 0.5 * dt), frequency);
+        if (!plates)
+          engine.box().set_lees_edwards(
+              LeesEdwardsMode::oscillatory, 0, amplitude(system.time + 0.5 * dt), frequency);
         const bool sample = s <= driven && s % static_cast<unsigned long long>(sample_every) == 0;
-        engine.step(sample ? &obs : nullptr);
-        if (sample && system.time >= t_fit)
+        engine.step(sample && !plates ? &obs : nullptr);
+        if (plates)
           {
-            r.time.push_back(system.time);
-            r.strain.push_back(engine.box().shear_strain(system.time));
-            r.stress.push_back(-obs.total.pressure_tensor(volume)[3]);
-            const double rate = engine.box().shear_strain_rate(system.time);
-            double       ekin = 0;
-            std::size_t  n    = 0;
+            force_sum += engine.rigid_bodies()[plates->top_body].force()[0];
+            time_sum += system.time;
+            ++summed;
+          }
+        if (!sample)
+          {
+            if (on_step)
+              on_step(s, total);
+            continue;
+          }
+        double t = system.time, strain = 0, stress = 0, rate = 0;
+        if (plates)
+          {
+            t         = time_sum / summed;
+            strain    = engine.rigid_bodies()[plates->top_body].displacement(t)[0] / plates->gap;
+            stress    = -force_sum / summed / plates->area;
+            rate      = amplitude(t) * omega * std::cos(omega * t);
+            force_sum = time_sum = 0;
+            summed               = 0;
+          }
+        else
+          {
+            strain = engine.box().shear_strain(t);
+            stress = -obs.total.pressure_tensor(volume)[3];
+            rate   = engine.box().shear_strain_rate(t);
+          }
+        if (t >= t_fit)
+          {
+            r.time.push_back(t);
+            r.strain.push_back(strain);
+            r.stress.push_back(stress);
+            double      ekin = 0;
+            std::size_t n    = 0;
             for (std::size_t i = 0; i < system.size(); ++i)
               if (system.mobility[i] == Mobility::dynamic)
                 {
-                  const double ux = system.vx[i] - rate * (system.y[i] - protocol.profile_origin);
+                  const double ux = system.vx[i] - rate * (system.y[i] - at_rest);
                   ekin += (ux * ux + system.vy[i] * system.vy[i] + system.vz[i] * system.vz[i]) /
                           system.inverse_mass(i);
                   ++n;
@@ -100,10 +268,12 @@ namespace cellmech::rheology
     if (r.time.size() < 8)
       throw std::invalid_argument("oscillatory shear: fewer than 8 samples in the fitted cycles");
     r.temperature = temperature_sum / r.time.size();
-    r.fit         = analysis::fit_sinusoid(r.time, r.stress, 2 * M_PI * frequency, true);
+    r.fit         = analysis::fit_sinusoid(r.time, r.stress, omega, true);
     r.modulus     = analysis::complex_modulus(r.fit, protocol.strain_amplitude);
-    // Leave the box at rest for whatever follows.
-    engine.box().set_lees_edwards(LeesEdwardsMode::none, 0, 0, 0);
+    // Leave the box at rest for whatever follows (the top plate is at the end of its path, at
+    // rest).
+    if (!plates)
+      engine.box().set_lees_edwards(LeesEdwardsMode::none, 0, 0, 0);
     return r;
   }
 

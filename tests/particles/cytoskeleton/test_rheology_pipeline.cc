@@ -3,7 +3,9 @@
 // gamma = 4.5, rho = 3, kBT = 1) sheared the same way gives G' ~ 0 and G'' = 2 pi f eta with the
 // engine's Lees-Edwards viscosity eta = 0.871 +- 0.016 (docs/validation.md); (3) the network:
 // G' > 0 and G' > G'' at low frequency, and 10 stable cycles at the highest frequency of the
-// default scene.
+// default scene; (4) the same driven by two plates (Rheology/Driving = plates): the network
+// elastic at a frequency low enough for the plate force to be quasi-static, and the DPD fluid
+// between plates viscous with the oscillatory Couette solution.
 
 #include "cases/analysis/sinusoid_fit.h"
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
@@ -16,6 +18,8 @@
 #include <omp.h>
 
 #include <cmath>
+#include <complex>
+#include <cstdlib>
 #include <random>
 
 using namespace cellmech;
@@ -202,4 +206,112 @@ TEST(RheologyPipeline, Table1NetworkIsStableInRelaxationAndAtTheHighestFrequency
             << " steps\n";
   EXPECT_TRUE(std::isfinite(r.modulus.magnitude));
   EXPECT_EQ(r.steps, 11u * 250u);
+}
+
+TEST(RheologyPipeline, NetworkBetweenPlatesIsElasticAtLowFrequency)
+{
+  // Rheology/Driving = plates: the relaxed network of the elastic test above cut into a slab, the
+  // bottom 5 % a fixed plate, the top 5 % a plate driven along x by H gamma(t); the stress is the
+  // top plate's x-force over its area. Unlike the volume-averaged virial of Lees-Edwards, the
+  // plate force carries the sample's inertia: for a linear medium of density rho between plates H
+  // apart the plate measures G* q cot(q), q = omega H sqrt(rho / G*) (a standing shear wave),
+  // which is G* only while q << 1. Here (rho = 1240 / 716 = 1.73, H = 8.49, G' ~ 124: shear-wave
+  // speed 8.5) f = 2 gives q = 12.6 and measured G' = -581, G'' = 1047 (a wave, not the
+  // material); f = 0.2 (q = 1.26, q cot q = 0.41) gave G' = 75 +- 16; f = 0.1 (q = 0.63,
+  // q cot q = 0.86) is low enough. 4 cycles (the first the ramp, 2 fitted) keep it under a minute.
+  SingleThread one_thread;
+  BoxNetwork   net(900, 340, 4000);
+  // The fixture immobilized the bottom slab for Lees-Edwards; the plates take those particles
+  // over (the same bottom 5 %), so free them first.
+  for (std::size_t i = 0; i < net.system.size(); ++i)
+    net.system.set_mobility(static_cast<std::uint32_t>(i), Mobility::dynamic);
+  const auto plates = rheology::make_shear_plates(*net.engine, 0.05);
+  std::cout << "plates: " << plates.bottom_ids.size() << " + " << plates.top_ids.size()
+            << " particles, H = " << plates.gap << " (box " << net.L << "), cut "
+            << plates.cut_bonds << " bonds, " << plates.cut_angles << " angles, "
+            << plates.cut_dihedrals << " dihedrals, " << plates.cut_with_free_members
+            << " of them with a free member\n";
+  EXPECT_FALSE(net.engine->box().periodic()[1]);
+  EXPECT_TRUE(net.engine->box().periodic()[0] && net.engine->box().periodic()[2]);
+  EXPECT_GT(plates.bottom_ids.size(), 10u);
+  EXPECT_GT(plates.top_ids.size(), 10u);
+  // The plates' mean heights lie about 2.5 % of L inside each face.
+  EXPECT_NEAR(plates.gap, 0.95 * net.L, 0.03 * net.L);
+  rheology::OscillationProtocol protocol; // gamma0 = 2 %, 1 ramp cycle, 2 discarded
+  protocol.cycles  = 4;
+  protocol.plates  = &plates;
+  const double f   = 0.1;
+  const auto   low = rheology::run_frequency(*net.engine, f, protocol);
+  std::cout << "plates, network f = " << f << ": G' = " << low.modulus.storage << " +- "
+            << low.modulus.storage_stderr << ", G'' = " << low.modulus.loss << " +- "
+            << low.modulus.loss_stderr << ", T = " << low.temperature << " after " << low.steps
+            << " steps\n";
+  // The imposed strain is what the fit assumes: gamma0 sin(2 pi f t) between the plates (the
+  // piecewise-linear path deviates by at most gamma0 (2 pi / 200)^2 / 8 = 2.5e-6).
+  ASSERT_FALSE(low.time.empty());
+  for (std::size_t k = 0; k < low.time.size(); k += 97)
+    EXPECT_NEAR(low.strain[k], 0.02 * std::sin(2 * M_PI * f * low.time[k]), 1e-5);
+  EXPECT_GT(low.modulus.storage, 3 * low.modulus.storage_stderr);
+  EXPECT_GT(low.modulus.storage, low.modulus.loss);
+}
+
+TEST(RheologyPipeline, DpdFluidBetweenPlatesIsViscous)
+{
+  // The plates on a DPD fluid (a = 25, gamma = 4.5, rho = 3, kBT = 1, rc = 1; eta = 0.85, Backer
+  // et al. 2005): G'' = 2 pi f eta and G' = 0 in the quasi-static limit. Geometry: 5 x 4 x 5,
+  // plates 1.0 thick (a quarter of the height each: a plate thinner than the cutoff lets the fluid
+  // slip; with 0.5-thick plates G'' came out 12-13 % low), H = 2.99. The plates are porous to the
+  // fluid (frozen fluid particles): a confining force of 100 on the dynamic particles inside the
+  // plates keeps the fluid in the gap. The plate force carries the fluid's inertia: the exact
+  // oscillatory Couette solution is G* = i omega eta kH coth(kH), k = sqrt(i omega / nu),
+  // G' = -omega eta r / 3 and G'' = omega eta (1 + r^2 / 45) to leading order in
+  // r = omega H^2 / nu; f = 0.0015 gives r = 0.30, so G' = -0.1 of G''. A Newtonian fluid is
+  // linear at any strain, so gamma0 sets the strain-rate amplitude to 0.25 (the Lees-Edwards
+  // validation measured eta at 0.2 and 0.3) and the stress far above the plate-force noise.
+  SingleThread one_thread;
+  SpeciesTable species;
+  species.add("fluid", 1.0);
+  ParticleSystem system(species);
+  const double   Lx = 5, Ly = 4, rho = 3;
+  fill_block(system, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d(Lx, Ly, Lx), rho, 1.0, 5);
+  Engine::Parameters ep;
+  ep.time_step = 0.02;
+  ep.seed      = 5;
+  Engine engine(system, Box({{Lx, Ly, Lx}}, {{true, true, true}}), ep);
+  engine.add_force_term(
+      std::make_unique<PairDpd>(1.0, 1, std::vector<DpdCoefficients>{{25.0, 4.5, 1.0}}));
+  engine.setup();
+  for (int s = 0; s < 200; ++s)
+    engine.step();
+  const auto plates = rheology::make_shear_plates(engine, 1.0 / Ly, 100.0);
+  for (int s = 0; s < 200; ++s)
+    engine.step();
+  const double                  f = 0.0015, omega = 2 * M_PI * f;
+  rheology::OscillationProtocol protocol;
+  protocol.strain_amplitude      = 0.25 / omega;
+  protocol.cycles                = 6;
+  protocol.discard_cycles        = 2;
+  protocol.plates                = &plates;
+  const auto                 r   = rheology::run_frequency(engine, f, protocol);
+  const double               eta = 0.85, nu = eta / rho, H = plates.gap;
+  const std::complex<double> k = std::sqrt(std::complex<double>(0, omega / nu));
+  const std::complex<double> couette =
+      std::complex<double>(0, omega * eta) * k * H / std::tanh(k * H);
+  const double expected = omega * eta;
+  std::cout << "fluid between plates: " << plates.bottom_ids.size() << " + "
+            << plates.top_ids.size() << " particles, H = " << H << ", f = " << f
+            << ", omega H^2 / nu = " << omega * H * H / nu << ": G' = " << r.modulus.storage
+            << " +- " << r.modulus.storage_stderr << ", G'' = " << r.modulus.loss << " +- "
+            << r.modulus.loss_stderr << " (2 pi f eta = " << expected
+            << "; Couette G' = " << couette.real() << ", G'' = " << couette.imag()
+            << "), G''/(2 pi f eta) = " << r.modulus.loss / expected << ", T = " << r.temperature
+            << '\n';
+  // 15 %: the fit's standard error is 3.6 % here; where the plate's no-slip plane lies relative
+  // to its mean height is not set by the construction (1.0-thick plates measured -5 %, 0.5-thick
+  // ones -12 %: the fluid slips at a thin frozen plate); eta = 0.85 vs this engine's
+  // Lees-Edwards 0.845-0.871 (docs/validation.md): 2.5 %.
+  EXPECT_NEAR(r.modulus.loss, expected, 0.15 * expected);
+  // G' about 0: the Couette inertia G' = -0.1 G'' within 4 standard errors, and small.
+  EXPECT_NEAR(r.modulus.storage, couette.real(), 4 * r.modulus.storage_stderr);
+  EXPECT_LT(std::abs(r.modulus.storage), 0.2 * r.modulus.loss);
 }
