@@ -215,7 +215,7 @@ TEST(RheologyPipeline, NetworkBetweenPlatesIsElasticAtLowFrequency)
   // top plate's x-force over its area. Unlike the volume-averaged virial of Lees-Edwards, the
   // plate force carries the sample's inertia: for a linear medium of density rho between plates H
   // apart the plate measures G* q cot(q), q = omega H sqrt(rho / G*) (a standing shear wave),
-  // which is G* only while q << 1. Here (rho = 1240 / 716 = 1.73, H = 8.49, G' ~ 124: shear-wave
+  // which is G* only while q << 1. Here (rho = 1240 / 716 = 1.73, H = 8.46, G' ~ 124: shear-wave
   // speed 8.5) f = 2 gives q = 12.6 and measured G' = -581, G'' = 1047 (a wave, not the
   // material); f = 0.2 (q = 1.26, q cot q = 0.41) gave G' = 75 +- 16; f = 0.1 (q = 0.63,
   // q cot q = 0.86) is low enough. 4 cycles (the first the ramp, 2 fitted) keep it under a minute.
