@@ -15,6 +15,7 @@ add_library(cellmech_particles
   forces/external_field.cc
   forces/force_term.cc
   forces/langevin_thermostat.cc
+  forces/suction_force.cc
   forces/pair_dpd.cc
   forces/pair_dpd_kernel_generic.cc
   forces/pair_dpd_kernel_avx512.cc

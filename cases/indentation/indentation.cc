@@ -139,7 +139,7 @@ namespace cellmech
     unsigned int        sample_interval = 50;
     // Relaxation plateau.
     unsigned int           relax_min = 2000, relax_max = 20000, relax_check = 500, relax_checks = 3;
-    double                 energy_tolerance = 1e-3, shape_tolerance = 1e-3;
+    double                 energy_tolerance = 1e-3, shape_tolerance = 1e-2;
     CellAssemblyParameters assembly;
     // Analysis.
     double                poisson = 0.5, window_min_um = 0.4, window_max_um = 0.8;
@@ -227,9 +227,11 @@ namespace cellmech
                       "[-] A check passes when the potential energy changed by less than this "
                       "fraction of its value since the last check...");
     prm.declare_entry("Shape tolerance",
-                      "1e-3",
+                      "1e-2",
                       Double(0.0),
-                      "[-] ...and the cell's height by less than this fraction.");
+                      "[-] ...and the cell's height by less than this fraction (the height is "
+                      "the membrane's z extent; its thermal noise on the default cell is about "
+                      "6e-3 of it).");
     CellAssemblyParameters::declare_parameters(prm, "0");
     prm.leave_subsection();
 
@@ -454,8 +456,9 @@ namespace cellmech
                << (plateau ? "plateau reached" : "NO plateau within Relaxation/Max steps")
                << " (energy and height changes below " << energy_tolerance << " and "
                << shape_tolerance << " for " << relax_checks << " checks of " << relax_check
-               << " steps); network contracted and " << wc.links.size()
-               << " membrane links made at step " << assembled_step;
+               << " steps); " << wc.links.size() << " membrane links";
+          if (assembly.shrink_rate > 0)
+            line << ", made when the network had contracted (step " << assembled_step << ")";
           context.results.add_headline(line.str());
         }
         if (wc.rupture->count() > 0)

@@ -1,15 +1,15 @@
 // Microinjection of the whole cell (paper sections 2.2.2 and 3.4, Figures 5-7): the cell between a
 // holding micropipette and an injection micropipette on the y axis (hollow cylinders of frozen
-// particles; the two pipettes do not interact, Table 2). Suction is a uniform force field on the
-// membrane particles in and just in front of the holding pipette's bore; the pressure of the scene
-// becomes a force per particle f = dP a_p, a_p = 4 pi R^2 / N_membrane the membrane area one
-// particle stands for (so the field's total force on a cap of the bore's cross-section is dP pi
-// R_p^2). Aspiration runs until the aspirated length stops changing; that state is saved and is
-// the strain reference. The injection pipette then moves towards the cell centre at constant speed
-// until a membrane bond exceeds the rupture threshold (2 l0); that state is saved too. Strain
-// (eqs 19-22) of the cytoskeleton particles by least squares over reference neighbours, polar
-// decomposition, normal strain along the injection direction; the section through the centre
-// gives the heat map and the histogram, compared with a reference histogram when one is given.
+// particles; the two pipettes do not interact, Table 2). Suction pulls the membrane particles in
+// and just in front of the holding pipette's bore along its axis with dP pi R_p^2 in all, shared
+// equally among them (particles/forces/suction_force.h: a force dP a_p on each would grow with
+// the aspirated tongue and never let it settle). Aspiration runs until the aspirated length stops
+// changing; that state is saved and is the strain reference. The injection pipette then moves
+// towards the cell centre at constant speed until a membrane bond exceeds the rupture threshold (2
+// l0); that state is saved too. Strain (eqs 19-22) of the cytoskeleton particles by least squares
+// over reference neighbours, polar decomposition, normal strain along the injection direction; the
+// section through the centre gives the heat map and the histogram, compared with a reference
+// histogram when one is given.
 
 #include "cases/analysis/deformation_gradient.h"
 #include "cases/analysis/histogram_metrics.h"
@@ -24,9 +24,9 @@
 #include "particles/builders/whole_cell.h"
 #include "particles/core/region.h"
 #include "particles/engine.h"
-#include "particles/forces/external_field.h"
 #include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
+#include "particles/forces/suction_force.h"
 #include "particles/membrane/membrane_rupture.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -82,7 +82,7 @@ namespace cellmech
     CellAssemblyParameters assembly;
     unsigned int           relax_steps = 1000, asp_min = 1000, asp_max = 10000, asp_check = 500,
                  asp_checks      = 3;
-    double       asp_tolerance   = 0.02;
+    double       asp_tolerance   = 0.05;
     unsigned int sample_interval = 100;
     // Strain analysis.
     double                strain_radius = 1.5, section_half = 1.0, high_strain = 0.1;
@@ -147,12 +147,13 @@ namespace cellmech
     prm.declare_entry("Pressure",
                       "1.0",
                       Double(0.0),
-                      "[kPa] Aspiration pressure dP (experiment: 0-3 kPa); force per membrane "
-                      "particle dP 4 pi R^2 / N_membrane.");
+                      "[kPa] Aspiration pressure dP (experiment: 0-3 kPa); total suction force "
+                      "dP pi R_p^2 (R_p the holding pipette's inner radius), shared by the "
+                      "membrane particles in the bore.");
     prm.declare_entry("Reach",
                       "1.0",
                       Double(0.0),
-                      "[length] The field also acts this far in front of the mouth.");
+                      "[length] The suction also pulls particles this far in front of the mouth.");
     prm.leave_subsection();
 
     prm.enter_subsection("Relaxation");
@@ -170,7 +171,7 @@ namespace cellmech
     prm.declare_entry("Check interval", "500", Integer(1), "[steps] Between plateau checks.");
     prm.declare_entry("Consecutive checks", "3", Integer(1), "[count] Checks in a row that pass.");
     prm.declare_entry("Length tolerance",
-                      "0.02",
+                      "0.05",
                       Double(0.0),
                       "[length] A check passes when the aspirated length changed less than this.");
     prm.leave_subsection();
@@ -332,15 +333,14 @@ namespace cellmech
     install(wc, eng, cell);
     LangevinThermostat *relaxation_damping =
         add_relaxation_damping(eng, species, assembly.friction, pair.kBT);
-    // Suction: f = dP a_p along the pipette axis, on membrane particles in the bore or within
-    // Reach of the mouth; switched on after the free relaxation (the field is built with its
-    // force then).
-    const double area_per_particle =
-        4 * M_PI * cell.radius * cell.radius / static_cast<double>(membrane_ids.size());
-    const double f_suction = units.from_pressure_Pa(pressure_kPa * 1e3) * area_per_particle;
-    context.results.set_result("suction_force_per_particle", f_suction);
-    context.results.set_result("suction_force_per_particle_pN", units.force_nN(f_suction) * 1e3);
-    std::size_t holding_body = 0, injection_body = 0;
+    // Suction: dP pi R_p^2 along the pipette axis, shared by the membrane particles in the bore or
+    // within Reach of the mouth; switched on after the free relaxation.
+    const double f_suction = units.from_pressure_Pa(pressure_kPa * 1e3) * M_PI *
+                             holding.inner_radius * holding.inner_radius;
+    context.results.set_result("suction_force_total", f_suction);
+    context.results.set_result("suction_force_total_nN", units.force_nN(f_suction));
+    SuctionForce *suction_term = nullptr;
+    std::size_t   holding_body = 0, injection_body = 0;
     if (holding_enabled)
       {
         eng.add_rigid_body(RigidBody(
@@ -410,20 +410,19 @@ namespace cellmech
           {
             std::vector<bool> mask(species.size(), false);
             mask[species.index("membrane")] = true;
-            eng.add_force_term(std::make_unique<ExternalField>(
-                mask,
-                Region::cylinder(holding.mouth - suction_reach * holding.axis,
-                                 holding.axis,
-                                 holding.inner_radius,
-                                 holding.length + suction_reach),
-                ExternalField::Shape::uniform,
-                f_suction * holding.axis,
-                holding.axis,
-                0.0));
+            auto term                       = std::make_unique<SuctionForce>(mask,
+                                                       holding.mouth,
+                                                       holding.axis,
+                                                       holding.inner_radius,
+                                                       holding.length,
+                                                       suction_reach,
+                                                       f_suction);
+            suction_term                    = term.get();
+            eng.add_force_term(std::move(term));
             eng.setup();
           }
-        CsvTable asp_csv =
-            context.results.open_csv("aspiration.csv", {"step", "time", "aspirated_length_um"});
+        CsvTable asp_csv = context.results.open_csv(
+            "aspiration.csv", {"step", "time", "aspirated_length_um", "particles_pulled"});
         double       last   = aspirated_length();
         unsigned int passed = 0, s = 0;
         bool         plateau = !suction;
@@ -436,7 +435,11 @@ namespace cellmech
                 context.progress.update(s + 1, system.time);
               }
             const double L = aspirated_length();
-            asp_csv.add_row({static_cast<double>(s), system.time, units.length_um(L)});
+            asp_csv.add_row(
+                {static_cast<double>(s),
+                 system.time,
+                 units.length_um(L),
+                 suction_term ? static_cast<double>(suction_term->particles_pulled()) : 0.0});
             passed = std::abs(L - last) < asp_tolerance ? passed + 1 : 0;
             last   = L;
             if (passed >= asp_checks && s >= asp_min)
@@ -473,13 +476,15 @@ namespace cellmech
         CsvTable inj_csv = context.results.open_csv(
             "injection.csv", {"time_s", "travel_um", "depth_um", "force_nN", "max_bond_stretch"});
         context.progress.begin_phase("injection", max_steps);
-        unsigned long long k       = 0;
-        double             sum     = 0;
-        bool               rupture = false;
+        unsigned long long k         = 0;
+        double             sum       = 0;
+        bool               rupture   = false;
+        double             max_force = 0, max_stretch = 0;
         for (k = 1; k <= max_steps; ++k)
           {
             eng.step();
-            sum += -eng.rigid_bodies()[injection_body].force().y();
+            // The cell pushes back along +y, against the motion: that is the injection force.
+            sum += eng.rigid_bodies()[injection_body].force().y();
             if (wc.rupture->stop_requested())
               {
                 rupture = true;
@@ -487,12 +492,15 @@ namespace cellmech
               }
             if (k % sample_interval == 0)
               {
-                const double travel = speed * (system.time - t0);
+                const double travel  = speed * (system.time - t0);
+                const double stretch = wc.rupture->max_stretch(system, eng.box(), system.time);
+                max_force            = std::max(max_force, sum / sample_interval);
+                max_stretch          = std::max(max_stretch, stretch);
                 inj_csv.add_row({units.time_seconds(system.time - t0),
                                  units.length_um(travel),
                                  units.length_um(travel - injection_gap),
                                  units.force_nN(sum / sample_interval),
-                                 0.0});
+                                 stretch});
                 sum = 0;
               }
             context.progress.update(k, system.time);
@@ -502,6 +510,8 @@ namespace cellmech
         steps += std::min(k, max_steps);
         const double travel = speed * (system.time - t0);
         context.results.set_result("ruptured", rupture ? 1.0 : 0.0);
+        context.results.set_result("max_injection_force_nN", units.force_nN(max_force));
+        context.results.set_result("max_bond_stretch_sampled", max_stretch);
         context.results.set_result("rupture_depth_um", units.length_um(travel - injection_gap));
         context.results.set_result("rupture_time_s", units.time_seconds(system.time - t0));
         context.results.set_result("injection_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);

@@ -1,5 +1,7 @@
 #include "particles/membrane/membrane_rupture.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,6 +51,21 @@ namespace cellmech::particles
       if (viscous)
         viscous->remove_bond(broken[e].id_a, broken[e].id_b);
     wlc.remove_bonds([&](std::size_t k) { return breaks[k] != 0; });
+  }
+
+  double
+  MembraneRupture::max_stretch(const ParticleSystem &s, const Box &box, double time) const
+  {
+    const auto &bonds   = wlc.bonds();
+    double      largest = 0;
+    for (std::size_t k = 0; k < bonds.size(); ++k)
+      {
+        const auto i = s.index(bonds.ids(k)[0]), j = s.index(bonds.ids(k)[1]);
+        double     dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j], dv = 0;
+        box.minimum_image(dx, dy, dz, dv, time);
+        largest = std::max(largest, std::sqrt(dx * dx + dy * dy + dz * dz) / wlc.constants(k).l0);
+      }
+    return largest;
   }
 
   std::string

@@ -73,6 +73,9 @@ namespace cellmech::particles
     /// break, so a failure says what broke, where and when; empty while nothing broke.
     std::string
     describe_first() const;
+    /// The largest l / l0 over the intact bonds now (the run stops at the threshold).
+    double
+    max_stretch(const ParticleSystem &system, const Box &box, double time) const;
     /// A bond broke and the scene asked to stop there.
     bool
     stop_requested() const
