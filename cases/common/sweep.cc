@@ -432,14 +432,11 @@ for curve in spec["curves"]:
               if (axis.path == path)
                 throw fail("'" + path + "' is varied twice (first on line " +
                            std::to_string(axis.line) + ")");
-            Axis                  axis{path, default_label(path), split(value, '|'), line};
-            std::set<std::string> seen;
+            Axis axis{path, default_label(path), split(value, '|'), line};
             for (const std::string &v : axis.values)
               {
                 if (v.empty())
                   throw fail("vary " + path + ": an empty value in '" + value + "'");
-                if (!seen.insert(v).second)
-                  throw fail("vary " + path + ": the value '" + v + "' appears twice");
               }
             sweep.axes.push_back(axis);
           }
@@ -479,7 +476,20 @@ for curve in spec["curves"]:
       throw fail("no 'scene = FILE' line");
     if (sweep.axes.empty())
       throw fail("no 'vary Section/Name = a | b | ...' line");
-    sweep.zip   = combine && *combine == "zip";
+    sweep.zip = combine && *combine == "zip";
+    // A value twice in one list repeats runs of a product; zipped lists may repeat values (an
+    // l_max paired with two bending stiffnesses), the combinations must differ (folder check).
+    if (!sweep.zip)
+      for (const Axis &axis : sweep.axes)
+        {
+          std::set<std::string> seen;
+          for (const std::string &v : axis.values)
+            if (!seen.insert(v).second)
+              throw InputError::at(label,
+                                   axis.line,
+                                   "",
+                                   "vary " + axis.path + ": the value '" + v + "' appears twice");
+        }
     sweep.scene = std::filesystem::path(*scene).is_absolute()
                       ? std::filesystem::path(*scene)
                       : (file.parent_path() / *scene).lexically_normal();

@@ -61,8 +61,9 @@ case $scenario in
     ;;
   zip)
     "$driver" sweep "$files/zip.sweep" --output out >stdout.txt 2>stderr.txt || fail "exit code $?"
-    csv_check out/sweep_results.csv '[r["run"] for r in rows] == ["radius_1__amplitude_3", "radius_2__amplitude_4"]'
+    csv_check out/sweep_results.csv '[r["run"] for r in rows] == ["radius_1__amplitude_3", "radius_2__amplitude_4", "radius_2__amplitude_5"]'
     csv_check out/sweep_results.csv 'abs(float(by_run["radius_2__amplitude_4"]["peak_force_nN"]) - 4) < 1e-12'
+    csv_check out/sweep_results.csv 'abs(float(by_run["radius_2__amplitude_5"]["peak_force_nN"]) - 5) < 1e-12'
     ;;
   failure_and_rerun)
     # One run fails: the other still runs, the sweep exits 3 with one line on stderr naming it.
