@@ -22,6 +22,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <memory>
 
 using namespace cellmech::particles;
 
@@ -173,21 +174,54 @@ TEST(Substrate, SlabBelowTheTopFace)
   EXPECT_EQ(error_path([&] { g.validate("Substrate/"); }), "Substrate/Layers");
 }
 
+namespace
+{
+  /// A small linked cell: R 3, 200 vertices, 120 beads, 40 ACPs, centred in a 10^3 box.
+  WholeCellParameters
+  small_cell_parameters()
+  {
+    WholeCellParameters p;
+    p.radius          = 3.0;
+    p.vertices        = 200;
+    p.network.n_beads = 120;
+    p.network.n_acps  = 40;
+    p.centre          = Eigen::Vector3d(5, 5, 5);
+    p.link_reach      = 1.5;
+    return p;
+  }
+
+  SpeciesTable
+  cell_species()
+  {
+    SpeciesTable s;
+    s.add("membrane", 1.0);
+    s.add("actin", 1.0);
+    s.add("acp", 1.0);
+    return s;
+  }
+
+  /// The engine of the small cell with Table 2's cell pairs.
+  std::unique_ptr<Engine>
+  small_cell_engine(ParticleSystem &system)
+  {
+    Engine::Parameters ep;
+    ep.time_step = 5e-4;
+    auto engine =
+        std::make_unique<Engine>(system, Box({{10, 10, 10}}, {{false, false, false}}), ep);
+    std::vector<DpdCoefficients> table(9, DpdCoefficients{100, 45, 0.5});
+    for (std::size_t a = 1; a < 3; ++a)
+      for (std::size_t b = 1; b < 3; ++b)
+        table[a * 3 + b] = DpdCoefficients{100, 65, 0.25};
+    engine->add_force_term(std::make_unique<PairDpd>(1.0, 3, table));
+    return engine;
+  }
+} // namespace
+
 TEST(WholeCell, SmallCellBuildsInstallsAndRuns)
 {
-  SpeciesTable s;
-  s.add("membrane", 1.0);
-  s.add("actin", 1.0);
-  s.add("acp", 1.0);
-  ParticleSystem      system(s);
-  WholeCellParameters p;
-  p.radius          = 3.0;
-  p.vertices        = 200;
-  p.network.n_beads = 120;
-  p.network.n_acps  = 40;
-  p.centre          = Eigen::Vector3d(5, 5, 5);
-  p.link_reach      = 1.5;
-  WholeCell cell    = build_whole_cell(system, p);
+  ParticleSystem            system(cell_species());
+  const WholeCellParameters p    = small_cell_parameters();
+  WholeCell                 cell = build_whole_cell(system, p);
   EXPECT_EQ(cell.membrane_ids().size(), 200u);
   ASSERT_TRUE(cell.network.has_value());
   EXPECT_EQ(cell.network->beads.size(), 120u);
@@ -204,14 +238,8 @@ TEST(WholeCell, SmallCellBuildsInstallsAndRuns)
     }
   EXPECT_NEAR((centroid(system, cell.membrane_ids()) - p.centre).norm(), 0.0, 0.01);
 
-  Engine::Parameters ep;
-  ep.time_step = 5e-4;
-  Engine                       engine(system, Box({{10, 10, 10}}, {{false, false, false}}), ep);
-  std::vector<DpdCoefficients> table(9, DpdCoefficients{100, 45, 0.5});
-  for (std::size_t a = 1; a < 3; ++a)
-    for (std::size_t b = 1; b < 3; ++b)
-      table[a * 3 + b] = DpdCoefficients{100, 65, 0.25};
-  engine.add_force_term(std::make_unique<PairDpd>(1.0, 3, table));
+  auto    engine_ptr = small_cell_engine(system);
+  Engine &engine     = *engine_ptr;
   install(cell, engine, p);
   ASSERT_NE(cell.wlc, nullptr);
   ASSERT_NE(cell.link_bonds, nullptr);
@@ -225,28 +253,12 @@ TEST(WholeCell, SmallCellBuildsInstallsAndRuns)
 
 TEST(WholeCell, DeferredLinksFormForceFreeOnceTheNetworkHasContracted)
 {
-  SpeciesTable s;
-  s.add("membrane", 1.0);
-  s.add("actin", 1.0);
-  s.add("acp", 1.0);
-  ParticleSystem      system(s);
-  WholeCellParameters p;
-  p.radius                 = 3.0;
-  p.vertices               = 200;
-  p.network.n_beads        = 120;
-  p.network.n_acps         = 40;
-  p.centre                 = Eigen::Vector3d(5, 5, 5);
-  p.link_reach             = 1.5;
+  ParticleSystem      system(cell_species());
+  WholeCellParameters p    = small_cell_parameters();
   p.link_after_contraction = true;
-  WholeCell          cell  = build_whole_cell(system, p);
-  Engine::Parameters ep;
-  ep.time_step = 5e-4;
-  Engine                       engine(system, Box({{10, 10, 10}}, {{false, false, false}}), ep);
-  std::vector<DpdCoefficients> table(9, DpdCoefficients{100, 45, 0.5});
-  for (std::size_t a = 1; a < 3; ++a)
-    for (std::size_t b = 1; b < 3; ++b)
-      table[a * 3 + b] = DpdCoefficients{100, 65, 0.25};
-  engine.add_force_term(std::make_unique<PairDpd>(1.0, 3, table));
+  WholeCell cell           = build_whole_cell(system, p);
+  auto      engine_ptr     = small_cell_engine(system);
+  Engine   &engine         = *engine_ptr;
   install(cell, engine, p);
   EXPECT_FALSE(cell.linked);
   EXPECT_EQ(cell.link_bonds->bonds().size(), 0u);
