@@ -599,8 +599,12 @@ namespace cellmech
         std::ostringstream line;
         line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um
              << " um): " << fit.young_modulus << " +- " << fit.young_modulus_stderr
-             << " kPa least squares, " << fit.young_modulus_two_point
-             << " kPa two-point (paper: 17.96 simulated, 17.63 +- 5.10 measured)";
+             << " kPa least squares, ";
+        if (std::isnan(fit.young_modulus_two_point))
+          line << "no two-point estimate (the force does not grow across the window)";
+        else
+          line << fit.young_modulus_two_point << " kPa two-point";
+        line << " (paper: 17.96 simulated, 17.63 +- 5.10 measured)";
         context.results.add_headline(line.str());
         std::ostringstream line2;
         line2 << "max force " << max_force << " nN at depth " << depth_um.back()
