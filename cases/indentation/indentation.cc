@@ -232,7 +232,7 @@ namespace cellmech
                       "[-] ...and the cell's height by less than this fraction (the height is "
                       "the membrane's z extent; its thermal noise on the default cell is about "
                       "6e-3 of it).");
-    CellAssemblyParameters::declare_parameters(prm, "0");
+    CellAssemblyParameters::declare_parameters(prm);
     prm.leave_subsection();
 
     prm.enter_subsection("Analysis");

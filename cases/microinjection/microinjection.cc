@@ -162,7 +162,7 @@ namespace cellmech
                       Integer(0),
                       "[steps] Free relaxation before suction, after the cell's assembly (the "
                       "network's contraction and the membrane links).");
-    CellAssemblyParameters::declare_parameters(prm, "0");
+    CellAssemblyParameters::declare_parameters(prm);
     prm.declare_entry("Aspiration min steps", "1000", Integer(0), "[steps]");
     prm.declare_entry("Aspiration max steps",
                       "10000",

@@ -242,6 +242,26 @@ namespace cellmech::particles
     return cell;
   }
 
+  namespace
+  {
+    double
+    distance(const ParticleSystem &system, std::uint32_t id_a, std::uint32_t id_b)
+    {
+      const auto a = system.index(id_a), b = system.index(id_b);
+      return std::sqrt(std::pow(system.x[a] - system.x[b], 2) +
+                       std::pow(system.y[a] - system.y[b], 2) +
+                       std::pow(system.z[a] - system.z[b], 2));
+    }
+
+    /// Add cell.links to the link term at their current lengths (force-free).
+    void
+    add_links_at_current_length(WholeCell &cell, const ParticleSystem &system)
+    {
+      for (const auto &l : cell.links)
+        cell.link_bonds->add_bond(l[0], l[1], distance(system, l[0], l[1]));
+    }
+  } // namespace
+
   void
   install(WholeCell &cell, Engine &engine, const WholeCellParameters &p)
   {
@@ -339,25 +359,6 @@ namespace cellmech::particles
       }
   }
 
-  namespace
-  {
-    double
-    distance(const ParticleSystem &system, std::uint32_t id_a, std::uint32_t id_b)
-    {
-      const auto a = system.index(id_a), b = system.index(id_b);
-      return std::sqrt(std::pow(system.x[a] - system.x[b], 2) +
-                       std::pow(system.y[a] - system.y[b], 2) +
-                       std::pow(system.z[a] - system.z[b], 2));
-    }
-  } // namespace
-
-  void
-  add_links_at_current_length(WholeCell &cell, const ParticleSystem &system)
-  {
-    for (const auto &l : cell.links)
-      cell.link_bonds->add_bond(l[0], l[1], distance(system, l[0], l[1]));
-  }
-
   bool
   assembly_step(WholeCell                 &cell,
                 const ParticleSystem      &system,
@@ -381,11 +382,10 @@ namespace cellmech::particles
   }
 
   void
-  CellAssemblyParameters::declare_parameters(dealii::ParameterHandler &prm,
-                                             const std::string        &shrink_rate_default)
+  CellAssemblyParameters::declare_parameters(dealii::ParameterHandler &prm)
   {
     prm.declare_entry("Rest length shrink rate",
-                      shrink_rate_default,
+                      "0",
                       dealii::Patterns::Double(0.0),
                       "[length/step] As-built ACP bonds approach the ACP rest length this fast "
                       "(0: they keep their built length, and the network the cell's shape); the "

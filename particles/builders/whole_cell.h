@@ -88,7 +88,7 @@ namespace cellmech::particles
 
     /// Declares "Rest length shrink rate" and "Friction" in the current subsection.
     static void
-    declare_parameters(dealii::ParameterHandler &prm, const std::string &shrink_rate_default);
+    declare_parameters(dealii::ParameterHandler &prm);
     void
     parse_parameters(dealii::ParameterHandler &prm);
   };
@@ -158,10 +158,6 @@ namespace cellmech::particles
   /// `friction` is 0); the caller switches it off with set_friction(0) when the relaxation ends.
   LangevinThermostat *
   add_relaxation_damping(Engine &engine, const SpeciesTable &species, double friction, double kBT);
-
-  /// Add cell.links to the link term at their current lengths (force-free).
-  void
-  add_links_at_current_length(WholeCell &cell, const ParticleSystem &system);
 
   /// Centre of mass (unwrapped positions are not needed: the cell scenes are open boxes).
   Eigen::Vector3d

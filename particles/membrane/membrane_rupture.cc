@@ -18,6 +18,18 @@ namespace cellmech::particles
       throw std::invalid_argument("membrane rupture: the threshold must exceed 1 (x l0)");
   }
 
+  Eigen::Vector3d
+  MembraneRupture::bond_vector(const ParticleSystem &s,
+                               const Box            &box,
+                               double                time,
+                               std::size_t           k) const
+  {
+    const auto i = s.index(wlc.bonds().ids(k)[0]), j = s.index(wlc.bonds().ids(k)[1]);
+    double     dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j], dv = 0;
+    box.minimum_image(dx, dy, dz, dv, time);
+    return {dx, dy, dz};
+  }
+
   void
   MembraneRupture::end_of_step(StepContext &context)
   {
@@ -27,21 +39,20 @@ namespace cellmech::particles
     std::size_t           n_new = 0;
     for (std::size_t k = 0; k < bonds.size(); ++k)
       {
-        const auto i = s.index(bonds.ids(k)[0]), j = s.index(bonds.ids(k)[1]);
-        double     dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j], dv = 0;
-        context.box.minimum_image(dx, dy, dz, dv, context.time);
-        const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const Eigen::Vector3d d = bond_vector(s, context.box, context.time, k);
+        const double          l = d.norm();
         if (l > prm.threshold * wlc.constants(k).l0)
           {
             breaks[k] = 1;
             ++n_new;
             Event e;
-            e.time     = context.time;
-            e.step     = context.step;
-            e.id_a     = bonds.ids(k)[0];
-            e.id_b     = bonds.ids(k)[1];
-            e.position = Eigen::Vector3d(s.x[j] + 0.5 * dx, s.y[j] + 0.5 * dy, s.z[j] + 0.5 * dz);
-            e.length   = l;
+            e.time       = context.time;
+            e.step       = context.step;
+            e.id_a       = bonds.ids(k)[0];
+            e.id_b       = bonds.ids(k)[1];
+            const auto j = s.index(bonds.ids(k)[1]);
+            e.position   = Eigen::Vector3d(s.x[j], s.y[j], s.z[j]) + 0.5 * d;
+            e.length     = l;
             broken.push_back(e);
           }
       }
@@ -56,15 +67,9 @@ namespace cellmech::particles
   double
   MembraneRupture::max_stretch(const ParticleSystem &s, const Box &box, double time) const
   {
-    const auto &bonds   = wlc.bonds();
-    double      largest = 0;
-    for (std::size_t k = 0; k < bonds.size(); ++k)
-      {
-        const auto i = s.index(bonds.ids(k)[0]), j = s.index(bonds.ids(k)[1]);
-        double     dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j], dv = 0;
-        box.minimum_image(dx, dy, dz, dv, time);
-        largest = std::max(largest, std::sqrt(dx * dx + dy * dy + dz * dz) / wlc.constants(k).l0);
-      }
+    double largest = 0;
+    for (std::size_t k = 0; k < wlc.bonds().size(); ++k)
+      largest = std::max(largest, bond_vector(s, box, time, k).norm() / wlc.constants(k).l0);
     return largest;
   }
 

@@ -84,6 +84,10 @@ namespace cellmech::particles
     }
 
   private:
+    /// x_a - x_b of bond k (minimum image).
+    Eigen::Vector3d
+    bond_vector(const ParticleSystem &system, const Box &box, double time, std::size_t k) const;
+
     MembraneWlcPow       &wlc;
     MembraneViscousBonds *viscous;
     Parameters            prm;
