@@ -14,11 +14,13 @@
 #include "particles/builders/fluid_fill.h"
 #include "particles/cytoskeleton/network_generator.h"
 #include "particles/engine.h"
+#include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -44,6 +46,22 @@ namespace cellmech
           values.push_back(std::stod(item));
       return values;
     }
+
+    /// The network_* results and the headline of a cross-linked network.
+    void
+    report_network(RunContext &context, const Connectivity &c, const std::string &prefix)
+    {
+      auto &r = context.results;
+      r.set_result("network_filaments", static_cast<double>(c.n_filaments));
+      r.set_result("network_crosslinks", static_cast<double>(c.n_crosslinks));
+      r.set_result("network_crosslinks_per_filament", c.crosslinks_per_filament);
+      r.set_result("network_largest_cluster_fraction", c.largest_cluster_fraction);
+      std::ostringstream line;
+      line << prefix << c.n_filaments << " filaments, " << c.n_crosslinks << " cross-links ("
+           << c.crosslinks_per_filament << " per filament), largest cluster "
+           << c.largest_cluster_fraction << " of the beads";
+      r.add_headline(line.str());
+    }
   } // namespace
 
   /// [force] Confining force on fluid particles that enter a plate's height range (Driving =
@@ -63,6 +81,15 @@ namespace cellmech
     run(RunContext &context) override;
 
   private:
+    /// The diffusive polymerization phase: runs it, writes polymerization.csv and the
+    /// polymerization_* and network_* results; returns its steps.
+    std::uint64_t
+    run_polymerization(RunContext         &context,
+                       Engine             &engine,
+                       const Network      &network,
+                       const BondHarmonic &acp_bonds,
+                       LangevinThermostat *thermostat) const;
+
     bool                          fluid = false;
     NetworkParameters             network;
     double                        bead_density  = 2698 / (4.0 / 3.0 * M_PI * 512.0);
@@ -70,6 +97,8 @@ namespace cellmech
     double                        max_bond_length = 1.0;
     bool                          kinetics        = true;
     BellDemboParameters           binding;
+    bool                          diffusive = false;
+    PolymerizationParameters      polymerization;
     Engine::Parameters            engine;
     PairDpd::Parameters           pair;
     unsigned int                  relaxation_steps = 4000;
@@ -112,6 +141,20 @@ namespace cellmech
 
     prm.enter_subsection("Network");
     NetworkParameters::declare_parameters(prm);
+    prm.declare_entry(
+        "Polymerization",
+        "static",
+        Selection("static|diffusive"),
+        "How the ACPs cross-link the filaments before the relaxation. static: at generation, "
+        "closest bead pairs within the cross-link reach each take an ACP (the binding in the "
+        "limit k_on dt -> infinity on the static arrangement). diffusive: every ACP starts free "
+        "at a random point and the DPD dynamics and the Bell-Dembo kinetics run at the "
+        "accelerated on-rate of the Diffusive polymerization section until its end criterion "
+        "(the cross-link reach is then unused).");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Diffusive polymerization");
+    PolymerizationParameters::declare_parameters(prm);
     prm.leave_subsection();
 
     prm.enter_subsection("Kinetics");
@@ -203,7 +246,12 @@ namespace cellmech
     prm.leave_subsection();
     prm.enter_subsection("Network");
     network.parse_parameters(prm);
+    diffusive = prm.get("Polymerization") == "diffusive";
     prm.leave_subsection();
+    prm.enter_subsection("Diffusive polymerization");
+    polymerization.parse_parameters(prm);
+    prm.leave_subsection();
+    network.bind_at_generation = !diffusive;
     prm.enter_subsection("Kinetics");
     kinetics = prm.get_bool("Enabled");
     binding.parse_parameters(prm);
@@ -259,11 +307,70 @@ namespace cellmech
       if (!fluid && check.coefficients(0, 1).rc < binding.d_on)
         throw InputError("Kinetics/Binding distance: d_on exceeds the actin-acp cutoff of "
                          "Pair DPD/Interactions, binding candidates would be missed");
+      if (!fluid && diffusive && check.coefficients(0, 1).rc < polymerization.d_on)
+        throw InputError("Diffusive polymerization/Binding distance: d_on = " +
+                         format_double(polymerization.d_on) + " exceeds the actin-acp cutoff " +
+                         format_double(check.coefficients(0, 1).rc) +
+                         " of Pair DPD/Interactions, binding candidates would be missed");
     }
     const double side = fluid ? fluid_box : std::cbrt(network.n_beads / bead_density);
     if (side < 3.0)
       throw InputError(std::string(fluid ? "Sample/Fluid box" : "Network/Actin number") +
                        ": the box side " + std::to_string(side) + " is below 3 cutoffs");
+  }
+
+  std::uint64_t
+  CytoskeletonRheology::run_polymerization(RunContext         &context,
+                                           Engine             &eng,
+                                           const Network      &net,
+                                           const BondHarmonic &acp_bonds,
+                                           LangevinThermostat *thermostat) const
+  {
+    const ParticleSystem &system = eng.system();
+    context.progress.begin_phase("polymerization", polymerization.max_steps);
+    const auto start = std::chrono::steady_clock::now();
+    const auto phase = diffusive_polymerization(
+        eng, net, acp_bonds, polymerization, thermostat, [&](std::uint64_t s) {
+          context.progress.update(s, system.time);
+        });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    context.progress.end_phase();
+
+    CsvTable csv = context.results.open_csv("polymerization.csv",
+                                            {"step",
+                                             "time",
+                                             "crosslinks",
+                                             "dangling_acps",
+                                             "free_acps",
+                                             "largest_cluster_fraction",
+                                             "crosslinks_per_filament",
+                                             "temperature"});
+    for (const auto &q : phase.history)
+      csv.add_row({static_cast<double>(q.step),
+                   q.time,
+                   static_cast<double>(q.connectivity.n_crosslinks),
+                   static_cast<double>(q.connectivity.n_dangling),
+                   static_cast<double>(q.connectivity.n_free_acps),
+                   q.connectivity.largest_cluster_fraction,
+                   q.connectivity.crosslinks_per_filament,
+                   q.temperature});
+    csv.close();
+
+    auto &r = context.results;
+    r.set_result("polymerization_steps", static_cast<double>(phase.steps));
+    r.set_result("polymerization_seconds", seconds);
+    r.set_result("polymerization_end", to_string(phase.end));
+    r.set_result("polymerization_criterion", phase.criterion);
+    r.set_result("polymerization_target_reached",
+                 phase.end == PolymerizationEnd::target ? 1.0 : 0.0);
+    r.set_result("polymerization_dangling_acps", static_cast<double>(phase.final.n_dangling));
+    r.set_result("polymerization_free_acps", static_cast<double>(phase.final.n_free_acps));
+    r.set_result("polymerization_temperature", phase.history.back().temperature);
+    report_network(context, phase.final, "network after the diffusive polymerization: ");
+    context.results.add_headline("polymerization: " + std::to_string(phase.steps) + " steps (" +
+                                 format_double(seconds) + " s), ended by " + phase.criterion);
+    return phase.steps;
   }
 
   void
@@ -296,22 +403,26 @@ namespace cellmech
         terms = make_network_terms(*net, network, max_bond_length);
         if (torsions_after)
           terms.torsion->remove_dihedrals_if([](std::size_t) { return true; });
-        const Connectivity c = connectivity(*net, net->acp_bonds);
-        context.results.set_result("network_filaments", static_cast<double>(c.n_filaments));
-        context.results.set_result("network_crosslinks", static_cast<double>(c.n_crosslinks));
-        context.results.set_result("network_crosslinks_per_filament", c.crosslinks_per_filament);
-        context.results.set_result("network_largest_cluster_fraction", c.largest_cluster_fraction);
-        std::ostringstream line;
-        line << "network: " << c.n_filaments << " filaments, " << c.n_crosslinks << " cross-links ("
-             << c.crosslinks_per_filament << " per filament), largest cluster "
-             << c.largest_cluster_fraction << " of the beads";
-        context.results.add_headline(line.str());
+        // With the diffusive polymerization the network is cross-linked by the phase below and
+        // reported after it.
+        if (!diffusive)
+          report_network(context, connectivity(*net, net->acp_bonds), "network: ");
       }
 
     Engine eng(system, box, engine);
     eng.set_timer(&context.timer);
     eng.set_failure_state_path(context.results.directory() / "last_good_state.h5");
     eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
+    // The diffusive polymerization's implicit solvent on beads and ACPs (friction 0 outside the
+    // phase: the term then does nothing).
+    LangevinThermostat *thermostat = nullptr;
+    if (!fluid && diffusive)
+      {
+        auto t = std::make_unique<LangevinThermostat>(
+            std::vector<bool>{true, true, false}, LangevinThermostat::Parameters{0.0, pair.kBT});
+        thermostat = t.get();
+        eng.add_force_term(std::move(t));
+      }
     if (!fluid)
       {
         acp_bonds             = terms.acp_bonds.get();
@@ -322,10 +433,13 @@ namespace cellmech
         eng.add_force_term(std::move(terms.acp_bonds));
         eng.add_force_term(std::move(terms.acp_angles));
         eng.add_force_term(std::move(terms.torsion));
-        if (kinetics)
+        // The diffusive polymerization binds by the same hook at its accelerated on-rate (with
+        // the kinetics disabled, the hook's rates are zeroed after the phase).
+        if (kinetics || diffusive)
           {
             auto h = std::make_unique<BellDemboKinetics>("acp kinetics",
-                                                         binding,
+                                                         diffusive ? polymerization.binding(binding)
+                                                                   : binding,
                                                          net->acps,
                                                          net->beads,
                                                          net->map,
@@ -341,6 +455,18 @@ namespace cellmech
     try
       {
         eng.setup();
+        std::uint64_t phase_bound = 0, phase_unbound = 0;
+        if (diffusive)
+          {
+            total_steps += run_polymerization(context, eng, *net, *acp_bonds, thermostat);
+            phase_bound   = hook->counters().bound_total;
+            phase_unbound = hook->counters().unbound_total;
+            // From here on the model's kinetics (or none).
+            BellDemboParameters after = binding;
+            if (!kinetics)
+              after.k0_on = after.k0_off = 0; // p = 1 - exp(0) = 0: no event
+            hook->set_parameters(after);
+          }
         context.progress.begin_phase("relaxation", relaxation_steps);
         for (unsigned int s = 1; s <= relaxation_steps; ++s)
           {
@@ -471,12 +597,14 @@ namespace cellmech
         context.results.set_result("G_loss_low_freq", spectrum.loss_low_frequency);
         context.results.set_result("G_storage_low_freq_Pa",
                                    units.pressure_Pa(spectrum.storage_low_frequency));
-        if (hook)
+        if (hook && kinetics)
           {
-            context.results.set_result("binding_events",
-                                       static_cast<double>(hook->counters().bound_total));
-            context.results.set_result("unbinding_events",
-                                       static_cast<double>(hook->counters().unbound_total));
+            // Events after the assembly (the diffusive phase's own are polymerization_*).
+            context.results.set_result(
+                "binding_events", static_cast<double>(hook->counters().bound_total - phase_bound));
+            context.results.set_result(
+                "unbinding_events",
+                static_cast<double>(hook->counters().unbound_total - phase_unbound));
           }
         std::ostringstream line;
         if (std::isnan(spectrum.crossover_frequency))

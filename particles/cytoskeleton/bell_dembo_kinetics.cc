@@ -349,6 +349,18 @@ namespace cellmech::particles::cytoskeleton
   }
 
   void
+  BellDemboKinetics::set_parameters(const BellDemboParameters &parameters)
+  {
+    if (parameters.ligand_capacity != params.ligand_capacity ||
+        parameters.receptor_capacity != params.receptor_capacity ||
+        parameters.distinct_filaments != params.distinct_filaments)
+      throw std::invalid_argument(hook_name +
+                                  ": the capacity rules cannot change during a run (ligand "
+                                  "capacity, receptor capacity, distinct filaments)");
+    params = parameters;
+  }
+
+  void
   BellDemboKinetics::write_state(io::Hdf5File &file, const std::string &group) const
   {
     file.write(group + "counters",

@@ -161,6 +161,13 @@ namespace cellmech::particles::cytoskeleton
     {
       return params;
     }
+    /// Change the rates and distances from the next step on (a polymerization phase runs at an
+    /// accelerated on-rate, the run after it at the model's). The capacity rules and the
+    /// distinct-filament rule shape the bond list and cannot change (std::invalid_argument). The
+    /// caller keeps d_on within the pair cutoff of the (ligand, receptor) species, which setup()
+    /// checked for the parameters the hook was built with.
+    void
+    set_parameters(const BellDemboParameters &parameters);
 
   private:
     void

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -358,19 +359,20 @@ namespace cellmech::particles::cytoskeleton
       std::uint32_t a, b;
     };
     std::vector<Pair> pairs;
-    {
-      Grid near(domain, std::max(p.crosslink_reach, 1e-3));
-      for (std::uint32_t i = 0; i < bead_x.size(); ++i)
-        near.insert(bead_x[i], i);
-      for (std::uint32_t i = 0; i < bead_x.size(); ++i)
-        near.visit(bead_x[i], [&](std::uint32_t j) {
-          if (j <= i || bead_filament[j] == bead_filament[i])
-            return;
-          const double d = geometry.difference(bead_x[i], bead_x[j]).norm();
-          if (d <= p.crosslink_reach)
-            pairs.push_back({d, 0, i, j});
-        });
-    }
+    if (p.bind_at_generation)
+      {
+        Grid near(domain, std::max(p.crosslink_reach, 1e-3));
+        for (std::uint32_t i = 0; i < bead_x.size(); ++i)
+          near.insert(bead_x[i], i);
+        for (std::uint32_t i = 0; i < bead_x.size(); ++i)
+          near.visit(bead_x[i], [&](std::uint32_t j) {
+            if (j <= i || bead_filament[j] == bead_filament[i])
+              return;
+            const double d = geometry.difference(bead_x[i], bead_x[j]).norm();
+            if (d <= p.crosslink_reach)
+              pairs.push_back({d, 0, i, j});
+          });
+      }
     // Closest pairs first, as binding at a rate that falls with distance would order them; equal
     // distances in a seeded random order.
     for (auto &pr : pairs)
@@ -603,6 +605,194 @@ namespace cellmech::particles::cytoskeleton
           }
       }
     return links;
+  }
+
+  void
+  PolymerizationParameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using dealii::Patterns::Double;
+    using dealii::Patterns::Integer;
+    prm.declare_entry("Binding rate k0",
+                      "100",
+                      Double(0.0),
+                      "[1/time] k0_on of the Bell-Dembo binding during the phase, ACCELERATED: "
+                      "Table 1's 26e-4 would need ~1e6 steps to assemble the network; the run "
+                      "after the phase uses Kinetics/Binding rate k0. The unbinding, the switch "
+                      "strengths and the capacities are those of Kinetics.");
+    prm.declare_entry("Binding distance",
+                      "0.25",
+                      Double(0.0),
+                      "[length] d_on during the phase: a free ACP slot binds a free bead closer "
+                      "than this (at most the actin-acp pair cutoff, Table 2: 0.25).");
+    prm.declare_entry("Friction",
+                      "1",
+                      Double(0.0),
+                      "[mass/time] Langevin friction zeta (implicit solvent, kBT of Pair DPD) on "
+                      "the beads and ACPs during the phase only: the DPD pair thermostat alone "
+                      "(Table 2 cutoff 0.25) leaves the network generated at rest cold and "
+                      "nothing diffuses. A free ACP diffuses with D = kBT / zeta.");
+    prm.declare_entry("Max steps",
+                      "40000",
+                      Integer(1),
+                      "[steps] Step limit of the phase; reaching it is reported as the target "
+                      "not reached.");
+    prm.declare_entry("Target cluster fraction",
+                      "0.9",
+                      Double(0.0, 1.0),
+                      "[-] The phase ends when the largest cross-linked cluster holds this "
+                      "fraction of the beads.");
+    prm.declare_entry("Check interval",
+                      "500",
+                      Integer(1),
+                      "[steps] How often the connectivity is measured (and written to "
+                      "polymerization.csv).");
+    prm.declare_entry("Plateau checks",
+                      "10",
+                      Integer(0),
+                      "[checks] The phase ends as plateaued when the cross-link count grew by at "
+                      "most Plateau growth x the count over this many checks (0: never).");
+    prm.declare_entry("Plateau growth",
+                      "0.01",
+                      Double(0.0),
+                      "[-] Relative growth of the cross-link count below which it has "
+                      "plateaued.");
+  }
+
+  void
+  PolymerizationParameters::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    k0_on           = prm.get_double("Binding rate k0");
+    d_on            = prm.get_double("Binding distance");
+    friction        = prm.get_double("Friction");
+    max_steps       = static_cast<std::uint64_t>(prm.get_integer("Max steps"));
+    target_fraction = prm.get_double("Target cluster fraction");
+    check_interval  = static_cast<unsigned int>(prm.get_integer("Check interval"));
+    plateau_checks  = static_cast<unsigned int>(prm.get_integer("Plateau checks"));
+    plateau_growth  = prm.get_double("Plateau growth");
+  }
+
+  BellDemboParameters
+  PolymerizationParameters::binding(const BellDemboParameters &model) const
+  {
+    BellDemboParameters b = model;
+    b.k0_on               = k0_on;
+    b.d_on                = d_on;
+    return b;
+  }
+
+  std::string
+  to_string(PolymerizationEnd end)
+  {
+    switch (end)
+      {
+        case PolymerizationEnd::target:
+          return "target";
+        case PolymerizationEnd::plateau:
+          return "plateau";
+        case PolymerizationEnd::step_limit:
+          break;
+      }
+    return "step limit";
+  }
+
+  std::vector<std::array<std::uint32_t, 2>>
+  bond_list(const BondHarmonic &acp_bonds)
+  {
+    return acp_bonds.bonds().all_ids();
+  }
+
+  PolymerizationResult
+  diffusive_polymerization(Engine                                        &engine,
+                           const Network                                 &net,
+                           const BondHarmonic                            &acp_bonds,
+                           const PolymerizationParameters                &p,
+                           LangevinThermostat                            *thermostat,
+                           const std::function<void(std::uint64_t step)> &progress,
+                           std::uint64_t                                  first_step)
+  {
+    if (p.check_interval == 0)
+      throw std::invalid_argument("polymerization: the check interval must be positive");
+    if (p.friction > 0 && !thermostat)
+      throw std::invalid_argument("polymerization: a friction needs a Langevin thermostat term");
+    if (thermostat)
+      thermostat->set_friction(p.friction);
+    const ParticleSystem &s      = engine.system();
+    auto                  sample = [&](std::uint64_t step) {
+      PolymerizationSample q;
+      q.step               = step;
+      q.time               = s.time;
+      q.connectivity       = connectivity(net, bond_list(acp_bonds));
+      double twice_kinetic = 0;
+      for (std::size_t i = 0; i < s.size(); ++i)
+        twice_kinetic +=
+            (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]) / s.inverse_mass(i);
+      q.temperature = s.size() ? twice_kinetic / (3.0 * static_cast<double>(s.size())) : 0.0;
+      return q;
+    };
+    PolymerizationResult r;
+    r.history.push_back(sample(first_step));
+    std::uint64_t step = first_step;
+    auto          done = [&]() {
+      const PolymerizationSample &now = r.history.back();
+      std::ostringstream          why;
+      if (now.connectivity.largest_cluster_fraction >= p.target_fraction)
+        {
+          why << "largest cluster fraction " << now.connectivity.largest_cluster_fraction
+              << " >= target " << p.target_fraction << " at step " << now.step;
+          r.end       = PolymerizationEnd::target;
+          r.criterion = why.str();
+          return true;
+        }
+      const std::size_t n = r.history.size();
+      if (p.plateau_checks > 0 && n > p.plateau_checks && now.connectivity.n_crosslinks > 0)
+        {
+          const PolymerizationSample &then = r.history[n - 1 - p.plateau_checks];
+          const double                grown = static_cast<double>(now.connectivity.n_crosslinks) -
+                               static_cast<double>(then.connectivity.n_crosslinks);
+          if (grown <= p.plateau_growth * static_cast<double>(now.connectivity.n_crosslinks))
+            {
+              why << "cross-links plateaued: " << then.connectivity.n_crosslinks << " at step "
+                  << then.step << ", " << now.connectivity.n_crosslinks << " at step " << now.step
+                  << " (growth <= " << p.plateau_growth << " x the count over " << p.plateau_checks
+                  << " checks); largest cluster fraction "
+                  << now.connectivity.largest_cluster_fraction << " < target " << p.target_fraction;
+              r.end       = PolymerizationEnd::plateau;
+              r.criterion = why.str();
+              return true;
+            }
+        }
+      return false;
+    };
+    if (!done())
+      {
+        while (step < p.max_steps)
+          {
+            engine.step();
+            ++step;
+            if (progress)
+              progress(step);
+            if (step % p.check_interval == 0 || step == p.max_steps)
+              {
+                r.history.push_back(sample(step));
+                if (done())
+                  break;
+              }
+          }
+        if (step >= p.max_steps && r.criterion.empty())
+          {
+            std::ostringstream why;
+            why << "step limit " << p.max_steps << " reached: largest cluster fraction "
+                << r.history.back().connectivity.largest_cluster_fraction << " < target "
+                << p.target_fraction << " (NOT reached)";
+            r.end       = PolymerizationEnd::step_limit;
+            r.criterion = why.str();
+          }
+      }
+    if (thermostat)
+      thermostat->set_friction(0);
+    r.steps = step;
+    r.final = r.history.back().connectivity;
+    return r;
   }
 
   BellDemboParameters

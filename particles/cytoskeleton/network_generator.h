@@ -16,11 +16,15 @@
 #include "particles/cytoskeleton/bell_dembo_kinetics.h"
 #include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/cytoskeleton/dihedral_torsion.h"
+#include "particles/engine.h"
+#include "particles/forces/langevin_thermostat.h"
 
 #include <Eigen/Core>
 
 #include <array>
+#include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace dealii
@@ -43,6 +47,11 @@ namespace cellmech::particles::cytoskeleton
     double        acp_angle       = 1.5707963267948966; ///< [rad] filament-bead-ACP rest angle
     unsigned int  max_attempts    = 2000000; ///< filament placements tried before giving up
     std::uint32_t seed            = 1;
+    /// true: the static polymerization at generation (closest pairs within the reach take an
+    /// ACP); false: every ACP starts free at a random point, for diffusive_polymerization().
+    /// Not a declared parameter of this struct (the rheology case declares
+    /// Network/Polymerization).
+    bool bind_at_generation = true;
 
     // Table 1 force constants (paper convention U = k x^2, no 1/2).
     double k_filament = 8e4, k_bend = 350, k_acp = 8e3, k_acp_bend = 550, k_torsion = 470;
@@ -147,6 +156,94 @@ namespace cellmech::particles::cytoskeleton
                    const Network                    &network,
                    const std::vector<std::uint32_t> &membrane_ids,
                    double                            reach);
+
+  /// The diffusive polymerization phase (the paper's assembly order, simulated): the network is
+  /// generated with every ACP free (NetworkParameters::bind_at_generation = false), the DPD
+  /// dynamics and the Bell-Dembo kinetics run with an accelerated on-rate, the ACPs diffuse, bind
+  /// one bead, then a second bead on another filament (capacity rules of the kinetics), and the
+  /// ACP bonds pull the filaments together. The phase ends when the largest cluster reaches a
+  /// target fraction of the beads, when the cross-link count plateaus, or at a step limit.
+  struct PolymerizationParameters
+  {
+    /// [1/time] k0_on during the phase. ACCELERATED: Table 1's k0 = 26e-4 would need ~1e6 steps
+    /// (docs/cytoskeleton.md); the phase only assembles the network, the run after it uses the
+    /// model's rate.
+    double k0_on = 100;
+    double d_on  = 0.25; ///< [length] binding distance during the phase
+    /// [mass/time] Langevin friction (implicit solvent) on every bead and ACP during the phase:
+    /// the DPD pair thermostat alone acts only inside Table 2's 0.25 cutoff and leaves a network
+    /// generated at rest cold (ACP kinetic temperature ~0.05 after 20000 steps measured), so
+    /// nothing would diffuse. Switched off (0) when the phase ends.
+    double        friction        = 1.0;
+    std::uint64_t max_steps       = 40000; ///< [steps] step limit
+    double        target_fraction = 0.9;   ///< [-] largest cluster fraction that ends the phase
+    unsigned int  check_interval  = 500;   ///< [steps] connectivity is measured this often
+    /// [checks] The cross-link count has plateaued when it grew by at most plateau_growth x
+    /// (the count now) over the last plateau_checks checks (0: no plateau criterion).
+    unsigned int plateau_checks = 10;
+    double       plateau_growth = 0.01; ///< [-]
+
+    /// In the current subsection (ASPECT style).
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+
+    /// The kinetics of the phase: `model` (unbinding, switch strengths, capacities) with the
+    /// phase's on-rate and binding distance.
+    BellDemboParameters
+    binding(const BellDemboParameters &model) const;
+  };
+
+  struct PolymerizationSample
+  {
+    std::uint64_t step = 0; ///< steps since the phase began
+    double        time = 0;
+    Connectivity  connectivity;
+    double        temperature = 0; ///< kinetic temperature sum m v^2 / (3 N kB) of all particles
+  };
+
+  enum class PolymerizationEnd
+  {
+    target,     ///< the largest cluster fraction reached the target
+    plateau,    ///< the cross-link count plateaued below the target
+    step_limit, ///< neither within max_steps: the target was not reached
+  };
+
+  /// "target", "plateau", "step limit".
+  std::string
+  to_string(PolymerizationEnd end);
+
+  struct PolymerizationResult
+  {
+    std::vector<PolymerizationSample> history; ///< step 0, every check_interval, the last step
+    std::uint64_t                     steps = 0;
+    PolymerizationEnd                 end   = PolymerizationEnd::step_limit;
+    Connectivity                      final;
+    /// What ended the phase, in words with the figures of the criterion.
+    std::string criterion;
+  };
+
+  /// Run the phase on a set-up engine whose step hooks include a BellDemboKinetics on `acp_bonds`
+  /// with the phase's parameters (PolymerizationParameters::binding): steps until one of the
+  /// end criteria holds. `thermostat` (a term of the engine acting on beads and ACPs; required
+  /// when parameters.friction > 0) runs at the phase's friction and is set to 0 at the end.
+  /// `progress(step)` is called after every step (may be empty). The draws are the kinetics'
+  /// counter-based ones, so the phase is thread-count independent, and a phase continued from a
+  /// checkpoint of the engine continues the identical trajectory
+  /// (`first_step`: the steps of this phase already run before the checkpoint).
+  PolymerizationResult
+  diffusive_polymerization(Engine                                        &engine,
+                           const Network                                 &network,
+                           const BondHarmonic                            &acp_bonds,
+                           const PolymerizationParameters                &parameters,
+                           LangevinThermostat                            *thermostat,
+                           const std::function<void(std::uint64_t step)> &progress   = {},
+                           std::uint64_t                                  first_step = 0);
+
+  /// The ACP bonds of a term as (ACP, bead) pairs, in the term's order.
+  std::vector<std::array<std::uint32_t, 2>>
+  bond_list(const BondHarmonic &acp_bonds);
 
   /// Kinetics parameters of the filament-membrane links: the ACP model with the cell's switch
   /// strength (Table 1: sigma = 1e-4), one bead per membrane particle.

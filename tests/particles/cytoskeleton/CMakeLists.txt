@@ -23,3 +23,10 @@ cellmech_add_gtest(test_cytoskeleton_rheology
   LIBRARIES cellmech_particles cellmech_analysis
   LABELS regression
   TIMEOUT 900)
+
+# The diffusive polymerization phase on a small box: growth, percolation, capacity, threads,
+# restart; about 20 s on one core.
+cellmech_add_gtest(test_cytoskeleton_polymerization
+  SOURCES test_polymerization.cc
+  LIBRARIES cellmech_particles
+  TIMEOUT 300)

@@ -1,0 +1,293 @@
+// The diffusive polymerization phase (network_generator.h, diffusive_polymerization): filaments
+// and free ACPs in a small periodic box at Table 1's bead density and ACP/bead ratio, Table 2 DPD
+// pairs, the Bell-Dembo kinetics at an accelerated on-rate. The cross-link count grows, the
+// largest cluster reaches a stated fraction, the capacity rules hold at every step, and the phase
+// is thread-count independent and restart-exact.
+
+#include "../fluid_fixture.h"
+
+#include "particles/cytoskeleton/network_generator.h"
+#include "particles/engine.h"
+#include "particles/forces/langevin_thermostat.h"
+#include "particles/forces/pair_dpd.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+using namespace cellmech::particles;
+using namespace cellmech::particles::cytoskeleton;
+using cellmech::particles::testing::by_id;
+
+namespace
+{
+  /// Table 1's bead density (2698 beads in the cell of radius 8).
+  constexpr double table1_bead_density = 1.2578;
+
+  struct Assembly
+  {
+    ParticleSystem           system;
+    NetworkParameters        network;
+    PolymerizationParameters phase;
+    Network                  net;
+    std::unique_ptr<Engine>  engine;
+    BondHarmonic            *acp_bonds  = nullptr;
+    AngleHarmonic           *acp_angles = nullptr;
+    LangevinThermostat      *thermostat = nullptr;
+    BellDemboKinetics       *kinetics   = nullptr;
+
+    static SpeciesTable
+    species()
+    {
+      SpeciesTable s;
+      s.add("actin", 1.0);
+      s.add("acp", 1.0);
+      return s;
+    }
+
+    /// `n_beads` beads and n_beads x 1000/2698 ACPs (Table 1's ratio), all ACPs free.
+    Assembly(unsigned int n_beads, std::uint32_t network_seed, std::uint32_t engine_seed)
+        : system(species())
+    {
+      network.n_beads            = n_beads;
+      network.n_acps             = static_cast<unsigned int>(std::lround(n_beads * 1000.0 / 2698));
+      network.seed               = network_seed;
+      network.bind_at_generation = false;
+      const double L             = std::cbrt(n_beads / table1_bead_density);
+      net        = generate_network(system, 0, 1, network, NetworkDomain::box({{L, L, L}}));
+      auto terms = make_network_terms(net, network, 1.0);
+      acp_bonds  = terms.acp_bonds.get();
+      acp_angles = terms.acp_angles.get();
+      Engine::Parameters ep;
+      ep.time_step = 5e-4;
+      ep.seed      = engine_seed;
+      engine       = std::make_unique<Engine>(system, Box({{L, L, L}}, {{true, true, true}}), ep);
+      // Table 2: 100/65/0.25 among actin and ACP particles.
+      engine->add_force_term(std::make_unique<PairDpd>(
+          1.0, 2, std::vector<DpdCoefficients>(4, DpdCoefficients{100.0, 65.0, 0.25})));
+      auto t     = std::make_unique<LangevinThermostat>(std::vector<bool>{true, true},
+                                                    LangevinThermostat::Parameters{0.0, 1.0});
+      thermostat = t.get();
+      engine->add_force_term(std::move(t));
+      engine->add_force_term(std::move(terms.filament_bonds));
+      engine->add_force_term(std::move(terms.filament_angles));
+      engine->add_force_term(std::move(terms.acp_bonds));
+      engine->add_force_term(std::move(terms.acp_angles));
+      BellDemboParameters model; // Table 1 kinetics; the phase accelerates the on-rate
+      model.rest_length  = network.acp_rest_length;
+      model.ligand_angle = network.acp_angle;
+      auto hook          = std::make_unique<BellDemboKinetics>("acp kinetics",
+                                                      phase.binding(model),
+                                                      net.acps,
+                                                      net.beads,
+                                                      net.map,
+                                                      *acp_bonds,
+                                                      acp_angles,
+                                                      nullptr);
+      kinetics           = hook.get();
+      engine->add_step_hook(std::move(hook));
+      engine->setup();
+    }
+
+    /// Capacity rules on the bond list now: an ACP holds at most two beads, on different
+    /// filaments; a bead at most one ACP; two ACP-bending angles per bond on an inner bead, one
+    /// on an end bead. Returns false (and records the failure) if one is broken.
+    bool
+    rules_hold() const
+    {
+      std::map<std::uint32_t, std::vector<std::uint32_t>> held;
+      std::map<std::uint32_t, int>                        holders;
+      std::size_t                                         expected_angles = 0;
+      for (const auto &ids : acp_bonds->bonds().all_ids())
+        {
+          held[ids[0]].push_back(ids[1]);
+          ++holders[ids[1]];
+          expected_angles +=
+              (net.map.previous[ids[1]] != no_particle) + (net.map.next[ids[1]] != no_particle);
+        }
+      bool ok = true;
+      for (const auto &[acp, beads] : held)
+        {
+          if (beads.size() > 2)
+            ADD_FAILURE() << "ACP " << acp << " holds " << beads.size() << " beads", ok = false;
+          if (beads.size() == 2 && net.map.filament_of[beads[0]] == net.map.filament_of[beads[1]])
+            ADD_FAILURE() << "ACP " << acp << " links filament " << net.map.filament_of[beads[0]]
+                          << " to itself",
+                ok = false;
+        }
+      for (const auto &[bead, n] : holders)
+        if (n > 1)
+          ADD_FAILURE() << "bead " << bead << " holds " << n << " ACPs", ok = false;
+      if (acp_angles->angles().size() != expected_angles)
+        ADD_FAILURE() << acp_angles->angles().size() << " ACP angles, expected " << expected_angles,
+            ok = false;
+      return ok;
+    }
+  };
+
+  struct Threads
+  {
+    int before = omp_get_max_threads();
+    explicit Threads(int n)
+    {
+      omp_set_num_threads(n);
+    }
+    ~Threads()
+    {
+      omp_set_num_threads(before);
+    }
+  };
+} // namespace
+
+TEST(DiffusivePolymerization, SmallBoxCrossLinksGrowAndPercolate)
+{
+  Threads  one(1);
+  Assembly a(300, 3, 11); // box side 6.2, 110 ACPs, all free
+  ASSERT_EQ(connectivity(a.net, bond_list(*a.acp_bonds)).n_crosslinks, 0u);
+  ASSERT_EQ(a.acp_bonds->bonds().size(), 0u);
+  a.phase.target_fraction   = 0.35;
+  a.phase.max_steps         = 80000;
+  a.phase.check_interval    = 500;
+  a.phase.plateau_checks    = 0; // the target or the step limit
+  std::size_t steps_checked = 0;
+  bool        rules_ok      = true;
+  const auto  start         = std::chrono::steady_clock::now();
+  const auto  r =
+      diffusive_polymerization(*a.engine, a.net, *a.acp_bonds, a.phase, a.thermostat, [&](auto) {
+        if (rules_ok)
+          rules_ok = a.rules_hold();
+        ++steps_checked;
+      });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(rules_ok);
+  std::size_t largest_drop = 0, previous = 0;
+  for (const auto &q : r.history)
+    {
+      std::cout << "step " << q.step << ": " << q.connectivity.n_crosslinks << " cross-links, "
+                << q.connectivity.n_dangling << " dangling, " << q.connectivity.n_free_acps
+                << " free, largest cluster " << q.connectivity.largest_cluster_fraction << ", T "
+                << q.temperature << "\n";
+      if (q.connectivity.n_crosslinks < previous)
+        largest_drop = std::max(largest_drop, previous - q.connectivity.n_crosslinks);
+      previous = q.connectivity.n_crosslinks;
+    }
+  const auto &c = a.kinetics->counters();
+  std::cout << r.steps << " steps (" << seconds << " s, " << steps_checked
+            << " steps checked), ended by " << to_string(r.end) << ": " << r.criterion << "; "
+            << c.bound_total << " bindings, " << c.unbound_total << " unbindings; "
+            << r.final.crosslinks_per_filament << " cross-links per filament\n";
+  EXPECT_EQ(steps_checked, r.steps);
+  EXPECT_EQ(r.end, PolymerizationEnd::target) << r.criterion;
+  EXPECT_GE(r.final.largest_cluster_fraction, 0.35);
+  // The largest filament alone is 11 / 300 = 0.037 of the beads; at the end more than half of the
+  // 111 ACPs cross-link (79 measured, the target reached at step 47000).
+  EXPECT_GT(r.final.n_crosslinks, 55u);
+  EXPECT_GT(r.final.n_crosslinks, r.history.front().connectivity.n_crosslinks);
+  // Monotonic up to unbinding: Table 1's k_off = 26e-4 per time unit breaks a stretched bond with
+  // probability 1.3e-6 per step, so a drop of more than one cross-link between two checks would
+  // be a fault, not the kinetics.
+  EXPECT_LE(largest_drop, 1u);
+}
+
+TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
+{
+  namespace fs          = std::filesystem;
+  const std::uint64_t n = 6000, half = n / 2;
+  auto                configure = [&](Assembly &a) {
+    a.phase.target_fraction = 2.0; // never: the step limit ends both halves
+    a.phase.plateau_checks  = 0;
+    a.phase.check_interval  = 1000;
+  };
+  std::optional<Assembly> one;
+  {
+    Threads t(1);
+    one.emplace(300, 3, 11);
+    configure(*one);
+    one->phase.max_steps = n;
+    const auto r         = diffusive_polymerization(
+        *one->engine, one->net, *one->acp_bonds, one->phase, one->thermostat);
+    EXPECT_EQ(r.end, PolymerizationEnd::step_limit);
+    EXPECT_NE(r.criterion.find("NOT reached"), std::string::npos) << r.criterion;
+  }
+  const fs::path checkpoint = fs::temp_directory_path() / "cellmech_polymerization_restart.h5";
+  std::optional<Assembly> two;
+  {
+    Threads t(2);
+    two.emplace(300, 3, 11);
+    configure(*two);
+    two->phase.max_steps = half;
+    diffusive_polymerization(*two->engine, two->net, *two->acp_bonds, two->phase, two->thermostat);
+    two->engine->write_checkpoint(checkpoint);
+    two->phase.max_steps = n;
+    diffusive_polymerization(
+        *two->engine, two->net, *two->acp_bonds, two->phase, two->thermostat, {}, half);
+  }
+  EXPECT_GT(one->kinetics->counters().bound_total, 20u) << "too few events to test anything";
+  EXPECT_GT(connectivity(one->net, bond_list(*one->acp_bonds)).n_crosslinks, 0u);
+  EXPECT_EQ(one->kinetics->counters().bound_total, two->kinetics->counters().bound_total);
+  EXPECT_EQ(one->kinetics->counters().unbound_total, two->kinetics->counters().unbound_total);
+  EXPECT_TRUE(one->acp_bonds->bonds().all_ids() == two->acp_bonds->bonds().all_ids());
+  EXPECT_TRUE(one->acp_angles->angles().all_ids() == two->acp_angles->angles().all_ids());
+  EXPECT_TRUE(by_id(one->system, one->system.x) == by_id(two->system, two->system.x));
+  EXPECT_TRUE(by_id(one->system, one->system.vx) == by_id(two->system, two->system.vx));
+
+  Threads  t(2);
+  Assembly restarted(300, 3, 11);
+  configure(restarted);
+  restarted.engine->read_checkpoint(checkpoint);
+  restarted.phase.max_steps = n;
+  const auto r              = diffusive_polymerization(*restarted.engine,
+                                          restarted.net,
+                                          *restarted.acp_bonds,
+                                          restarted.phase,
+                                          restarted.thermostat,
+                                          {},
+                                          half);
+  EXPECT_EQ(r.steps, n);
+  EXPECT_EQ(r.history.front().step, half);
+  EXPECT_EQ(restarted.kinetics->counters().bound_total, two->kinetics->counters().bound_total);
+  EXPECT_TRUE(restarted.acp_bonds->bonds().all_ids() == two->acp_bonds->bonds().all_ids());
+  EXPECT_TRUE(restarted.acp_angles->angles().all_ids() == two->acp_angles->angles().all_ids());
+  EXPECT_TRUE(by_id(restarted.system, restarted.system.x) == by_id(two->system, two->system.x));
+  EXPECT_TRUE(by_id(restarted.system, restarted.system.vx) == by_id(two->system, two->system.vx));
+  fs::remove(checkpoint);
+}
+
+TEST(DiffusivePolymerization, GeneratorWithoutStaticBindingLeavesEveryAcpFree)
+{
+  Assembly           a(300, 3, 11);
+  const Connectivity c = connectivity(a.net, a.net.acp_bonds);
+  EXPECT_EQ(a.net.acps.size(), 111u);
+  EXPECT_EQ(c.n_free_acps, a.net.acps.size());
+  EXPECT_EQ(c.n_crosslinks + c.n_dangling, 0u);
+  EXPECT_TRUE(a.net.torsions.empty());
+  EXPECT_TRUE(a.net.acp_bond_rest.empty());
+  // The filaments are those of the static generator with the same seed.
+  ParticleSystem    s(Assembly::species());
+  NetworkParameters p  = a.network;
+  p.bind_at_generation = true;
+  const double  L      = std::cbrt(p.n_beads / table1_bead_density);
+  const Network st     = generate_network(s, 0, 1, p, NetworkDomain::box({{L, L, L}}));
+  EXPECT_EQ(st.filaments, a.net.filaments);
+  for (std::size_t b = 0; b < st.beads.size(); ++b)
+    EXPECT_EQ(s.x[s.index(st.beads[b])], a.system.x[a.system.index(a.net.beads[b])]);
+
+  // The phase's kinetics: the model's with the accelerated on-rate and the phase's d_on; the
+  // capacity rules cannot change mid-run.
+  BellDemboParameters model;
+  const auto          b = a.phase.binding(model);
+  EXPECT_EQ(b.k0_on, a.phase.k0_on);
+  EXPECT_EQ(b.d_on, a.phase.d_on);
+  EXPECT_EQ(b.k0_off, model.k0_off);
+  BellDemboParameters wrong = b;
+  wrong.ligand_capacity     = 3;
+  EXPECT_THROW(a.kinetics->set_parameters(wrong), std::invalid_argument);
+  EXPECT_NO_THROW(a.kinetics->set_parameters(model));
+  EXPECT_EQ(a.kinetics->parameters().k0_on, model.k0_on);
+}
