@@ -27,6 +27,7 @@
 #include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/forces/suction_force.h"
+#include "particles/membrane/membrane_observables.h"
 #include "particles/membrane/membrane_rupture.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -83,7 +84,9 @@ namespace cellmech
     unsigned int           relax_steps = 1000, asp_min = 1000, asp_max = 10000, asp_check = 500,
                  asp_checks      = 3;
     double       asp_tolerance   = 0.05;
-    unsigned int sample_interval = 100;
+    unsigned int sample_interval = 100, penetration_interval = 10;
+    bool         stop_at_penetration = true;
+    double       penetration_depth   = 0.5;
     // Strain analysis.
     double                strain_radius = 1.5, section_half = 1.0, high_strain = 0.1;
     unsigned int          samples = 0, bins = 40;
@@ -141,6 +144,25 @@ namespace cellmech
                       "[length] Stop here if the membrane has not ruptured (reported).");
     prm.declare_entry(
         "Sample interval", "100", Integer(1), "[steps] Steps between two rows of injection.csv.");
+    prm.declare_entry("Stop at penetration",
+                      "true",
+                      Bool(),
+                      "Also end the injection (as a rupture, reported as a penetration) when a "
+                      "particle of the pipette's mouth is inside the membrane without a bond "
+                      "over the threshold: the pipette slipped between the vertices, which on a "
+                      "continuous membrane is a puncture.");
+    prm.declare_entry("Penetration check interval",
+                      "10",
+                      Integer(1),
+                      "[steps] Steps between two penetration checks (winding number of the "
+                      "membrane around the mouth's particles).");
+    prm.declare_entry("Penetration depth",
+                      "0.5",
+                      Double(0.0),
+                      "[length] A puncture is a point this far behind a mouth particle (inside "
+                      "the wall) found inside the membrane: more than the DPD cutoff plus the sag "
+                      "of a membrane triangle draped over the wall's edge, which a wall particle "
+                      "itself may poke through while the membrane is whole.");
     prm.leave_subsection();
 
     prm.enter_subsection("Suction");
@@ -239,9 +261,12 @@ namespace cellmech
     holding_enabled = prm.get_bool("Enabled");
     prm.leave_subsection();
     prm.enter_subsection("Injection pipette");
-    speed           = prm.get_double("Speed");
-    max_travel      = prm.get_double("Max travel");
-    sample_interval = prm.get_integer("Sample interval");
+    speed                = prm.get_double("Speed");
+    max_travel           = prm.get_double("Max travel");
+    sample_interval      = prm.get_integer("Sample interval");
+    stop_at_penetration  = prm.get_bool("Stop at penetration");
+    penetration_interval = prm.get_integer("Penetration check interval");
+    penetration_depth    = prm.get_double("Penetration depth");
     prm.leave_subsection();
     prm.enter_subsection("Suction");
     pressure_kPa  = prm.get_double("Pressure");
@@ -470,6 +495,42 @@ namespace cellmech
                       PrescribedMotion::constant_velocity(-speed * Eigen::Vector3d::UnitY()),
                       injection.mouth,
                       system.time);
+        // The mouth's particles (its first layer): one of them inside the membrane is a puncture.
+        std::vector<std::uint32_t> mouth_ids;
+        for (const auto id : injection_ids)
+          {
+            const auto            i = system.index(id);
+            const Eigen::Vector3d d =
+                Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) - injection.mouth;
+            if (d.dot(injection.axis) < 0.5 * injection.spacing)
+              mouth_ids.push_back(id);
+          }
+        struct Penetration
+        {
+          bool            found   = false;
+          double          winding = 0;
+          Eigen::Vector3d where   = Eigen::Vector3d::Zero();
+        };
+        auto deepest_mouth_particle = [&]() {
+          std::vector<Eigen::Vector3d> points;
+          for (const auto id : mouth_ids)
+            {
+              const auto i = system.index(id);
+              points.push_back(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) +
+                               penetration_depth * injection.axis);
+            }
+          const auto  w = membrane_winding_numbers(wc.mesh, system, eng.box(), points);
+          Penetration p;
+          for (std::size_t q = 0; q < w.size(); ++q)
+            if (w[q] > p.winding)
+              p.winding = w[q], p.where = points[q];
+          p.found = p.winding > 0.5;
+          return p;
+        };
+        if (deepest_mouth_particle().found)
+          throw RunFailure("Injection pipette/Gap: the injection pipette's mouth is inside the "
+                           "membrane before the injection (the aspirated cell reached it)");
+        Penetration  penetration;
         const double t0 = system.time;
         const auto   max_steps =
             static_cast<unsigned long long>(std::ceil(max_travel / speed / eng.time_step()));
@@ -490,6 +551,12 @@ namespace cellmech
                 rupture = true;
                 break;
               }
+            if (stop_at_penetration && k % penetration_interval == 0)
+              {
+                penetration = deepest_mouth_particle();
+                if (penetration.found)
+                  break;
+              }
             if (k % sample_interval == 0)
               {
                 const double travel  = speed * (system.time - t0);
@@ -509,7 +576,10 @@ namespace cellmech
         inj_csv.close();
         steps += std::min(k, max_steps);
         const double travel = speed * (system.time - t0);
-        context.results.set_result("ruptured", rupture ? 1.0 : 0.0);
+        context.results.set_result("ruptured", rupture || penetration.found ? 1.0 : 0.0);
+        context.results.set_result("rupture_by_bond", rupture ? 1.0 : 0.0);
+        context.results.set_result("rupture_by_penetration", penetration.found ? 1.0 : 0.0);
+        context.results.set_result("mouth_particles", static_cast<double>(mouth_ids.size()));
         context.results.set_result("max_injection_force_nN", units.force_nN(max_force));
         context.results.set_result("max_bond_stretch_sampled", max_stretch);
         context.results.set_result("rupture_depth_um", units.length_um(travel - injection_gap));
@@ -580,8 +650,19 @@ namespace cellmech
             context.results.set_result("bhattacharyya_distance", c.bhattacharyya_distance);
           }
         std::ostringstream line;
-        line << (rupture ? "membrane ruptured" : "NO rupture within Injection pipette/Max travel")
-             << " at depth " << units.length_um(travel - injection_gap) << " um after "
+        if (rupture)
+          line << "membrane ruptured (" << wc.rupture->describe_first() << ")";
+        else if (penetration.found)
+          line << "membrane punctured: the pipette wall " << penetration_depth
+               << " behind its mouth, at (" << penetration.where.x() << ", "
+               << penetration.where.y() << ", " << penetration.where.z()
+               << ") is inside the membrane (winding number " << penetration.winding
+               << "), no bond over the threshold (largest "
+               << wc.rupture->max_stretch(system, eng.box(), system.time) << " l0), step "
+               << system.step << ", t = " << system.time << ";";
+        else
+          line << "NO rupture within Injection pipette/Max travel";
+        line << " at depth " << units.length_um(travel - injection_gap) << " um after "
              << units.time_seconds(system.time - t0) << " s; aspirated length "
              << units.length_um(last) << " um";
         context.results.add_headline(line.str());

@@ -52,6 +52,43 @@ namespace cellmech::particles
   }
 
   std::vector<double>
+  membrane_winding_numbers(const MembraneMesh                 &mesh,
+                           const ParticleSystem               &system,
+                           const Box                          &box,
+                           const std::vector<Eigen::Vector3d> &points)
+  {
+    // Vertices unwrapped relative to the first one, so a cell across a periodic face is whole.
+    const auto                   o  = mesh.particle_id.at(0);
+    const auto                   io = system.index(o);
+    const Eigen::Vector3d        xo(system.x[io], system.y[io], system.z[io]);
+    std::vector<Eigen::Vector3d> vertex(mesh.particle_id.size());
+    for (std::size_t v = 0; v < vertex.size(); ++v)
+      vertex[v] = unwrapped(system, box, mesh.particle_id[v], o);
+    std::vector<double> winding;
+    winding.reserve(points.size());
+    for (const auto &p : points)
+      {
+        // The point relative to the first vertex by the minimum image.
+        double dx = p.x() - xo.x(), dy = p.y() - xo.y(), dz = p.z() - xo.z(), dv = 0;
+        box.minimum_image(dx, dy, dz, dv, system.time);
+        const Eigen::Vector3d q(dx, dy, dz);
+        double                omega = 0;
+        for (const auto &t : mesh.triangles)
+          {
+            // Van Oosterom and Strackee (IEEE Trans. Biomed. Eng. 30, 1983): the solid angle of
+            // a triangle seen from the origin, tan(omega / 2) = a . (b x c) / denominator.
+            const Eigen::Vector3d a = vertex[t[0]] - q, b = vertex[t[1]] - q, c = vertex[t[2]] - q;
+            const double          la = a.norm(), lb = b.norm(), lc = c.norm();
+            const double          det = a.dot(b.cross(c));
+            const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+            omega += 2 * std::atan2(det, den);
+          }
+        winding.push_back(omega / (4 * M_PI));
+      }
+    return winding;
+  }
+
+  std::vector<double>
   bond_lengths(const std::vector<std::array<std::uint32_t, 2>> &bonds,
                const ParticleSystem                            &system,
                const Box                                       &box)

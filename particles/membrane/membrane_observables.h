@@ -18,6 +18,18 @@ namespace cellmech::particles
   double
   membrane_volume(const MembraneMesh &mesh, const ParticleSystem &system, const Box &box);
 
+  /// Generalised winding number of the closed membrane around each point (Jacobson, Kavan and
+  /// Sorkine-Hornung, SIGGRAPH 2013): the sum of the triangles' signed solid angles over 4 pi,
+  /// 1 inside, 0 outside, and between the two only within about a triangle of a membrane that
+  /// folds through itself. A tool that is inside the cell without a broken bond has cut through the
+  /// mesh (it slipped between vertices), which is how a penetration is detected. The surface is
+  /// made whole by the particles' images; each point is taken by the minimum image to it.
+  std::vector<double>
+  membrane_winding_numbers(const MembraneMesh                 &mesh,
+                           const ParticleSystem               &system,
+                           const Box                          &box,
+                           const std::vector<Eigen::Vector3d> &points);
+
   inline double
   reduced_volume(double area, double volume)
   {

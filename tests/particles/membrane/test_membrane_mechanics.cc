@@ -337,3 +337,44 @@ TEST(MembraneMesh, SphereMeshesHaveTheRequestedCountsAndAreClosed)
       EXPECT_GT(reduced_volume(A, V), 0.97);
     }
 }
+
+// The winding number tells a point inside the cell from one outside (penetration detection): 1 at
+// the centre and just inside a facet, 0 just outside and far away, also for a cell that straddles
+// a periodic face; and a sphere dented inwards by a probe leaves the probe's tip outside.
+TEST(MembraneWindingNumber, OneInsideZeroOutsideAlsoAcrossAPeriodicFace)
+{
+  const double          R = 3.0;
+  const Eigen::Vector3d c(5, 5, 5);
+  for (const double shift : {0.0, 4.0})
+    {
+      const Box      box({{10, 10, 10}}, {{true, true, true}});
+      MembraneMesh   mesh = icosphere(R, 3, c);
+      ParticleSystem s(membrane_species());
+      mesh.add_to_system(s, 0);
+      for (std::size_t i = 0; i < s.size(); ++i)
+        {
+          double vx = 0;
+          s.x[i] += shift;
+          box.wrap(s.x[i], s.y[i], s.z[i], vx, s.image_x[i], s.image_y[i], s.image_z[i], 0);
+        }
+      const Eigen::Vector3d o = c + Eigen::Vector3d(shift, 0, 0), e(0.36, -0.48, 0.8);
+      const auto            w = membrane_winding_numbers(
+          mesh, s, box, {o, o + 0.9 * R * e, o + 1.1 * R * e, o + Eigen::Vector3d(4.9, 0, 0)});
+      EXPECT_NEAR(w[0], 1, 1e-12) << "shift " << shift;
+      EXPECT_NEAR(w[1], 1, 1e-12);
+      EXPECT_NEAR(w[2], 0, 1e-12);
+      EXPECT_NEAR(w[3], 0, 1e-12);
+    }
+  // A dent: the vertices of the upper cap pushed down to a plane below a probe tip at the pole.
+  const Box      box({{20, 20, 20}}, {{false, false, false}});
+  MembraneMesh   mesh = icosphere(R, 3, c);
+  ParticleSystem s(membrane_species());
+  for (auto &p : mesh.positions)
+    if (p.z() > c.z() + 0.5 * R)
+      p.z() = c.z() + 0.5 * R;
+  mesh.add_to_system(s, 0);
+  const auto w = membrane_winding_numbers(
+      mesh, s, box, {c + Eigen::Vector3d(0, 0, 0.6 * R), c + Eigen::Vector3d(0, 0, 0.4 * R)});
+  EXPECT_NEAR(w[0], 0, 1e-12) << "tip above the dented cap is outside";
+  EXPECT_NEAR(w[1], 1, 1e-12);
+}
