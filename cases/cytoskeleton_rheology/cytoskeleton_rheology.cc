@@ -461,6 +461,10 @@ namespace cellmech
             total_steps += run_polymerization(context, eng, *net, *acp_bonds, thermostat);
             phase_bound   = hook->counters().bound_total;
             phase_unbound = hook->counters().unbound_total;
+            context.results.set_result("polymerization_binding_events",
+                                       static_cast<double>(phase_bound));
+            context.results.set_result("polymerization_unbinding_events",
+                                       static_cast<double>(phase_unbound));
             // From here on the model's kinetics (or none).
             BellDemboParameters after = binding;
             if (!kinetics)

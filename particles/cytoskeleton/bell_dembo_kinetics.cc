@@ -236,7 +236,26 @@ namespace cellmech::particles::cytoskeleton
       double dx = s.x[ia] - s.x[ib], dy = s.y[ia] - s.y[ib], dz = s.z[ia] - s.z[ib], dv = 0;
       context.box.minimum_image(dx, dy, dz, dv, context.time);
       return std::sqrt(dx * dx + dy * dy + dz * dz);
+    }; // Filament pairs cross-linked now (only with the one-link-per-pair rule).
+    std::vector<std::uint64_t> linked_pairs;
+    auto                       filament_pair = [&](std::uint32_t bead_a, std::uint32_t bead_b) {
+      const std::uint64_t fa = filaments.filament_of[bead_a], fb = filaments.filament_of[bead_b];
+      return std::min(fa, fb) << 32 | std::max(fa, fb);
     };
+    auto already_linked = [&](std::uint32_t first, std::uint32_t rec) {
+      return std::binary_search(
+          linked_pairs.begin(), linked_pairs.end(), filament_pair(first, rec));
+    };
+    if (params.one_crosslink_per_filament_pair)
+      {
+        for (std::size_t b = 0; b < bonds.bonds().size(); ++b)
+          {
+            const auto [ligand, receptor] = bonds.bonds().ids(b);
+            if (first_bound[ligand] != receptor)
+              linked_pairs.push_back(filament_pair(first_bound[ligand], receptor));
+          }
+        std::sort(linked_pairs.begin(), linked_pairs.end());
+      }
 
     // Unbinding draws on the bonds that exist now.
     const std::uint32_t off_key = stream_key(context.seed, context.step, RandomStream::unbinding);
@@ -269,6 +288,9 @@ namespace cellmech::particles::cytoskeleton
         return;
       if (params.distinct_filaments && first != no_particle &&
           filaments.filament_of[first] == filaments.filament_of[rec])
+        return;
+      if (params.one_crosslink_per_filament_pair && first != no_particle &&
+          already_linked(first, rec))
         return;
       const double l = distance(i, j);
       if (!(l < params.d_on))
@@ -339,6 +361,16 @@ namespace cellmech::particles::cytoskeleton
         if (params.distinct_filaments && first != no_particle &&
             filaments.filament_of[first] == filaments.filament_of[c.receptor])
           continue;
+        if (params.one_crosslink_per_filament_pair && first != no_particle)
+          {
+            // Against the pairs linked before this step and those linked earlier in it (the
+            // breaks of this step are not subtracted: a pair stays blocked for the step).
+            const auto pair = filament_pair(first, c.receptor);
+            const auto at   = std::lower_bound(linked_pairs.begin(), linked_pairs.end(), pair);
+            if (at != linked_pairs.end() && *at == pair)
+              continue;
+            linked_pairs.insert(at, pair);
+          }
         bind(s, context.box, context.time, c.ligand, c.receptor);
         ++n_bound;
       }

@@ -82,7 +82,12 @@ namespace cellmech::particles::cytoskeleton
     unsigned int ligand_capacity    = 2;
     unsigned int receptor_capacity  = 1;
     bool         distinct_filaments = true; ///< a ligand's receptors on different filaments
-    double       ligand_angle       = 1.5707963267948966; ///< [rad] rest angle filament-bead-ligand
+    /// No new cross-link between two filaments that a ligand of this hook links already (an
+    /// assembly rule, not eq 9-10: the diffusive polymerization may use it so that ACPs join
+    /// the network instead of doubling links within bundles; the static generator's first pass
+    /// is the same rule). Not a declared parameter of this struct; default off.
+    bool   one_crosslink_per_filament_pair = false;
+    double ligand_angle = 1.5707963267948966; ///< [rad] rest angle filament-bead-ligand
 
     /// Declare/parse in the current subsection (ASPECT style); `cell` picks the filament-membrane
     /// defaults (capacity 1, sigma = 1e-4, the cell's switch strength).

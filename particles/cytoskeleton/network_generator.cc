@@ -631,8 +631,15 @@ namespace cellmech::particles::cytoskeleton
                       "the beads and ACPs during the phase only: the DPD pair thermostat alone "
                       "(Table 2 cutoff 0.25) leaves the network generated at rest cold and "
                       "nothing diffuses. A free ACP diffuses with D = kBT / zeta.");
+    prm.declare_entry("One cross-link per filament pair",
+                      "false",
+                      dealii::Patterns::Bool(),
+                      "During the phase, no ACP may cross-link two filaments that another ACP "
+                      "links already (an assembly rule, not the kinetics of eqs 9-10: the ACPs "
+                      "then join filaments instead of doubling links within bundles; the static "
+                      "polymerization's first pass uses the same rule). Off after the phase.");
     prm.declare_entry("Max steps",
-                      "40000",
+                      "300000",
                       Integer(1),
                       "[steps] Step limit of the phase; reaching it is reported as the target "
                       "not reached.");
@@ -642,12 +649,12 @@ namespace cellmech::particles::cytoskeleton
                       "[-] The phase ends when the largest cross-linked cluster holds this "
                       "fraction of the beads.");
     prm.declare_entry("Check interval",
-                      "500",
+                      "1000",
                       Integer(1),
                       "[steps] How often the connectivity is measured (and written to "
                       "polymerization.csv).");
     prm.declare_entry("Plateau checks",
-                      "10",
+                      "20",
                       Integer(0),
                       "[checks] The phase ends as plateaued when the cross-link count grew by at "
                       "most Plateau growth x the count over this many checks (0: never).");
@@ -661,22 +668,24 @@ namespace cellmech::particles::cytoskeleton
   void
   PolymerizationParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
-    k0_on           = prm.get_double("Binding rate k0");
-    d_on            = prm.get_double("Binding distance");
-    friction        = prm.get_double("Friction");
-    max_steps       = static_cast<std::uint64_t>(prm.get_integer("Max steps"));
-    target_fraction = prm.get_double("Target cluster fraction");
-    check_interval  = static_cast<unsigned int>(prm.get_integer("Check interval"));
-    plateau_checks  = static_cast<unsigned int>(prm.get_integer("Plateau checks"));
-    plateau_growth  = prm.get_double("Plateau growth");
+    k0_on                           = prm.get_double("Binding rate k0");
+    d_on                            = prm.get_double("Binding distance");
+    friction                        = prm.get_double("Friction");
+    one_crosslink_per_filament_pair = prm.get_bool("One cross-link per filament pair");
+    max_steps                       = static_cast<std::uint64_t>(prm.get_integer("Max steps"));
+    target_fraction                 = prm.get_double("Target cluster fraction");
+    check_interval                  = static_cast<unsigned int>(prm.get_integer("Check interval"));
+    plateau_checks                  = static_cast<unsigned int>(prm.get_integer("Plateau checks"));
+    plateau_growth                  = prm.get_double("Plateau growth");
   }
 
   BellDemboParameters
   PolymerizationParameters::binding(const BellDemboParameters &model) const
   {
-    BellDemboParameters b = model;
-    b.k0_on               = k0_on;
-    b.d_on                = d_on;
+    BellDemboParameters b             = model;
+    b.k0_on                           = k0_on;
+    b.d_on                            = d_on;
+    b.one_crosslink_per_filament_pair = one_crosslink_per_filament_pair;
     return b;
   }
 

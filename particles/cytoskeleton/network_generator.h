@@ -174,13 +174,15 @@ namespace cellmech::particles::cytoskeleton
     /// the DPD pair thermostat alone acts only inside Table 2's 0.25 cutoff and leaves a network
     /// generated at rest cold (ACP kinetic temperature ~0.05 after 20000 steps measured), so
     /// nothing would diffuse. Switched off (0) when the phase ends.
-    double        friction        = 1.0;
-    std::uint64_t max_steps       = 40000; ///< [steps] step limit
-    double        target_fraction = 0.9;   ///< [-] largest cluster fraction that ends the phase
-    unsigned int  check_interval  = 500;   ///< [steps] connectivity is measured this often
+    double friction = 1.0;
+    /// BellDemboParameters::one_crosslink_per_filament_pair during the phase.
+    bool          one_crosslink_per_filament_pair = false;
+    std::uint64_t max_steps                       = 300000; ///< [steps] step limit
+    double        target_fraction = 0.9;  ///< [-] largest cluster fraction that ends the phase
+    unsigned int  check_interval  = 1000; ///< [steps] connectivity is measured this often
     /// [checks] The cross-link count has plateaued when it grew by at most plateau_growth x
     /// (the count now) over the last plateau_checks checks (0: no plateau criterion).
-    unsigned int plateau_checks = 10;
+    unsigned int plateau_checks = 20;
     double       plateau_growth = 0.01; ///< [-]
 
     /// In the current subsection (ASPECT style).

@@ -14,10 +14,10 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <optional>
 
 using namespace cellmech::particles;
@@ -48,13 +48,16 @@ namespace
       s.add("actin", 1.0);
       s.add("acp", 1.0);
       return s;
-    }
-
-    /// `n_beads` beads and n_beads x 1000/2698 ACPs (Table 1's ratio), all ACPs free.
-    Assembly(unsigned int n_beads, std::uint32_t network_seed, std::uint32_t engine_seed)
+    } /// `n_beads` beads and n_beads x 1000/2698 ACPs (Table 1's ratio), all ACPs free;
+    /// `one_link_per_pair`: the phase's assembly rule.
+    Assembly(unsigned int  n_beads,
+             std::uint32_t network_seed,
+             std::uint32_t engine_seed,
+             bool          one_link_per_pair = false)
         : system(species())
     {
-      network.n_beads            = n_beads;
+      phase.one_crosslink_per_filament_pair = one_link_per_pair;
+      network.n_beads                       = n_beads;
       network.n_acps             = static_cast<unsigned int>(std::lround(n_beads * 1000.0 / 2698));
       network.seed               = network_seed;
       network.bind_at_generation = false;
@@ -100,33 +103,62 @@ namespace
     bool
     rules_hold() const
     {
-      std::map<std::uint32_t, std::vector<std::uint32_t>> held;
-      std::map<std::uint32_t, int>                        holders;
-      std::size_t                                         expected_angles = 0;
-      for (const auto &ids : acp_bonds->bonds().all_ids())
+      // By id (vectors, not maps: this runs after every step of a phase).
+      const std::size_t          n = net.map.filament_of.size();
+      std::vector<std::uint32_t> first(n, no_particle), held(n, 0), holders(n, 0);
+      std::size_t                expected_angles = 0;
+      bool                       ok              = true;
+      const auto                &topology        = acp_bonds->bonds();
+      for (std::size_t b = 0; b < topology.size(); ++b)
         {
-          held[ids[0]].push_back(ids[1]);
-          ++holders[ids[1]];
-          expected_angles +=
-              (net.map.previous[ids[1]] != no_particle) + (net.map.next[ids[1]] != no_particle);
-        }
-      bool ok = true;
-      for (const auto &[acp, beads] : held)
-        {
-          if (beads.size() > 2)
-            ADD_FAILURE() << "ACP " << acp << " holds " << beads.size() << " beads", ok = false;
-          if (beads.size() == 2 && net.map.filament_of[beads[0]] == net.map.filament_of[beads[1]])
-            ADD_FAILURE() << "ACP " << acp << " links filament " << net.map.filament_of[beads[0]]
+          const auto [acp, bead] = topology.ids(b);
+          if (++held[acp] > 2)
+            ADD_FAILURE() << "ACP " << acp << " holds " << held[acp] << " beads", ok = false;
+          if (++holders[bead] > 1)
+            ADD_FAILURE() << "bead " << bead << " holds " << holders[bead] << " ACPs", ok = false;
+          if (first[acp] == no_particle)
+            first[acp] = bead;
+          else if (net.map.filament_of[first[acp]] == net.map.filament_of[bead])
+            ADD_FAILURE() << "ACP " << acp << " links filament " << net.map.filament_of[bead]
                           << " to itself",
                 ok = false;
+          expected_angles +=
+              (net.map.previous[bead] != no_particle) + (net.map.next[bead] != no_particle);
         }
-      for (const auto &[bead, n] : holders)
-        if (n > 1)
-          ADD_FAILURE() << "bead " << bead << " holds " << n << " ACPs", ok = false;
       if (acp_angles->angles().size() != expected_angles)
         ADD_FAILURE() << acp_angles->angles().size() << " ACP angles, expected " << expected_angles,
             ok = false;
       return ok;
+    }
+
+    /// No two ACPs cross-link the same two filaments.
+    bool
+    one_link_per_filament_pair() const
+    {
+      std::vector<std::uint32_t> first(net.map.filament_of.size(), no_particle);
+      std::vector<std::uint64_t> pairs;
+      const auto                &topology = acp_bonds->bonds();
+      for (std::size_t b = 0; b < topology.size(); ++b)
+        {
+          const auto [acp, bead] = topology.ids(b);
+          if (first[acp] == no_particle)
+            first[acp] = bead;
+          else
+            {
+              const std::uint64_t f1 = net.map.filament_of[first[acp]],
+                                  f2 = net.map.filament_of[bead];
+              pairs.push_back(std::min(f1, f2) << 32 | std::max(f1, f2));
+            }
+        }
+      std::sort(pairs.begin(), pairs.end());
+      const auto twice = std::adjacent_find(pairs.begin(), pairs.end());
+      if (twice != pairs.end())
+        {
+          ADD_FAILURE() << "filaments " << (*twice >> 32) << " and " << (*twice & 0xffffffffu)
+                        << " linked twice";
+          return false;
+        }
+      return true;
     }
   };
 
@@ -195,8 +227,35 @@ TEST(DiffusivePolymerization, SmallBoxCrossLinksGrowAndPercolate)
   EXPECT_LE(largest_drop, 1u);
 }
 
+TEST(DiffusivePolymerization, OneCrossLinkPerFilamentPairJoinsTheNetwork)
+{
+  Threads  one(1);
+  Assembly a(300, 3, 11, true);
+  a.phase.target_fraction = 0.9;
+  a.phase.max_steps       = 100000;
+  a.phase.check_interval  = 500;
+  a.phase.plateau_checks  = 0;
+  bool       rules_ok     = true;
+  const auto r =
+      diffusive_polymerization(*a.engine, a.net, *a.acp_bonds, a.phase, a.thermostat, [&](auto) {
+        if (rules_ok)
+          rules_ok = a.rules_hold() && a.one_link_per_filament_pair();
+      });
+  EXPECT_TRUE(rules_ok);
+  for (const auto &q : r.history)
+    std::cout << "step " << q.step << ": " << q.connectivity.n_crosslinks << " cross-links, "
+              << q.connectivity.n_dangling << " dangling, largest cluster "
+              << q.connectivity.largest_cluster_fraction << "\n";
+  std::cout << r.steps << " steps, ended by " << to_string(r.end) << ": " << r.criterion << "; "
+            << r.final.crosslinks_per_filament << " cross-links per filament\n";
+  EXPECT_EQ(r.end, PolymerizationEnd::target) << r.criterion;
+  EXPECT_GE(r.final.largest_cluster_fraction, 0.9);
+}
+
 TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
 {
+  // With the one-link-per-pair rule on, so that its bookkeeping in the hook is covered too (the
+  // kinetics without it: test_cytoskeleton_kinetics).
   namespace fs          = std::filesystem;
   const std::uint64_t n = 6000, half = n / 2;
   auto                configure = [&](Assembly &a) {
@@ -207,7 +266,7 @@ TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
   std::optional<Assembly> one;
   {
     Threads t(1);
-    one.emplace(300, 3, 11);
+    one.emplace(300, 3, 11, true);
     configure(*one);
     one->phase.max_steps = n;
     const auto r         = diffusive_polymerization(
@@ -219,7 +278,7 @@ TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
   std::optional<Assembly> two;
   {
     Threads t(2);
-    two.emplace(300, 3, 11);
+    two.emplace(300, 3, 11, true);
     configure(*two);
     two->phase.max_steps = half;
     diffusive_polymerization(*two->engine, two->net, *two->acp_bonds, two->phase, two->thermostat);
@@ -238,7 +297,7 @@ TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
   EXPECT_TRUE(by_id(one->system, one->system.vx) == by_id(two->system, two->system.vx));
 
   Threads  t(2);
-  Assembly restarted(300, 3, 11);
+  Assembly restarted(300, 3, 11, true);
   configure(restarted);
   restarted.engine->read_checkpoint(checkpoint);
   restarted.phase.max_steps = n;
