@@ -9,8 +9,10 @@ cellmech_add_regression(microinjection_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/microinjection_small_reference.json
   TIMEOUT 600)
 
-# Figure 6 (less deformation at rupture at 5x injection speed than at 1x) is not reproduced: the
-# small cell does not rupture within the travel, and compared at the end of the same travel the
-# order depends on the measure (high_strain_fraction 0.72 at 5x vs 0.54 at 1x, tensile p95 0.095
-# vs 0.30; docs/wholecell.md). check_speed_order.sh stays as the command that measures it; it is
-# not a test while the model does not give the paper's result.
+# Figure 6: less deformation at rupture at 5x injection speed than at 1x (high_strain_fraction at
+# the puncture, default cell, speeds 0.1 and 0.5; 0.27-0.35 vs 0.23-0.26 over seeds 1-4,
+# docs/wholecell.md). Two default-cell runs, 3-5 minutes on one core: scheduled first.
+add_test(NAME regression.microinjection_speed_order
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_speed_order.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/microinjection.prm ${CMAKE_BINARY_DIR}/regression/microinjection_speed 0.1)
+set_tests_properties(regression.microinjection_speed_order PROPERTIES LABELS regression TIMEOUT 1500 COST 1000)
