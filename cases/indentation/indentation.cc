@@ -22,6 +22,7 @@
 #include "particles/forces/external_field.h"
 #include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
+#include "particles/membrane/membrane_observables.h"
 #include "particles/membrane/membrane_rupture.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -29,6 +30,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -515,9 +517,22 @@ namespace cellmech
         const auto   total_steps =
             static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
         std::vector<double> travel, force;
-        CsvTable            curve_csv = context.results.open_csv(
-            "force_travel.csv",
-            {"time", "travel", "force", "travel_um", "force_nN", "substrate_force_nN"});
+        CsvTable            curve_csv = context.results.open_csv("force_travel.csv",
+                                                      {"time",
+                                                                  "travel",
+                                                                  "force",
+                                                                  "travel_um",
+                                                                  "force_nN",
+                                                                  "substrate_force_nN",
+                                                                  "tip_winding"});
+        // Whether the probe went through the membrane instead of indenting it: the generalised
+        // winding number of the membrane at a point 0.5 above the probe's lowest particle (inside
+        // the probe, beyond the cutoff and the sag of a triangle over the tip).
+        std::uint32_t apex = probe_ids.front();
+        for (const auto id : probe_ids)
+          if (system.z[system.index(id)] < system.z[system.index(apex)])
+            apex = id;
+        double puncture_travel = std::numeric_limits<double>::quiet_NaN();
         context.progress.begin_phase("indentation", total_steps);
         double sum = 0, sum_substrate = 0;
         for (unsigned long long k = 1; k <= total_steps; ++k)
@@ -534,8 +549,22 @@ namespace cellmech
                     speed * (system.time - t0 - 0.5 * (sample_interval - 1) * eng.time_step());
                 travel.push_back(d);
                 force.push_back(f);
-                curve_csv.add_row(
-                    {system.time, d, f, units.length_um(d), units.force_nN(f), units.force_nN(fs)});
+                const auto   a = system.index(apex);
+                const double w = membrane_winding_numbers(
+                                     wc.mesh,
+                                     system,
+                                     eng.box(),
+                                     {Eigen::Vector3d(system.x[a], system.y[a], system.z[a] + 0.5)})
+                                     .front();
+                if (w > 0.5 && std::isnan(puncture_travel))
+                  puncture_travel = d;
+                curve_csv.add_row({system.time,
+                                   d,
+                                   f,
+                                   units.length_um(d),
+                                   units.force_nN(f),
+                                   units.force_nN(fs),
+                                   w});
                 sum = sum_substrate = 0;
               }
             context.progress.update(k, system.time);
@@ -596,6 +625,9 @@ namespace cellmech
         context.results.set_result("probe_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);
         context.results.set_result("membrane_bonds_broken",
                                    static_cast<double>(wc.rupture->count()));
+        const double puncture_depth_um = units.length_um(puncture_travel - contact->travel);
+        context.results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
+        context.results.set_result("probe_puncture_depth_um", puncture_depth_um);
         std::ostringstream line;
         line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um
              << " um): " << fit.young_modulus << " +- " << fit.young_modulus_stderr
@@ -610,6 +642,16 @@ namespace cellmech
         line2 << "max force " << max_force << " nN at depth " << depth_um.back()
               << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
         context.results.add_headline(line2.str());
+        if (!std::isnan(puncture_travel))
+          {
+            std::ostringstream line3;
+            line3 << "the probe went through the membrane at depth " << puncture_depth_um
+                  << " um (tip inside the membrane's surface): beyond it the force is not that of "
+                     "an indentation";
+            if (puncture_depth_um < window_max_um)
+              line3 << ", and the Sneddon window reaches past it";
+            context.results.add_headline(line3.str());
+          }
       }
     catch (const InstabilityError &e)
       {
