@@ -195,7 +195,8 @@ namespace cellmech
     prm.declare_entry("Length tolerance",
                       "0.05",
                       Double(0.0),
-                      "[length] A check passes when the aspirated length changed less than this.");
+                      "[length] A check passes when the aspirated length, averaged over the check "
+                      "interval (10 samples), changed less than this from the previous interval.");
     prm.leave_subsection();
 
     prm.enter_subsection("Strain");
@@ -454,12 +455,19 @@ namespace cellmech
         context.progress.begin_phase("aspiration", asp_max);
         while (suction && s < asp_max)
           {
+            // The aspirated length fluctuates by about +-0.1 from step to step (the deepest
+            // particle of a thermal membrane): the check compares its means over the intervals.
+            const unsigned int every = std::max(1u, asp_check / 10);
+            double             sum_L = 0;
+            unsigned int       n_L   = 0;
             for (unsigned int k = 0; k < asp_check && s < asp_max; ++k, ++s)
               {
                 eng.step();
                 context.progress.update(s + 1, system.time);
+                if ((k + 1) % every == 0)
+                  sum_L += aspirated_length(), ++n_L;
               }
-            const double L = aspirated_length();
+            const double L = n_L > 0 ? sum_L / n_L : aspirated_length();
             asp_csv.add_row(
                 {static_cast<double>(s),
                  system.time,
