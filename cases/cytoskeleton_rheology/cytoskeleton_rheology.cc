@@ -456,7 +456,7 @@ namespace cellmech
       {
         eng.setup();
         std::uint64_t phase_bound = 0, phase_unbound = 0;
-        if (diffusive)
+        if (hook && diffusive) // a fluid sample has no network to polymerize
           {
             total_steps += run_polymerization(context, eng, *net, *acp_bonds, thermostat);
             phase_bound   = hook->counters().bound_total;
