@@ -29,3 +29,10 @@ cellmech_add_cytoskeleton_input_error_test(negative_polymerization_rate
 cellmech_add_cytoskeleton_input_error_test(polymerization_binding_distance_beyond_cutoff
   "^cellmech: error: .*/tiny\\.prm: Diffusive polymerization/Binding distance: d_on = 0\\.3 exceeds the actin-acp cutoff 0\\.25 of Pair DPD/Interactions, binding candidates would be missed$"
   --set Network/Polymerization=diffusive --set "Diffusive polymerization/Binding distance=0.3")
+
+# The diffusive polymerization through the case: outputs consistent, step limit reported.
+add_test(NAME cases.cytoskeleton_rheology_diffusive_polymerization
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_diffusive_run.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/tiny.prm ${CMAKE_CURRENT_BINARY_DIR}/diffusive_run)
+set_tests_properties(cases.cytoskeleton_rheology_diffusive_polymerization PROPERTIES
+  LABELS unit TIMEOUT 120)
