@@ -10,6 +10,11 @@
 // filament arrangement (every reachable free pair binds, closest pairs first) rather than a
 // simulated diffusion: at Table 1's k^0 = 26e-4 per time unit the diffusive version would take
 // ~1e6 steps. The kinetics of the run then take over (BellDemboKinetics).
+//
+// The alternative, diffusive_polymerization() below: the network generated with every ACP free,
+// then simulated binding at an accelerated on-rate while the ACPs and filaments diffuse in a
+// Langevin implicit solvent (measurements and why the rheology case keeps the static one by
+// default: docs/cytoskeleton.md, "Diffusive polymerization").
 
 #include "particles/core/particle_system.h"
 #include "particles/cytoskeleton/angle_harmonic.h"
