@@ -10,7 +10,7 @@ cellmech_add_regression(microinjection_small
   TIMEOUT 600)
 
 # Figure 6: less deformation at rupture at 5x injection speed than at 1x (high_strain_fraction at
-# the puncture, default cell, speeds 0.1 and 0.5; 0.27-0.35 vs 0.23-0.26 over seeds 1-4,
+# the puncture, default cell, speeds 0.1 and 0.5; 0.27-0.35 vs 0.21-0.29 over seeds 1-4,
 # docs/wholecell.md). Two default-cell runs, 3-5 minutes on one core: scheduled first.
 add_test(NAME regression.microinjection_speed_order
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_speed_order.sh $<TARGET_FILE:cellmech>
