@@ -147,10 +147,10 @@ namespace cellmech
     prm.declare_entry("Stop at penetration",
                       "true",
                       Bool(),
-                      "Also end the injection (as a rupture, reported as a penetration) when a "
-                      "particle of the pipette's mouth is inside the membrane without a bond "
-                      "over the threshold: the pipette slipped between the vertices, which on a "
-                      "continuous membrane is a puncture.");
+                      "Also end the injection (as a rupture, reported as a penetration) when the "
+                      "pipette's wall, Penetration depth behind its mouth, is inside the membrane "
+                      "without a bond over the threshold: the pipette slipped between the "
+                      "vertices, which on a continuous membrane is a puncture.");
     prm.declare_entry("Penetration check interval",
                       "10",
                       Integer(1),
@@ -519,7 +519,7 @@ namespace cellmech
           double          winding = 0;
           Eigen::Vector3d where   = Eigen::Vector3d::Zero();
         };
-        auto deepest_mouth_particle = [&]() {
+        auto mouth_inside_membrane = [&]() {
           std::vector<Eigen::Vector3d> points;
           for (const auto id : mouth_ids)
             {
@@ -535,7 +535,7 @@ namespace cellmech
           p.found = p.winding > 0.5;
           return p;
         };
-        if (deepest_mouth_particle().found)
+        if (mouth_inside_membrane().found)
           throw RunFailure("Injection pipette/Gap: the injection pipette's mouth is inside the "
                            "membrane before the injection (the aspirated cell reached it)");
         Penetration  penetration;
@@ -561,7 +561,7 @@ namespace cellmech
               }
             if (stop_at_penetration && k % penetration_interval == 0)
               {
-                penetration = deepest_mouth_particle();
+                penetration = mouth_inside_membrane();
                 if (penetration.found)
                   break;
               }
