@@ -550,12 +550,13 @@ namespace cellmech
                 travel.push_back(d);
                 force.push_back(f);
                 const auto   a = system.index(apex);
-                const double w = membrane_winding_numbers(
-                                     wc.mesh,
-                                     system,
-                                     eng.box(),
-                                     {Eigen::Vector3d(system.x[a], system.y[a], system.z[a] + 0.5)})
-                                     .front();
+                const double w =
+                    membrane_winding_numbers(
+                        wc.mesh,
+                        system,
+                        eng.box(),
+                        {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
+                        .front();
                 if (w > 0.5 && std::isnan(puncture_travel))
                   puncture_travel = d;
                 curve_csv.add_row({system.time,

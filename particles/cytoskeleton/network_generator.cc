@@ -704,12 +704,6 @@ namespace cellmech::particles::cytoskeleton
     return "step limit";
   }
 
-  std::vector<std::array<std::uint32_t, 2>>
-  bond_list(const BondHarmonic &acp_bonds)
-  {
-    return acp_bonds.bonds().all_ids();
-  }
-
   PolymerizationResult
   diffusive_polymerization(Engine                                        &engine,
                            const Network                                 &net,
@@ -730,7 +724,7 @@ namespace cellmech::particles::cytoskeleton
       PolymerizationSample q;
       q.step               = step;
       q.time               = s.time;
-      q.connectivity       = connectivity(net, bond_list(acp_bonds));
+      q.connectivity       = connectivity(net, acp_bonds.bonds().all_ids());
       double twice_kinetic = 0;
       for (std::size_t i = 0; i < s.size(); ++i)
         twice_kinetic +=

@@ -248,10 +248,6 @@ namespace cellmech::particles::cytoskeleton
                            const std::function<void(std::uint64_t step)> &progress   = {},
                            std::uint64_t                                  first_step = 0);
 
-  /// The ACP bonds of a term as (ACP, bead) pairs, in the term's order.
-  std::vector<std::array<std::uint32_t, 2>>
-  bond_list(const BondHarmonic &acp_bonds);
-
   /// Kinetics parameters of the filament-membrane links: the ACP model with the cell's switch
   /// strength (Table 1: sigma = 1e-4), one bead per membrane particle.
   BellDemboParameters

@@ -180,7 +180,7 @@ TEST(DiffusivePolymerization, SmallBoxCrossLinksGrowAndPercolate)
 {
   Threads  one(1);
   Assembly a(300, 3, 11); // box side 6.2, 110 ACPs, all free
-  ASSERT_EQ(connectivity(a.net, bond_list(*a.acp_bonds)).n_crosslinks, 0u);
+  ASSERT_EQ(connectivity(a.net, a.acp_bonds->bonds().all_ids()).n_crosslinks, 0u);
   ASSERT_EQ(a.acp_bonds->bonds().size(), 0u);
   a.phase.target_fraction   = 0.35;
   a.phase.max_steps         = 80000;
@@ -288,7 +288,7 @@ TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
         *two->engine, two->net, *two->acp_bonds, two->phase, two->thermostat, {}, half);
   }
   EXPECT_GT(one->kinetics->counters().bound_total, 20u) << "too few events to test anything";
-  EXPECT_GT(connectivity(one->net, bond_list(*one->acp_bonds)).n_crosslinks, 0u);
+  EXPECT_GT(connectivity(one->net, one->acp_bonds->bonds().all_ids()).n_crosslinks, 0u);
   EXPECT_EQ(one->kinetics->counters().bound_total, two->kinetics->counters().bound_total);
   EXPECT_EQ(one->kinetics->counters().unbound_total, two->kinetics->counters().unbound_total);
   EXPECT_TRUE(one->acp_bonds->bonds().all_ids() == two->acp_bonds->bonds().all_ids());
