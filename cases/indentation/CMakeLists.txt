@@ -9,6 +9,15 @@ cellmech_add_regression(indentation_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small_reference.json
   TIMEOUT 600)
 
+# Verification against an analytic result: a cold, stiff bare membrane shell indented by the cone;
+# its stiffness against Reissner's thin-shell k/2 (shell_reissner.prm says why these values). The
+# reference's stiffness is the mean of seeds 3, 5, 8 (ratios 0.80, 0.85, 0.91 to Reissner); the
+# tolerance, 25 %, keeps the ratio within 0.64-1.07. About a minute.
+cellmech_add_regression(indentation_shell_reissner
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/shell_reissner.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/shell_reissner_reference.json
+  TIMEOUT 600)
+
 # E grows with mu0: the small scene at mu0 = 5 and 300.
 add_test(NAME regression.indentation_mu0_order
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mu0_order.sh $<TARGET_FILE:cellmech>

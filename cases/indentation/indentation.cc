@@ -7,6 +7,7 @@
 // from the force-travel curve, and Sneddon's cone model gives Young's modulus on the depth window
 // (least squares and the paper's two-point estimate).
 
+#include "cases/analysis/shell_indentation.h"
 #include "cases/analysis/sneddon_fit.h"
 #include "cases/analysis/units.h"
 #include "cases/common/errors.h"
@@ -479,6 +480,9 @@ namespace cellmech
 
         if (relaxation_damping)
           relaxation_damping->set_friction(0);
+        // The relaxed cell, the reference a user compares the indented state with.
+        eng.write_checkpoint(context.results.temporary_path("relaxed_state.h5"));
+        context.results.commit_file("relaxed_state.h5");
 
         // Approach: the probe moves (fast, the cell out of its reach) to Gap above the relaxed
         // cell's top under the tip, so the indentation starts where the scene says.
@@ -573,6 +577,9 @@ namespace cellmech
         context.progress.end_phase();
         curve_csv.close();
         steps += total_steps;
+        // The cell at the deepest indentation: where the membrane and the network carry the load.
+        eng.write_checkpoint(context.results.temporary_path("indented_state.h5"));
+        context.results.commit_file("indented_state.h5");
 
         // Contact: the samples before the nominal contact (the gap) give the noise baseline.
         std::size_t baseline = 0;
@@ -612,6 +619,29 @@ namespace cellmech
                        (depth_um[k] >= window_min_um && depth_um[k] <= window_max_um) ? 1.0 : 0.0});
         out.close();
 
+        // The slope of the curve over the same window, next to what the membrane alone carries as
+        // a thin elastic shell (Reissner, both poles in series): the analytic check of the scale.
+        const double                 length_unit_um = units.length_um(1.0);
+        analysis::LinearStiffnessFit stiffness;
+        try
+          {
+            stiffness = analysis::fit_linear_stiffness(curve.depth,
+                                                       curve.force,
+                                                       window_min_um / length_unit_um,
+                                                       window_max_um / length_unit_um);
+          }
+        catch (const std::invalid_argument &e)
+          {
+            throw RunFailure(std::string("linear stiffness fit: ") + e.what());
+          }
+        const double shell_stiffness = analysis::membrane_shell_stiffness_on_substrate(
+            cell.mu0, cell.kd, cell.kb, cell.radius);
+        context.results.set_result("stiffness_N_per_m", units.tension_N_per_m(stiffness.stiffness));
+        context.results.set_result("stiffness_stderr_N_per_m",
+                                   units.tension_N_per_m(stiffness.stiffness_stderr));
+        context.results.set_result("shell_stiffness_reissner_N_per_m",
+                                   units.tension_N_per_m(shell_stiffness));
+
         const double max_force = *std::max_element(force_nN.begin(), force_nN.end());
         context.results.set_result("young_modulus_kPa", fit.young_modulus);
         context.results.set_result("young_modulus_stderr_kPa", fit.young_modulus_stderr);
@@ -643,6 +673,12 @@ namespace cellmech
         line2 << "max force " << max_force << " nN at depth " << depth_um.back()
               << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
         context.results.add_headline(line2.str());
+        std::ostringstream line_stiffness;
+        line_stiffness << "stiffness over the window " << units.tension_N_per_m(stiffness.stiffness)
+                       << " +- " << units.tension_N_per_m(stiffness.stiffness_stderr)
+                       << " N/m; the bare membrane as a thin shell on the substrate (Reissner) "
+                       << units.tension_N_per_m(shell_stiffness) << " N/m";
+        context.results.add_headline(line_stiffness.str());
         if (!std::isnan(puncture_travel))
           {
             std::ostringstream line3;
