@@ -630,9 +630,12 @@ namespace cellmech
                                                        window_min_um / length_unit_um,
                                                        window_max_um / length_unit_um);
           }
-        catch (const std::invalid_argument &e)
+        catch (const std::invalid_argument &)
           {
-            throw RunFailure(std::string("linear stiffness fit: ") + e.what());
+            // Too few samples for a line (the Sneddon fit needs two): reported as null, the
+            // modulus above stands.
+            stiffness.stiffness = stiffness.stiffness_stderr =
+                std::numeric_limits<double>::quiet_NaN();
           }
         const double shell_stiffness = analysis::membrane_shell_stiffness_on_substrate(
             cell.mu0, cell.kd, cell.kb, cell.radius);
