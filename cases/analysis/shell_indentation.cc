@@ -1,6 +1,7 @@
 #include "cases/analysis/shell_indentation.h"
 
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 namespace cellmech::analysis
@@ -46,38 +47,36 @@ namespace cellmech::analysis
       throw std::invalid_argument("fit_linear_stiffness: depth and force differ in length");
     if (!(depth_max > depth_min))
       throw std::invalid_argument("fit_linear_stiffness: empty or inverted depth window");
-    double      sx = 0, sy = 0;
-    std::size_t n = 0;
+    std::vector<double> x, y;
     for (std::size_t k = 0; k < depth.size(); ++k)
       if (depth[k] >= depth_min && depth[k] <= depth_max)
         {
-          sx += depth[k];
-          sy += force[k];
-          ++n;
+          x.push_back(depth[k]);
+          y.push_back(force[k]);
         }
+    const std::size_t n = x.size();
     if (n < 3)
       throw std::invalid_argument("fit_linear_stiffness: fewer than three samples in the window");
-    const double mx = sx / static_cast<double>(n), my = sy / static_cast<double>(n);
+    const double mean_x = std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(n);
+    const double mean_y = std::accumulate(y.begin(), y.end(), 0.0) / static_cast<double>(n);
     double       sxx = 0, sxy = 0;
-    for (std::size_t k = 0; k < depth.size(); ++k)
-      if (depth[k] >= depth_min && depth[k] <= depth_max)
-        {
-          sxx += (depth[k] - mx) * (depth[k] - mx);
-          sxy += (depth[k] - mx) * (force[k] - my);
-        }
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        sxx += (x[k] - mean_x) * (x[k] - mean_x);
+        sxy += (x[k] - mean_x) * (y[k] - mean_y);
+      }
     if (!(sxx > 0))
       throw std::invalid_argument("fit_linear_stiffness: all samples in the window at one depth");
     LinearStiffnessFit fit;
     fit.stiffness   = sxy / sxx;
-    fit.intercept   = my - fit.stiffness * mx;
+    fit.intercept   = mean_y - fit.stiffness * mean_x;
     fit.points_used = n;
     double ssr      = 0;
-    for (std::size_t k = 0; k < depth.size(); ++k)
-      if (depth[k] >= depth_min && depth[k] <= depth_max)
-        {
-          const double r = force[k] - (fit.intercept + fit.stiffness * depth[k]);
-          ssr += r * r;
-        }
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const double r = y[k] - (fit.intercept + fit.stiffness * x[k]);
+        ssr += r * r;
+      }
     fit.stiffness_stderr = std::sqrt(ssr / static_cast<double>(n - 2) / sxx);
     return fit;
   }
