@@ -619,31 +619,29 @@ namespace cellmech
                        (depth_um[k] >= window_min_um && depth_um[k] <= window_max_um) ? 1.0 : 0.0});
         out.close();
 
-        // The slope of the curve over the same window, next to what the membrane alone carries as
-        // a thin elastic shell (Reissner, both poles in series): the analytic check of the scale.
-        const double                 length_unit_um = units.length_um(1.0);
-        analysis::LinearStiffnessFit stiffness;
+        // The slope of the curve over the same window and samples as the Sneddon fit, next to
+        // what the membrane alone carries as a thin elastic shell (Reissner, both poles in
+        // series): the analytic check of the scale. 1 nN/um = 1e-3 N/m.
+        double stiffness_N_per_m        = std::numeric_limits<double>::quiet_NaN();
+        double stiffness_stderr_N_per_m = std::numeric_limits<double>::quiet_NaN();
         try
           {
-            stiffness = analysis::fit_linear_stiffness(curve.depth,
-                                                       curve.force,
-                                                       window_min_um / length_unit_um,
-                                                       window_max_um / length_unit_um);
+            const auto line =
+                analysis::fit_linear_stiffness(depth_um, force_nN, window_min_um, window_max_um);
+            stiffness_N_per_m        = 1e-3 * line.stiffness;
+            stiffness_stderr_N_per_m = 1e-3 * line.stiffness_stderr;
           }
         catch (const std::invalid_argument &)
           {
             // Too few samples for a line (the Sneddon fit needs two): reported as null, the
             // modulus above stands.
-            stiffness.stiffness = stiffness.stiffness_stderr =
-                std::numeric_limits<double>::quiet_NaN();
           }
-        const double shell_stiffness = analysis::membrane_shell_stiffness_on_substrate(
-            cell.mu0, cell.kd, cell.kb, cell.radius);
-        context.results.set_result("stiffness_N_per_m", units.tension_N_per_m(stiffness.stiffness));
-        context.results.set_result("stiffness_stderr_N_per_m",
-                                   units.tension_N_per_m(stiffness.stiffness_stderr));
-        context.results.set_result("shell_stiffness_reissner_N_per_m",
-                                   units.tension_N_per_m(shell_stiffness));
+        const double shell_stiffness_N_per_m =
+            units.tension_N_per_m(analysis::membrane_shell_stiffness_on_substrate(
+                cell.mu0, cell.kd, cell.kb, cell.radius));
+        context.results.set_result("stiffness_N_per_m", stiffness_N_per_m);
+        context.results.set_result("stiffness_stderr_N_per_m", stiffness_stderr_N_per_m);
+        context.results.set_result("shell_stiffness_reissner_N_per_m", shell_stiffness_N_per_m);
 
         const double max_force = *std::max_element(force_nN.begin(), force_nN.end());
         context.results.set_result("young_modulus_kPa", fit.young_modulus);
@@ -677,10 +675,10 @@ namespace cellmech
               << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
         context.results.add_headline(line2.str());
         std::ostringstream line_stiffness;
-        line_stiffness << "stiffness over the window " << units.tension_N_per_m(stiffness.stiffness)
-                       << " +- " << units.tension_N_per_m(stiffness.stiffness_stderr)
+        line_stiffness << "stiffness over the window " << stiffness_N_per_m << " +- "
+                       << stiffness_stderr_N_per_m
                        << " N/m; the bare membrane as a thin shell on the substrate (Reissner) "
-                       << units.tension_N_per_m(shell_stiffness) << " N/m";
+                       << shell_stiffness_N_per_m << " N/m";
         context.results.add_headline(line_stiffness.str());
         if (!std::isnan(puncture_travel))
           {

@@ -452,20 +452,23 @@ namespace cellmech
         double       last   = aspirated_length();
         unsigned int passed = 0, s = 0;
         bool         plateau = !suction;
+        // The aspirated length fluctuates by about +-0.1 from step to step (the deepest particle
+        // of a thermal membrane): the check compares its means over 10 samples an interval.
+        const unsigned int every = std::max(1u, asp_check / 10);
         context.progress.begin_phase("aspiration", asp_max);
         while (suction && s < asp_max)
           {
-            // The aspirated length fluctuates by about +-0.1 from step to step (the deepest
-            // particle of a thermal membrane): the check compares its means over the intervals.
-            const unsigned int every = std::max(1u, asp_check / 10);
-            double             sum_L = 0;
-            unsigned int       n_L   = 0;
+            double       sum_L = 0;
+            unsigned int n_L   = 0;
             for (unsigned int k = 0; k < asp_check && s < asp_max; ++k, ++s)
               {
                 eng.step();
                 context.progress.update(s + 1, system.time);
                 if ((k + 1) % every == 0)
-                  sum_L += aspirated_length(), ++n_L;
+                  {
+                    sum_L += aspirated_length();
+                    ++n_L;
+                  }
               }
             const double L = n_L > 0 ? sum_L / n_L : aspirated_length();
             asp_csv.add_row(
