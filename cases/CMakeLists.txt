@@ -15,7 +15,7 @@ target_include_directories(cellmech_cases_common PUBLIC
   ${PROJECT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(cellmech_cases_common
-  PUBLIC cellmech_dealii Eigen3::Eigen OpenMP::OpenMP_CXX
+  PUBLIC cellmech_dealii Eigen3::Eigen OpenMP::OpenMP_CXX cellmech_particles
   PRIVATE cellmech_warnings)
 
 add_executable(cellmech main.cc)

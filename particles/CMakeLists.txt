@@ -3,13 +3,12 @@ add_library(cellmech_particles
   bodies/rigid_body.cc
   builders/fluid_fill.cc
   core/box.cc
-  core/cpu_features.cc
   core/neighbour_filter.cc
-  core/neighbour_filter_avx512.cc
   core/neighbour_list.cc
   core/observables.cc
   core/particle_system.cc
   core/region.cc
+  core/simd_target.cc
   core/species.cc
   engine.cc
   forces/external_field.cc
@@ -17,8 +16,7 @@ add_library(cellmech_particles
   forces/langevin_thermostat.cc
   forces/suction_force.cc
   forces/pair_dpd.cc
-  forces/pair_dpd_kernel_generic.cc
-  forces/pair_dpd_kernel_avx512.cc
+  forces/pair_dpd_kernel.cc
   integrate/velocity_verlet.cc
   io/hdf5_file.cc
   io/particle_output.cc
@@ -29,11 +27,16 @@ target_link_libraries(cellmech_particles
   PUBLIC cellmech_dealii Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE cellmech_warnings)
 
-# The SIMD kernel is compiled for AVX-512 and selected at run time (cpuid), so the library still runs
-# on CPUs without it through the portable kernel. GCC 12's own avx512fintrin.h trips
-# -Wmaybe-uninitialized through _mm512_undefined_* (GCC bug 105593), not our code.
-set_source_files_properties(forces/pair_dpd_kernel_avx512.cc core/neighbour_filter_avx512.cc PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-ffp-contract=off;-Wno-maybe-uninitialized")
+# The SIMD kernels are written once with Google Highway and compiled for every target it can
+# build (HWY_COMPILE_ALL_ATTAINABLE: AVX-512, AVX2, SSE4, SSSE3 and scalar code on x86;
+# NEON and SVE on ARM); the best one the CPU has is chosen at run time (core/simd_target.h).
+# -ffp-contract=off keeps a multiply and an add from being fused on targets that have FMA: every
+# target must round the same way.
+find_package(hwy 1.0 REQUIRED)
+target_link_libraries(cellmech_particles PRIVATE hwy::hwy)
+target_compile_definitions(cellmech_particles PRIVATE HWY_COMPILE_ALL_ATTAINABLE)
+set_source_files_properties(forces/pair_dpd_kernel.cc core/neighbour_filter.cc PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 
 # Sub-rooms with their own force terms, builders and kinetics add their sources to this library.
 foreach(room membrane cytoskeleton)

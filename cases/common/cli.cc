@@ -10,6 +10,7 @@
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
 #include "particles/core/parameter_error.h"
+#include "particles/core/simd_target.h"
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/logstream.h>
@@ -229,12 +230,13 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
         }
 
       RunSummary summary;
-      summary.case_name = case_name;
-      summary.version   = version_string;
-      summary.git_hash  = git_hash;
-      summary.scene     = parameters_to_json(prm);
-      summary.threads   = threads;
-      summary.timers    = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
+      summary.case_name   = case_name;
+      summary.version     = version_string;
+      summary.git_hash    = git_hash;
+      summary.scene       = parameters_to_json(prm);
+      summary.threads     = threads;
+      summary.simd_target = particles::simd_target();
+      summary.timers      = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
       summary.wall_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       // Under mpirun only rank 0 writes and prints (the continuum cases are MPI-parallel).
@@ -325,6 +327,18 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
 
         const std::string              command = arguments.front();
         const std::vector<std::string> rest(arguments.begin() + 1, arguments.end());
+        if (command == "run" || command == "sweep")
+          {
+            // A bad CELLMECH_SIMD_TARGET is bad input, reported before anything is written.
+            try
+              {
+                particles::select_simd_target_from_environment();
+              }
+            catch (const std::invalid_argument &error)
+              {
+                throw InputError(error.what());
+              }
+          }
         if (command == "run")
           return run_command(rest);
         if (command == "params")

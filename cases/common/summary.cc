@@ -15,6 +15,7 @@ namespace cellmech
     summary["wall_seconds"] = JsonValue::number(run.wall_seconds);
     summary["steps"]        = JsonValue::integer(static_cast<long long>(results.steps()));
     summary["threads"]      = JsonValue::integer(run.threads);
+    summary["simd_target"]  = JsonValue::string(run.simd_target);
     summary["n_particles"]  = JsonValue::integer(static_cast<long long>(results.particle_count()));
 
     JsonValue &timers = summary["timers"] = JsonValue::object();

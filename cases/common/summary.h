@@ -20,11 +20,13 @@ namespace cellmech
     JsonValue                     scene; ///< all resolved parameters, nested by subsection
     double                        wall_seconds = 0;
     unsigned int                  threads      = 1;
-    std::map<std::string, double> timers; ///< TimerOutput section -> wall seconds
+    std::string                   simd_target; ///< instruction set of the particle kernels
+    std::map<std::string, double> timers;      ///< TimerOutput section -> wall seconds
   };
 
-  /// {"case", "version", "git_hash", "scene", "wall_seconds", "steps", "threads", "n_particles",
-  ///  "timers", "results"}; steps, particle count and results come from the sink.
+  /// {"case", "version", "git_hash", "scene", "wall_seconds", "steps", "threads",
+  ///  "simd_target", "n_particles", "timers", "results"}; steps, particle count and results come
+  ///  from the sink.
   JsonValue
   make_summary(const RunSummary &run, const ResultSink &results);
 

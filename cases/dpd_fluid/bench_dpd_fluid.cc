@@ -4,6 +4,7 @@
 // Usage: bench_dpd_fluid [steps=2000] [threads...]
 
 #include "particles/builders/fluid_fill.h"
+#include "particles/core/simd_target.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
 #include "particles/forces/pair_dpd.h"
@@ -98,14 +99,14 @@ namespace
     const auto         data    = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
     static const char *label[] = {"", " [+ unused species]", " [+ unused species and field]"};
     std::printf(
-        "threads %d%s: %.3f M particle-steps/s (%zu particles, %u steps, %.2f s, kernel %s)\n",
+        "threads %d%s: %.3f M particle-steps/s (%zu particles, %u steps, %.2f s, SIMD target %s)\n",
         threads,
         label[extras],
         rate / 1e6,
         system.size(),
         steps,
         seconds,
-        PairDpd::kernel_name().c_str());
+        simd_target().c_str());
     for (const auto &[section, t] : data)
       std::printf("  %-16s %6.3f s  %5.1f %%\n", section.c_str(), t, 100 * t / seconds);
     std::printf(
@@ -126,6 +127,15 @@ namespace
 int
 main(int argc, char **argv)
 {
+  try
+    {
+      select_simd_target_from_environment();
+    }
+  catch (const std::invalid_argument &e)
+    {
+      std::fprintf(stderr, "bench_dpd_fluid: %s\n", e.what());
+      return 2;
+    }
   const unsigned int steps = argc > 1 ? static_cast<unsigned int>(std::atoi(argv[1])) : 2000;
   if (argc > 2)
     for (int a = 2; a < argc; ++a)

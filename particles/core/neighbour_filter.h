@@ -1,6 +1,7 @@
 #pragma once
 // The inner loop of the list build: which slots of a contiguous run [begin, end) lie within
-// sqrt(r2max) of a point (minimum image). Portable and AVX-512 versions; internal to the neighbour
+// sqrt(r2max) of a point (minimum image). Written once with Google Highway (neighbour_filter.cc)
+// and run on the SIMD target in use (particles/core/simd_target.h); internal to the neighbour
 // list.
 
 #include <cmath>
@@ -8,6 +9,10 @@
 
 namespace cellmech::particles::neighbour_filter
 {
+  /// Slack, in elements, that SIMD loads and whole-vector stores may touch past the end of an
+  /// array: the widest vector of 32-bit lanes any target has (AVX-512: 16; SVE up to 64).
+  inline constexpr std::uint32_t simd_slack = 64;
+
   struct Geometry
   {
     float length[3], inv_length[3];
@@ -27,26 +32,16 @@ namespace cellmech::particles::neighbour_filter
   }
 
   /// Write the slots of the runs (pairs begin, end) within reach of slot `self`, except `self`, to
-  /// out (which needs room for all candidates plus 16); returns how many were written.
+  /// out (which needs room for all candidates plus simd_slack); returns how many were written.
+  /// x, y, z must be readable for simd_slack elements past the last slot of any run.
   std::uint32_t
-  filter_generic(const float         *x,
-                 const float         *y,
-                 const float         *z,
-                 const std::uint32_t *runs,
-                 std::uint32_t        n_runs,
-                 std::uint32_t        self,
-                 float                r2max,
-                 const Geometry      &g,
-                 std::uint32_t       *out);
-
-  std::uint32_t
-  filter_avx512(const float         *x,
-                const float         *y,
-                const float         *z,
-                const std::uint32_t *runs,
-                std::uint32_t        n_runs,
-                std::uint32_t        self,
-                float                r2max,
-                const Geometry      &g,
-                std::uint32_t       *out);
+  filter(const float         *x,
+         const float         *y,
+         const float         *z,
+         const std::uint32_t *runs,
+         std::uint32_t        n_runs,
+         std::uint32_t        self,
+         float                r2max,
+         const Geometry      &g,
+         std::uint32_t       *out);
 } // namespace cellmech::particles::neighbour_filter

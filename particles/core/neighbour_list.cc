@@ -1,7 +1,7 @@
 #include "particles/core/neighbour_list.h"
 
-#include "particles/core/cpu_features.h"
 #include "particles/core/neighbour_filter.h"
+#include "particles/core/simd_target.h"
 
 #include <omp.h>
 
@@ -96,6 +96,7 @@ namespace cellmech::particles
   void
   NeighbourList::build(const ParticleSystem &system, const Box &box, double time)
   {
+    apply_simd_target_environment_once();
     const std::size_t n = system.size();
     if (system.species_table().size() != cutoff_table.n_species())
       throw std::logic_error("neighbour list: cutoff table does not match the species table");
@@ -170,7 +171,10 @@ namespace cellmech::particles
     // Slot-ordered copies for the distance tests.
     auto &sx = scratch.x, &sy = scratch.y, &sz = scratch.z;
     auto &s_species = scratch.species, &s_driven = scratch.driven;
-    sx.resize(n), sy.resize(n), sz.resize(n), s_species.resize(n), s_driven.resize(n);
+    // The SIMD filter reads whole vectors: room past the last slot.
+    sx.resize(n + neighbour_filter::simd_slack), sy.resize(n + neighbour_filter::simd_slack),
+        sz.resize(n + neighbour_filter::simd_slack);
+    s_species.resize(n), s_driven.resize(n);
     bool any_driven = false;
 #pragma omp parallel for schedule(static) reduction(|| : any_driven)
     for (std::size_t k = 0; k < n; ++k)
@@ -289,7 +293,6 @@ namespace cellmech::particles
       }
     const double offset = le ? box.image_offset(time) : 0.0;
     g.le_offset         = static_cast<float>(offset);
-    const bool simd     = cpu_has_avx512();
 
     // Blocks of consecutive particles (in the new order), a contiguous range of them per thread.
     // Each block writes its rows straight into its own room of the list, sized from what it used in
@@ -310,7 +313,8 @@ namespace cellmech::particles
     // the scene thinned out) gives the memory back.
     if (list_neighbours.capacity() > room[n_blocks] + room[n_blocks] / 16)
       IndexRow().swap(list_neighbours);
-    list_neighbours.resize(room[n_blocks]);
+    // The pair kernel loads whole vectors of a row, so even the last row needs room behind it.
+    list_neighbours.resize(room[n_blocks] + neighbour_filter::simd_slack);
     overflow.resize(n_blocks);
     row_begin.resize(n);
     row_end.resize(n);
@@ -348,42 +352,33 @@ namespace cellmech::particles
                     }
                 }
             }
-          // Candidates are written straight behind the rows (with 16 slots of slack for the SIMD
-          // stores) and then kept or dropped in place.
+          // Candidates are written straight behind the rows (with simd_slack slots of slack for
+          // the SIMD stores) and then kept or dropped in place.
           std::uint32_t *out;
           if (grow)
             {
-              if (grow->size() < at + candidates + 16)
-                grow->resize(std::max<std::size_t>(2 * grow->size(), at + candidates + 16));
+              if (grow->size() < at + candidates + neighbour_filter::simd_slack)
+                grow->resize(std::max<std::size_t>(2 * grow->size(),
+                                                   at + candidates + neighbour_filter::simd_slack));
               out = grow->data() + at;
             }
           else
             {
-              if (at + candidates + 16 > limit)
+              if (at + candidates + neighbour_filter::simd_slack > limit)
                 return -1;
               out = list_neighbours.data() + at;
             }
           const auto          runs = static_cast<std::uint32_t>(slot_runs.size() / 2);
-          const std::uint32_t m =
-              simd ? neighbour_filter::filter_avx512(sx.data(),
-                                                     sy.data(),
-                                                     sz.data(),
-                                                     slot_runs.data(),
-                                                     runs,
-                                                     static_cast<std::uint32_t>(k),
-                                                     r2_test,
-                                                     g,
-                                                     out)
-                   : neighbour_filter::filter_generic(sx.data(),
-                                                      sy.data(),
-                                                      sz.data(),
-                                                      slot_runs.data(),
-                                                      runs,
-                                                      static_cast<std::uint32_t>(k),
-                                                      r2_test,
-                                                      g,
-                                                      out);
-          std::uint32_t kept = m;
+          const std::uint32_t m    = neighbour_filter::filter(sx.data(),
+                                                           sy.data(),
+                                                           sz.data(),
+                                                           slot_runs.data(),
+                                                           runs,
+                                                           static_cast<std::uint32_t>(k),
+                                                           r2_test,
+                                                           g,
+                                                           out);
+          std::uint32_t       kept = m;
           if (!plain)
             {
               kept = 0;
@@ -436,6 +431,7 @@ namespace cellmech::particles
         for (std::size_t k = b * block; k < std::min(n, (b + 1) * block); ++k)
           row_begin[k] += at, row_end[k] += at;
         IndexRow().swap(overflow[b]);
+        list_neighbours.resize(list_neighbours.size() + neighbour_filter::simd_slack);
       }
     built_x.resize(n), built_y.resize(n), built_z.resize(n);
 #pragma omp parallel for schedule(static)

@@ -1,8 +1,8 @@
 #include "particles/forces/pair_dpd.h"
 
-#include "particles/core/cpu_features.h"
 #include "particles/core/parameter_error.h"
 #include "particles/core/random.h"
+#include "particles/core/simd_target.h"
 #include "particles/forces/pair_dpd_kernel.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -193,17 +193,12 @@ namespace cellmech::particles
     return 0.5 * c.a * c.rc * w * w;
   }
 
-  std::string
-  PairDpd::kernel_name()
-  {
-    return cpu_has_avx512() ? "avx512" : "generic";
-  }
-
   void
   PairDpd::compute(const ForceContext &context, ForceBuffer &forces)
   {
     if (!context.neighbour_list)
       throw std::logic_error("pair dpd needs a neighbour list");
+    apply_simd_target_environment_once();
     const ParticleSystem &system = context.system;
     const std::size_t     n      = system.size();
     const std::size_t     ns     = n_species;
@@ -280,7 +275,6 @@ namespace cellmech::particles
     in.fx = forces.fx.data(), in.fy = forces.fy.data(), in.fz = forces.fz.data();
     in.bin_of = context.bin_of ? context.bin_of->data() : nullptr;
 
-    const bool            simd     = !force_generic && cpu_has_avx512();
     const std::size_t     n_bins   = context.tallies ? context.tallies->size() : 0;
     constexpr std::size_t block    = 256;
     const std::size_t     n_blocks = (n + block - 1) / block;
@@ -315,10 +309,7 @@ namespace cellmech::particles
         {
           const std::size_t begin = b * block, end = std::min(n, begin + block);
           VirialTally      *tally = context.tallies ? block_tallies.data() + b * n_bins : nullptr;
-          if (simd)
-            dpd_kernel::compute_avx512(in, begin, end, tally);
-          else
-            dpd_kernel::compute_generic(in, begin, end, tally);
+          dpd_kernel::compute(in, begin, end, tally);
         }
       seconds[t] = omp_get_wtime() - start;
     }

@@ -90,18 +90,6 @@ namespace cellmech::particles
     static double
     pair_energy(const DpdCoefficients &c, double r);
 
-    /// Which kernel compute() uses: "avx512" where the CPU has AVX-512F/DQ, else "generic".
-    static std::string
-    kernel_name();
-
-    /// Force the portable kernel (tests compare the two).
-    void
-    use_generic_kernel(bool on)
-    {
-      force_generic = on;
-    }
-
-
   private:
     void
     check_symmetric_table() const;
@@ -109,7 +97,6 @@ namespace cellmech::particles
     double                       kBT;
     std::size_t                  n_species;
     std::vector<DpdCoefficients> table;
-    bool                         force_generic = false;
     /// Share of the particle blocks each thread takes, adapted to the threads' measured speed
     /// (see compute()); empty until the first call with more than one thread.
     std::vector<double> thread_share;

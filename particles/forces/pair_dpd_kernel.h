@@ -1,5 +1,7 @@
 #pragma once
-// Internal interface between PairDpd and its kernels (portable and AVX-512). Not a public header.
+// Internal interface between PairDpd and its SIMD kernel (pair_dpd_kernel.cc, written once with
+// Google Highway and compiled for every target; see particles/core/simd_target.h). Not a public
+// header.
 
 #include "particles/forces/force_term.h"
 
@@ -12,6 +14,7 @@ namespace cellmech::particles::dpd_kernel
     std::size_t          n_particles;
     const std::uint32_t *row_begin,
         *row_end; ///< particle i's neighbours: [row_begin[i], row_end[i])
+    /// The list; readable for neighbour_filter::simd_slack entries past the last row's end.
     const std::uint32_t *neighbours;
     const float         *px, *py, *pz; ///< positions
     const float         *qx, *qy, *qz; ///< predicted velocities
@@ -30,10 +33,8 @@ namespace cellmech::particles::dpd_kernel
   };
 
   /// Forces on the particles [begin, end); with tallies non-null also energy and virial
-  /// (half of each listed pair, since every pair is listed twice).
+  /// (half of each listed pair, since every pair is listed twice). Runs on the SIMD target in use
+  /// (simd_target()); the result is bit-identical on every target.
   void
-  compute_generic(const Input &in, std::size_t begin, std::size_t end, VirialTally *tallies);
-
-  void
-  compute_avx512(const Input &in, std::size_t begin, std::size_t end, VirialTally *tallies);
+  compute(const Input &in, std::size_t begin, std::size_t end, VirialTally *tallies);
 } // namespace cellmech::particles::dpd_kernel

@@ -178,6 +178,11 @@ cellmech_add_dpd_fluid_input_error_test(malformed_interaction
 cellmech_add_dpd_fluid_input_error_test(more_blocks_than_samples
   "${error}.*/dpd_fluid_small\\.prm: DPD fluid/Blocks: fewer samples \\(500\\) than blocks \\(1000\\)$"
   --set "DPD fluid/Blocks=1000")
+# An instruction set the CPU or the build lacks, forced through the environment.
+cellmech_add_dpd_fluid_input_error_test(unknown_simd_target
+  "${error}CELLMECH_SIMD_TARGET: SIMD target 'avx9' is not available on this CPU and build \\(available: [a-z0-9_, ]*scalar; aliases: avx512, scalar, best\\)$")
+set_tests_properties(cli.input_error.dpd_fluid_unknown_simd_target PROPERTIES
+  ENVIRONMENT CELLMECH_SIMD_TARGET=avx9)
 add_subdirectory(sweep)
 
 # A continuum case under mpirun -np 2: one set of files, written by rank 0 (cases/common/result_sink.h,

@@ -1,9 +1,10 @@
 // The Verlet list holds exactly the pairs within rc + skin (brute force over all pairs, minimum
-// image), for periodic, open, mixed and Lees-Edwards boxes, and skips inactive and driven-driven
-// pairs.
+// image), for periodic, open, mixed and Lees-Edwards boxes, skips inactive and driven-driven
+// pairs, and is the same row by row on every SIMD target.
 
 #include "particles/builders/fluid_fill.h"
 #include "particles/core/neighbour_list.h"
+#include "particles/core/simd_target.h"
 
 #include <gtest/gtest.h>
 
@@ -67,12 +68,28 @@ namespace
     cut.set(0, 0, 1.0);
     if (two_species)
       cut.set(0, 1, 0.6); // b-b stays inactive
-    NeighbourList list(cut, 0.3);
-    list.build(s, box, time);
-    const auto got      = listed_pairs(list);
     const auto expected = brute_force(s, box, time, cut, 0.3);
-    EXPECT_EQ(got.size(), expected.size());
-    EXPECT_TRUE(got == expected);
+    // Every SIMD target builds the same list, row by row and in the same order.
+    std::vector<std::vector<std::uint32_t>> scalar_rows;
+    const auto targets = available_simd_targets(); // best first, scalar last
+    for (auto it = targets.rbegin(); it != targets.rend(); ++it)
+      {
+        const std::string     &t = *it;
+        const ScopedSimdTarget on(t);
+        NeighbourList          list(cut, 0.3);
+        list.build(s, box, time);
+        const auto got = listed_pairs(list);
+        EXPECT_EQ(got.size(), expected.size()) << t;
+        EXPECT_TRUE(got == expected) << t;
+        std::vector<std::vector<std::uint32_t>> rows;
+        for (std::size_t k = 0; k < list.row_begins().size(); ++k)
+          rows.emplace_back(list.neighbours().begin() + list.row_begins()[k],
+                            list.neighbours().begin() + list.row_ends()[k]);
+        if (t == "scalar")
+          scalar_rows = rows;
+        else
+          EXPECT_TRUE(rows == scalar_rows) << t << " lists differently from scalar";
+      }
   }
 } // namespace
 

@@ -1,12 +1,13 @@
 // Force-style tests of the DPD pair term (LAMMPS unittest/force-styles in spirit): F = -grad U by
-// central differences, zero net force, a single pair against the closed form, SIMD kernel against
-// the portable kernel, energy/forces/virial of a fixed configuration against stored references, and
-// a few steps + checkpoint + restart compared again.
+// central differences, zero net force, a single pair against the closed form, every SIMD target
+// bit-identical to the scalar one, energy/forces/virial of a fixed configuration against stored
+// references, and a few steps + checkpoint + restart compared again.
 
 #include "../fluid_fixture.h"
 #include "../reference_file.h"
 
 #include "particles/core/random.h"
+#include "particles/core/simd_target.h"
 
 #include <gtest/gtest.h>
 
@@ -75,7 +76,7 @@ TEST(PairDpd, ForceIsMinusGradientOfEnergy)
         f_fd[3 * i + d]            = -(up - down) / (2 * h);
       }
   const double error = relative_force_error(s, f_fd);
-  std::cout << "relative |F - F_fd| / |F_fd| = " << error << " (kernel " << PairDpd::kernel_name()
+  std::cout << "relative |F - F_fd| / |F_fd| = " << error << " (SIMD target " << simd_target()
             << ")\n";
   EXPECT_LE(error, 1e-6);
 }
@@ -123,39 +124,106 @@ TEST(PairDpd, SinglePairMatchesClosedForm)
   EXPECT_EQ(s.force.fx[a] + s.force.fx[b], 0);
 }
 
-TEST(PairDpd, SimdKernelMatchesPortableKernel)
+namespace
 {
-  if (PairDpd::kernel_name() != "avx512")
+  /// Everything a step leaves that the kernels decide, by id: fixed-point forces, positions,
+  /// velocities, energy and virial.
+  struct StepState
+  {
+    std::vector<std::int64_t> fx, fy, fz;
+    std::vector<double>       x, y, z, vx, vy, vz;
+    std::vector<double>       tally;
+
+    bool
+    operator==(const StepState &o) const
     {
-      std::cout << "no AVX-512 on this CPU: only the portable kernel exists here\n";
-      return;
+      return fx == o.fx && fy == o.fy && fz == o.fz && x == o.x && y == o.y && z == o.z &&
+             vx == o.vx && vy == o.vy && vz == o.vz && tally == o.tally;
     }
-  for (const bool lees_edwards : {false, true})
-    {
-      Box box({{6, 6, 6}}, {{true, true, true}});
-      if (lees_edwards)
-        box.set_lees_edwards(LeesEdwardsMode::steady, 0.5, 0, 0);
-      Fluid simd(6.0, 3.0, 25.0, 4.5, 0.01, 21, 1.0, box);
-      Fluid portable(6.0, 3.0, 25.0, 4.5, 0.01, 21, 1.0, box);
-      for (auto &t : portable.engine->force_terms())
-        dynamic_cast<PairDpd &>(*t).use_generic_kernel(true);
-      for (int step = 0; step < 3; ++step)
-        {
-          simd.engine->step();
-          portable.engine->step();
-        }
-      // Both runs sort their particles the same way; compare by id all the same.
-      std::vector<double> f_ref(3 * portable.system.size());
-      for (std::size_t i = 0; i < portable.system.size(); ++i)
-        {
-          const auto k     = simd.system.index(portable.system.id[i]);
-          f_ref[3 * k]     = portable.system.force.x(i);
-          f_ref[3 * k + 1] = portable.system.force.y(i);
-          f_ref[3 * k + 2] = portable.system.force.z(i);
-        }
-      // Random forces are most of the total: a single differing random bit would show at O(1).
-      EXPECT_LE(relative_force_error(simd.system, f_ref), 2e-5) << "Lees-Edwards " << lees_edwards;
-    }
+  };
+
+  /// Two species with different coefficients (the pair-table path of the kernel) or one (the
+  /// uniform path), optionally under Lees-Edwards shear; `steps` steps, observed at the end.
+  StepState
+  run_on_target(const std::string &target, bool two_species, bool lees_edwards, int steps)
+  {
+    const ScopedSimdTarget on(target);
+    SpeciesTable           species;
+    species.add("a", 1.0);
+    species.add("b", 1.0);
+    ParticleSystem system(species);
+    fill_block(system, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 3, 6), 3.0, 1.0, 21);
+    fill_block(system,
+               two_species ? 1 : 0,
+               Eigen::Vector3d(0, 3, 0),
+               Eigen::Vector3d(6, 6, 6),
+               3.0,
+               1.0,
+               22);
+    Box box({{6, 6, 6}}, {{true, true, true}});
+    if (lees_edwards)
+      box.set_lees_edwards(LeesEdwardsMode::steady, 0.5, 0, 0);
+    Engine::Parameters p;
+    p.time_step = 0.01;
+    p.seed      = 5;
+    Engine                engine(system, box, p);
+    const DpdCoefficients aa{25.0, 4.5, 1.0}, ab{40.0, 3.0, 0.9}, bb{30.0, 6.0, 1.1};
+    engine.add_force_term(
+        std::make_unique<PairDpd>(1.0, 2, std::vector<DpdCoefficients>{aa, ab, ab, bb}));
+    engine.setup();
+    for (int s = 0; s < steps; ++s)
+      engine.step();
+    Observables obs;
+    engine.observe_now(obs);
+    StepState st;
+    st.fx = by_id(system, system.force.fx), st.fy = by_id(system, system.force.fy);
+    st.fz = by_id(system, system.force.fz);
+    st.x = by_id(system, system.x), st.y = by_id(system, system.y), st.z = by_id(system, system.z);
+    st.vx = by_id(system, system.vx), st.vy = by_id(system, system.vy);
+    st.vz    = by_id(system, system.vz);
+    st.tally = {obs.total.potential.energy};
+    for (int c = 0; c < 6; ++c)
+      for (const double v : {obs.total.potential.conservative[c],
+                             obs.total.potential.dissipative[c],
+                             obs.total.potential.random[c]})
+        st.tally.push_back(v);
+    return st;
+  }
+} // namespace
+
+TEST(PairDpd, EveryTargetGivesBitIdenticalStepsForcesAndVirial)
+{
+  // The kernel does the same IEEE operations in the same order on every instruction set, so the
+  // trajectory, the fixed-point forces and the tallies agree to the bit with the scalar target.
+  const auto targets = available_simd_targets();
+  std::cout << "targets on this CPU:";
+  for (const auto &t : targets)
+    std::cout << " " << t;
+  std::cout << "\n";
+  ASSERT_FALSE(targets.empty());
+  EXPECT_EQ(targets.back(), "scalar");
+  for (const bool two_species : {false, true})
+    for (const bool lees_edwards : {false, true})
+      {
+        const StepState reference = run_on_target("scalar", two_species, lees_edwards, 20);
+        for (const auto &target : targets)
+          EXPECT_TRUE(run_on_target(target, two_species, lees_edwards, 20) == reference)
+              << target << " differs from scalar (two species " << two_species << ", Lees-Edwards "
+              << lees_edwards << ")";
+      }
+}
+
+TEST(PairDpd, SimdTargetCanBeChosenAndIsRestored)
+{
+  const std::string best = simd_target();
+  EXPECT_EQ(best, available_simd_targets().front());
+  {
+    const ScopedSimdTarget scalar("scalar");
+    EXPECT_EQ(simd_target(), "scalar");
+  }
+  EXPECT_EQ(simd_target(), best);
+  EXPECT_THROW(use_simd_target("no-such-target"), std::invalid_argument);
+  EXPECT_EQ(simd_target(), best);
 }
 
 TEST(PairDpd, ReferenceEnergyForcesVirialThenStepsAndRestart)
