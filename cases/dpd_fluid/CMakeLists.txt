@@ -7,3 +7,6 @@ add_executable(bench_dpd_fluid bench_dpd_fluid.cc)
 target_link_libraries(bench_dpd_fluid PRIVATE cellmech_particles cellmech_warnings)
 add_test(NAME bench_dpd_fluid COMMAND bench_dpd_fluid 2000 1 2)
 set_tests_properties(bench_dpd_fluid PROPERTIES LABELS bench TIMEOUT 900)
+# Particle-steps/s of every SIMD target the CPU has, one thread, side by side.
+add_test(NAME bench_dpd_fluid_targets COMMAND bench_dpd_fluid 1000 targets)
+set_tests_properties(bench_dpd_fluid_targets PROPERTIES LABELS bench TIMEOUT 900)

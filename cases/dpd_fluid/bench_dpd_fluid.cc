@@ -1,7 +1,9 @@
 // Benchmark of the Groot-Warren fluid (rho = 3, a = 25, gamma = 4.5, kBT = 1, rc = 1, periodic cube
 // of side 20: 24,000 particles, dt = 0.01): particle-steps per second for 1 and 2 threads, peak
 // memory, and the time split between pairs, neighbour lists and integration.
-// Usage: bench_dpd_fluid [steps=2000] [threads...]
+// Usage: bench_dpd_fluid [steps=2000] [threads...]   (the SIMD target in use: CELLMECH_SIMD_TARGET)
+//        bench_dpd_fluid STEPS targets                (one thread on every SIMD target, side by
+//        side)
 
 #include "particles/builders/fluid_fill.h"
 #include "particles/core/simd_target.h"
@@ -19,6 +21,9 @@
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace cellmech::particles;
 
@@ -50,7 +55,7 @@ namespace
   /// extras: 0 = the plain fluid; 1 = plus a declared species without particles (interactions
   /// `none`); 2 = also an external field acting on that species. A scene pays only for what it
   /// contains, so all three should run at the same speed.
-  void
+  double
   run(unsigned int steps, int threads, int extras = 0)
   {
     omp_set_num_threads(threads);
@@ -121,6 +126,7 @@ namespace
         rss_before,
         current_rss_megabytes(),
         peak_rss_megabytes());
+    return rate;
   }
 } // namespace
 
@@ -137,6 +143,20 @@ main(int argc, char **argv)
       return 2;
     }
   const unsigned int steps = argc > 1 ? static_cast<unsigned int>(std::atoi(argv[1])) : 2000;
+  if (argc > 2 && std::string(argv[2]) == "targets")
+    {
+      // One thread on every SIMD target the CPU has, back to back, then the table.
+      std::vector<std::pair<std::string, double>> rates;
+      for (const auto &target : available_simd_targets())
+        {
+          const ScopedSimdTarget on(target);
+          rates.emplace_back(target, run(steps, 1));
+        }
+      std::printf("\nparticle-steps/s on one thread, by SIMD target:\n");
+      for (const auto &[target, rate] : rates)
+        std::printf("  %-8s %6.3f M\n", target.c_str(), rate / 1e6);
+      return 0;
+    }
   if (argc > 2)
     for (int a = 2; a < argc; ++a)
       run(steps, std::atoi(argv[a]));

@@ -92,6 +92,37 @@ namespace cellmech::particles::dpd_kernel
       /// Where each particle's pairs start in the batch.
       std::vector<std::uint32_t> start;
 
+      /// Raw pointers to the rows. The kernels keep these in local variables: a SIMD store may
+      /// alias anything, so the compiler would otherwise reload a vector's data pointer after
+      /// every store.
+      struct Rows
+      {
+        std::int32_t *j, *pair, *id_i;
+        float        *dx, *dy, *dz, *ky, *ui, *vi, *wi, *fx, *fy, *fz, *fc, *fd, *fr, *energy;
+      };
+
+      Rows
+      rows()
+      {
+        return {j.data(),
+                pair.data(),
+                id_i.data(),
+                dx.data(),
+                dy.data(),
+                dz.data(),
+                ky.data(),
+                ui.data(),
+                vi.data(),
+                wi.data(),
+                fx.data(),
+                fy.data(),
+                fz.data(),
+                fc.data(),
+                fd.data(),
+                fr.data(),
+                energy.data()};
+      }
+
       void
       reserve(std::size_t n, bool observe)
       {
@@ -149,33 +180,35 @@ namespace cellmech::particles::dpd_kernel
     /// any end.
     template <bool uniform, bool sliding>
     inline std::uint32_t
-    compact_neighbours(const Input     &in,
-                       const Constants &c,
-                       std::size_t      i,
-                       Scratch         &s,
-                       std::uint32_t    m)
+    compact_neighbours(const Input         &in,
+                       const Constants     &c,
+                       std::size_t          i,
+                       const Scratch::Rows &rows,
+                       std::uint32_t        m)
     {
-      const DF    df;
-      const DI    di;
-      const auto  lanes = static_cast<std::uint32_t>(hn::Lanes(df));
-      const VF    xi    = hn::Set(df, in.px[i]);
-      const VF    yi    = hn::Set(df, in.py[i]);
-      const VF    zi    = hn::Set(df, in.pz[i]);
-      const VI    row   = hn::Set(di, uniform ? 0 : in.species[i] * static_cast<int>(in.n_species));
-      const VF    ui    = hn::Set(df, in.qx[i]);
-      const VF    vi    = hn::Set(df, in.qy[i]);
-      const VF    wi    = hn::Set(df, in.qz[i]);
-      const VI    id_i  = hn::Set(di, static_cast<std::int32_t>(in.id[i]));
-      const auto *list  = reinterpret_cast<const std::int32_t *>(in.neighbours);
+      const Scratch::Rows s  = rows;
+      const float        *px = in.px, *py = in.py, *pz = in.pz;
+      const DF            df;
+      const DI            di;
+      const auto          lanes = static_cast<std::uint32_t>(hn::Lanes(df));
+      const VF            xi    = hn::Set(df, px[i]);
+      const VF            yi    = hn::Set(df, py[i]);
+      const VF            zi    = hn::Set(df, pz[i]);
+      const VI    row  = hn::Set(di, uniform ? 0 : in.species[i] * static_cast<int>(in.n_species));
+      const VF    ui   = hn::Set(df, in.qx[i]);
+      const VF    vi   = hn::Set(df, in.qy[i]);
+      const VF    wi   = hn::Set(df, in.qz[i]);
+      const VI    id_i = hn::Set(di, static_cast<std::int32_t>(in.id[i]));
+      const auto *list = reinterpret_cast<const std::int32_t *>(in.neighbours);
       const std::uint32_t first = in.row_begin[i], last = in.row_end[i];
       for (std::uint32_t k = first; k < last; k += lanes)
         {
           const auto in_list = c.lane.first(last - k);
           // Lanes past the row read the next row (or the list's slack): index 0 instead.
           const VI j          = hn::IfThenElseZero(in_list, hn::LoadU(di, list + k));
-          VF       dx         = hn::Sub(xi, hn::GatherIndex(df, in.px, j));
-          VF       dy         = hn::Sub(yi, hn::GatherIndex(df, in.py, j));
-          VF       dz         = hn::Sub(zi, hn::GatherIndex(df, in.pz, j));
+          VF       dx         = hn::Sub(xi, hn::GatherIndex(df, px, j));
+          VF       dy         = hn::Sub(yi, hn::GatherIndex(df, py, j));
+          VF       dz         = hn::Sub(zi, hn::GatherIndex(df, pz, j));
           const VF ky         = hn::Round(hn::Mul(dy, c.inv_y));
           dy                  = hn::Sub(dy, hn::Mul(ky, c.len_y));
           dx                  = hn::Sub(dx, hn::Mul(ky, c.le_offset));
@@ -193,19 +226,19 @@ namespace cellmech::particles::dpd_kernel
           const auto inside_f =
               hn::And(hn::RebindMask(df, in_list), hn::And(hn::Lt(r2, rc2), hn::Gt(r2, c.zero)));
           const simd::HWY_NAMESPACE::Compressor<DI> compress(hn::RebindMask(di, inside_f));
-          hn::StoreU(compress(j), di, s.j.data() + m);
-          hn::StoreU(compress.floats(dx), df, s.dx.data() + m);
-          hn::StoreU(compress.floats(dy), df, s.dy.data() + m);
-          hn::StoreU(compress.floats(dz), df, s.dz.data() + m);
+          hn::StoreU(compress(j), di, s.j + m);
+          hn::StoreU(compress.floats(dx), df, s.dx + m);
+          hn::StoreU(compress.floats(dy), df, s.dy + m);
+          hn::StoreU(compress.floats(dz), df, s.dz + m);
           if constexpr (sliding)
-            hn::StoreU(compress.floats(ky), df, s.ky.data() + m);
+            hn::StoreU(compress.floats(ky), df, s.ky + m);
           if constexpr (!uniform)
-            hn::StoreU(compress(pair_index), di, s.pair.data() + m);
+            hn::StoreU(compress(pair_index), di, s.pair + m);
           // Broadcasts need no compression: every lane holds particle i's value.
-          hn::StoreU(ui, df, s.ui.data() + m);
-          hn::StoreU(vi, df, s.vi.data() + m);
-          hn::StoreU(wi, df, s.wi.data() + m);
-          hn::StoreU(id_i, di, s.id_i.data() + m);
+          hn::StoreU(ui, df, s.ui + m);
+          hn::StoreU(vi, df, s.vi + m);
+          hn::StoreU(wi, df, s.wi + m);
+          hn::StoreU(id_i, di, s.id_i + m);
           m += static_cast<std::uint32_t>(compress.count());
         }
       return m;
@@ -218,17 +251,21 @@ namespace cellmech::particles::dpd_kernel
     /// the magnitudes and the energy a rc/2 w^2.
     template <bool uniform, bool sliding, bool observe>
     inline void
-    pair_forces(const Input &in, const Constants &c, Scratch &s, std::uint32_t p, std::uint32_t m)
+    pair_forces(const Input         &in,
+                const Constants     &c,
+                const Scratch::Rows &s,
+                std::uint32_t        p,
+                std::uint32_t        m)
     {
       const DF   df;
       const DI   di;
       const auto live_i = c.lane.first(m - p);
       const auto live   = hn::RebindMask(df, live_i);
       // Slots past m hold stale values of an earlier batch: index 0 and r2 = 1 keep them harmless.
-      const VI j  = hn::IfThenElseZero(live_i, hn::LoadU(di, s.j.data() + p));
-      const VF dx = hn::LoadU(df, s.dx.data() + p);
-      const VF dy = hn::LoadU(df, s.dy.data() + p);
-      const VF dz = hn::LoadU(df, s.dz.data() + p);
+      const VI j  = hn::IfThenElseZero(live_i, hn::LoadU(di, s.j + p));
+      const VF dx = hn::LoadU(df, s.dx + p);
+      const VF dy = hn::LoadU(df, s.dy + p);
+      const VF dz = hn::LoadU(df, s.dz + p);
       // Recomputed rather than stored: cheaper than another compacted row.
       const VF r2 = hn::IfThenElse(
           live, hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz)), c.one);
@@ -236,7 +273,7 @@ namespace cellmech::particles::dpd_kernel
       VF a = c.a, gamma = c.gamma, sigma = c.sigma, inv_rc = c.inv_rc, half_a_rc = c.half_a_rc;
       if constexpr (!uniform)
         {
-          const VI pair_index = hn::IfThenElseZero(live_i, hn::LoadU(di, s.pair.data() + p));
+          const VI pair_index = hn::IfThenElseZero(live_i, hn::LoadU(di, s.pair + p));
           a                   = hn::GatherIndex(df, in.a, pair_index);
           gamma               = hn::GatherIndex(df, in.gamma, pair_index);
           sigma               = hn::GatherIndex(df, in.sigma_dt, pair_index);
@@ -245,15 +282,15 @@ namespace cellmech::particles::dpd_kernel
             half_a_rc = hn::GatherIndex(df, in.half_a_rc, pair_index);
         }
 
-      VF du = hn::Sub(hn::LoadU(df, s.ui.data() + p), hn::GatherIndex(df, in.qx, j));
+      VF du = hn::Sub(hn::LoadU(df, s.ui + p), hn::GatherIndex(df, in.qx, j));
       if constexpr (sliding)
         {
           // Lees-Edwards: the image above moves faster in x.
-          du = hn::Sub(du, hn::Mul(hn::LoadU(df, s.ky.data() + p), c.le_velocity));
+          du = hn::Sub(du, hn::Mul(hn::LoadU(df, s.ky + p), c.le_velocity));
         }
-      const VF dv   = hn::Sub(hn::LoadU(df, s.vi.data() + p), hn::GatherIndex(df, in.qy, j));
-      const VF dw   = hn::Sub(hn::LoadU(df, s.wi.data() + p), hn::GatherIndex(df, in.qz, j));
-      const VI id_i = hn::LoadU(di, s.id_i.data() + p);
+      const VF dv   = hn::Sub(hn::LoadU(df, s.vi + p), hn::GatherIndex(df, in.qy, j));
+      const VF dw   = hn::Sub(hn::LoadU(df, s.wi + p), hn::GatherIndex(df, in.qz, j));
+      const VI id_i = hn::LoadU(di, s.id_i + p);
       const VI id_j = hn::GatherIndex(di, reinterpret_cast<const std::int32_t *>(in.id), j);
 
       const VF rinv = hn::Div(c.one, hn::Sqrt(r2));
@@ -271,15 +308,15 @@ namespace cellmech::particles::dpd_kernel
           hn::Mul(hn::Mul(hn::Mul(hn::Mul(hn::Mul(hn::Neg(gamma), w), w), rv), rinv), rinv);
       const VF fr = hn::Mul(hn::Mul(hn::Mul(sigma, w), xi), rinv);
       const VF f  = hn::IfThenElseZero(live, hn::Add(hn::Add(fc, fd), fr));
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dx), c.scale)), df, s.fx.data() + p);
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dy), c.scale)), df, s.fy.data() + p);
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dz), c.scale)), df, s.fz.data() + p);
+      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dx), c.scale)), df, s.fx + p);
+      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dy), c.scale)), df, s.fy + p);
+      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dz), c.scale)), df, s.fz + p);
       if constexpr (observe)
         {
-          hn::StoreU(fc, df, s.fc.data() + p);
-          hn::StoreU(fd, df, s.fd.data() + p);
-          hn::StoreU(fr, df, s.fr.data() + p);
-          hn::StoreU(hn::Mul(hn::Mul(half_a_rc, w), w), df, s.energy.data() + p);
+          hn::StoreU(fc, df, s.fc + p);
+          hn::StoreU(fd, df, s.fd + p);
+          hn::StoreU(fr, df, s.fr + p);
+          hn::StoreU(hn::Mul(hn::Mul(half_a_rc, w), w), df, s.energy + p);
         }
     }
 
@@ -296,7 +333,7 @@ namespace cellmech::particles::dpd_kernel
     /// Energy and virial of the pairs [b, e) of one particle, in double and in pair order; every
     /// pair is listed twice, so each listing carries half.
     inline void
-    tally(const Scratch &s, std::uint32_t b, std::uint32_t e, VirialTally &t)
+    tally(const Scratch::Rows &s, std::uint32_t b, std::uint32_t e, VirialTally &t)
     {
       constexpr int ab[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
       for (std::uint32_t p = b; p < e; ++p)
@@ -320,7 +357,8 @@ namespace cellmech::particles::dpd_kernel
       thread_local Scratch scratch;
       const auto           lanes = static_cast<std::uint32_t>(hn::Lanes(DF()));
       scratch.reserve(batch_pairs + in.max_row + 2 * lanes, observe);
-      const Constants c(in);
+      const Scratch::Rows rows = scratch.rows();
+      const Constants     c(in);
 
       std::size_t i = begin;
       while (i < end)
@@ -331,12 +369,12 @@ namespace cellmech::particles::dpd_kernel
           for (; i < end && m < batch_pairs; ++i)
             {
               scratch.start.push_back(m);
-              m = compact_neighbours<uniform, sliding>(in, c, i, scratch, m);
+              m = compact_neighbours<uniform, sliding>(in, c, i, rows, m);
             }
           scratch.start.push_back(m);
 
           for (std::uint32_t p = 0; p < m; p += lanes)
-            pair_forces<uniform, sliding, observe>(in, c, scratch, p, m);
+            pair_forces<uniform, sliding, observe>(in, c, rows, p, m);
 
           for (std::size_t k = batch_begin; k < i; ++k)
             {
@@ -344,11 +382,11 @@ namespace cellmech::particles::dpd_kernel
               const std::uint32_t e = scratch.start[k - batch_begin + 1];
               if (b == e)
                 continue;
-              in.fx[k] += sum_fixed(scratch.fx.data(), b, e);
-              in.fy[k] += sum_fixed(scratch.fy.data(), b, e);
-              in.fz[k] += sum_fixed(scratch.fz.data(), b, e);
+              in.fx[k] += sum_fixed(rows.fx, b, e);
+              in.fy[k] += sum_fixed(rows.fy, b, e);
+              in.fz[k] += sum_fixed(rows.fz, b, e);
               if constexpr (observe)
-                tally(scratch, b, e, tallies[in.bin_of ? in.bin_of[k] : 0]);
+                tally(rows, b, e, tallies[in.bin_of ? in.bin_of[k] : 0]);
             }
         }
     }

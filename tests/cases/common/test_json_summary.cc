@@ -90,6 +90,7 @@ namespace
     run.scene["Probe"]["Radius"] = JsonValue::number(2.5);
     run.wall_seconds             = 12.5;
     run.threads                  = 2;
+    run.simd_target              = "avx2";
     run.timers["forces"]         = 8.0;
     run.timers["neighbours"]     = 3.5;
 
@@ -108,6 +109,7 @@ namespace
     EXPECT_EQ(summary.get<double>("wall_seconds"), 12.5);
     EXPECT_EQ(summary.get<unsigned long long>("steps"), 1200u);
     EXPECT_EQ(summary.get<unsigned int>("threads"), 2u);
+    EXPECT_EQ(summary.get<std::string>("simd_target"), "avx2");
     EXPECT_EQ(summary.get<unsigned long long>("n_particles"), 4096u);
     EXPECT_EQ(summary.get<double>("timers.forces"), 8.0);
     EXPECT_EQ(summary.get<double>("results.young_modulus_kPa"), 1.25);
@@ -125,6 +127,7 @@ namespace
                                                "wall_seconds",
                                                "steps",
                                                "threads",
+                                               "simd_target",
                                                "n_particles",
                                                "timers",
                                                "results"};

@@ -215,11 +215,18 @@ TEST(DiffusivePolymerization, SmallBoxCrossLinksGrowAndPercolate)
             << c.bound_total << " bindings, " << c.unbound_total << " unbindings; "
             << r.final.crosslinks_per_filament << " cross-links per filament\n";
   EXPECT_EQ(steps_checked, r.steps);
-  EXPECT_EQ(r.end, PolymerizationEnd::target) << r.criterion;
-  EXPECT_GE(r.final.largest_cluster_fraction, 0.35);
-  // The largest filament alone is 11 / 300 = 0.037 of the beads; at the end more than half of the
-  // 111 ACPs cross-link (79 measured, the target reached at step 47000).
-  EXPECT_GT(r.final.n_crosslinks, 55u);
+  // Thresholds from the seed ensemble below (engine seeds 11-26, network seed 3; the trajectory
+  // is the same on every SIMD target and thread count, so this seed's outcome is too): the target
+  // 0.35 was reached in 15 of 16 runs (the 16th ran into the 80000-step limit), with 58.4 +- 16.3
+  // cross-links (min 30, max 90) when the phase ended. A run is held to the ensemble's mean minus
+  // three standard deviations, not to one trajectory's figure: at least 10 cross-links, and a
+  // largest cluster of at least the target unless the step limit ended the phase. The largest
+  // filament alone is 11 / 300 = 0.037 of the beads.
+  EXPECT_GE(r.final.n_crosslinks, 10u);
+  if (r.end == PolymerizationEnd::target)
+    EXPECT_GE(r.final.largest_cluster_fraction, 0.35);
+  else
+    EXPECT_EQ(r.steps, a.phase.max_steps) << r.criterion;
   EXPECT_GT(r.final.n_crosslinks, r.history.front().connectivity.n_crosslinks);
   // Monotonic up to unbinding: Table 1's k_off = 26e-4 per time unit breaks a stretched bond with
   // probability 1.3e-6 per step, so a drop of more than one cross-link between two checks would
@@ -248,8 +255,11 @@ TEST(DiffusivePolymerization, OneCrossLinkPerFilamentPairJoinsTheNetwork)
               << q.connectivity.largest_cluster_fraction << "\n";
   std::cout << r.steps << " steps, ended by " << to_string(r.end) << ": " << r.criterion << "; "
             << r.final.crosslinks_per_filament << " cross-links per filament\n";
-  EXPECT_EQ(r.end, PolymerizationEnd::target) << r.criterion;
-  EXPECT_GE(r.final.largest_cluster_fraction, 0.9);
+  // Seed ensemble (engine seeds 11-26): the largest cluster when the phase ended (target 0.9 or
+  // the 100000-step limit) was 0.925 +- 0.033 (min 0.873; 14 of 16 reached 0.9). Held to the mean
+  // minus three standard deviations.
+  EXPECT_GE(r.final.largest_cluster_fraction, 0.82) << r.criterion;
+  EXPECT_GT(r.final.n_crosslinks, 0u);
 }
 
 TEST(DiffusivePolymerization, ThreadCountIndependentAndRestartExact)
@@ -349,4 +359,87 @@ TEST(DiffusivePolymerization, GeneratorWithoutStaticBindingLeavesEveryAcpFree)
   EXPECT_THROW(a.kinetics->set_parameters(wrong), std::invalid_argument);
   EXPECT_NO_THROW(a.kinetics->set_parameters(model));
   EXPECT_EQ(a.kinetics->parameters().k0_on, model.k0_on);
+}
+
+namespace
+{
+  struct EnsembleStatistic
+  {
+    double mean = 0, sd = 0, min = 0, max = 0;
+  };
+
+  EnsembleStatistic
+  statistic(const std::vector<double> &v)
+  {
+    EnsembleStatistic s;
+    s.min = *std::min_element(v.begin(), v.end());
+    s.max = *std::max_element(v.begin(), v.end());
+    for (const double x : v)
+      s.mean += x / static_cast<double>(v.size());
+    for (const double x : v)
+      s.sd += (x - s.mean) * (x - s.mean) / static_cast<double>(v.size() - 1);
+    s.sd = std::sqrt(s.sd);
+    return s;
+  }
+} // namespace
+
+// The seed ensemble behind the thresholds of the two growth tests above: the same protocols over
+// engine seeds 11 ... 11 + N - 1 (N = CELLMECH_ENSEMBLE_SIZE, default 16). Not run by `make test`
+// (about 10 s a seed); run it with
+//   build/tests/particles/cytoskeleton/test_cytoskeleton_polymerization
+//     --gtest_also_run_disabled_tests --gtest_filter='*SeedEnsemble*'
+TEST(DiffusivePolymerization, DISABLED_SeedEnsembleOfTheGrowthTests)
+{
+  Threads             one(1);
+  const char         *size_text = std::getenv("CELLMECH_ENSEMBLE_SIZE");
+  const int           size      = size_text ? std::atoi(size_text) : 16;
+  std::vector<double> small_links, small_cluster, small_steps, small_reached, one_cluster,
+      one_reached, one_links;
+  for (int k = 0; k < size; ++k)
+    {
+      const auto seed = static_cast<std::uint32_t>(11 + k);
+      {
+        Assembly a(300, 3, seed);
+        a.phase.target_fraction = 0.35;
+        a.phase.max_steps       = 80000;
+        a.phase.check_interval  = 500;
+        a.phase.plateau_checks  = 0;
+        const auto r =
+            diffusive_polymerization(*a.engine, a.net, *a.acp_bonds, a.phase, a.thermostat);
+        small_links.push_back(static_cast<double>(r.final.n_crosslinks));
+        small_cluster.push_back(r.final.largest_cluster_fraction);
+        small_steps.push_back(static_cast<double>(r.steps));
+        small_reached.push_back(r.end == PolymerizationEnd::target ? 1 : 0);
+      }
+      {
+        Assembly a(300, 3, seed, true);
+        a.phase.target_fraction = 0.9;
+        a.phase.max_steps       = 100000;
+        a.phase.check_interval  = 500;
+        a.phase.plateau_checks  = 0;
+        const auto r =
+            diffusive_polymerization(*a.engine, a.net, *a.acp_bonds, a.phase, a.thermostat);
+        one_cluster.push_back(r.final.largest_cluster_fraction);
+        one_links.push_back(static_cast<double>(r.final.n_crosslinks));
+        one_reached.push_back(r.end == PolymerizationEnd::target ? 1 : 0);
+      }
+      std::cout << "seed " << seed << ": small box " << small_links.back()
+                << " cross-links, largest cluster " << small_cluster.back() << " at step "
+                << small_steps.back() << (small_reached.back() ? " (target)" : " (limit)")
+                << "; one link per pair: largest cluster " << one_cluster.back() << ", "
+                << one_links.back() << " cross-links"
+                << (one_reached.back() ? " (target)" : " (limit)") << std::endl;
+    }
+  auto print = [](const char *what, const std::vector<double> &v) {
+    const auto s = statistic(v);
+    std::cout << what << ": mean " << s.mean << ", sd " << s.sd << ", min " << s.min << ", max "
+              << s.max << "\n";
+  };
+  print("small box: cross-links at the end", small_links);
+  print("small box: largest cluster at the end", small_cluster);
+  print("small box: steps", small_steps);
+  print("small box: target reached", small_reached);
+  print("one link per pair: largest cluster", one_cluster);
+  print("one link per pair: cross-links", one_links);
+  print("one link per pair: target reached", one_reached);
 }

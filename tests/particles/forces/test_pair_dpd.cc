@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -215,8 +216,12 @@ TEST(PairDpd, EveryTargetGivesBitIdenticalStepsForcesAndVirial)
 
 TEST(PairDpd, SimdTargetCanBeChosenAndIsRestored)
 {
+  // The best target unless CELLMECH_SIMD_TARGET chose another.
   const std::string best = simd_target();
-  EXPECT_EQ(best, available_simd_targets().front());
+  if (std::getenv("CELLMECH_SIMD_TARGET") == nullptr)
+    {
+      EXPECT_EQ(best, available_simd_targets().front());
+    }
   {
     const ScopedSimdTarget scalar("scalar");
     EXPECT_EQ(simd_target(), "scalar");
