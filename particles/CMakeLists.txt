@@ -30,13 +30,13 @@ target_link_libraries(cellmech_particles
 # The SIMD kernels are written once with Google Highway and compiled for every target it can
 # build (HWY_COMPILE_ALL_ATTAINABLE: AVX-512, AVX2, SSE4, SSSE3 and scalar code on x86;
 # NEON and SVE on ARM); the best one the CPU has is chosen at run time (core/simd_target.h).
-# -ffp-contract=off keeps a multiply and an add from being fused on targets that have FMA: every
-# target must round the same way.
 find_package(hwy 1.0 REQUIRED)
 target_link_libraries(cellmech_particles PRIVATE hwy::hwy)
 target_compile_definitions(cellmech_particles PRIVATE HWY_COMPILE_ALL_ATTAINABLE)
-set_source_files_properties(forces/pair_dpd_kernel.cc core/neighbour_filter.cc PROPERTIES
-  COMPILE_OPTIONS "-ffp-contract=off")
+# -ffp-contract=off keeps a multiply and an add from being fused wherever FMA is enabled: in the
+# Highway targets and in the integrator's target_clones("arch=x86-64-v4") loops, which GCC would
+# otherwise contract on AVX-512 CPUs only. Every CPU and target must round the same way.
+target_compile_options(cellmech_particles PRIVATE -ffp-contract=off)
 
 # Sub-rooms with their own force terms, builders and kinetics add their sources to this library.
 foreach(room membrane cytoskeleton)

@@ -8,6 +8,7 @@
 #include <deal.II/base/timer.h>
 
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <sstream>
 
@@ -158,11 +159,8 @@ namespace cellmech::particles
 
     // Velocities of the first step's dissipative forces are the current ones.
     for (std::size_t i = 0; i < n; ++i)
-      {
-        kernel_state.qx[i] = static_cast<float>(particles.vx[i]);
-        kernel_state.qy[i] = static_cast<float>(particles.vy[i]);
-        kernel_state.qz[i] = static_cast<float>(particles.vz[i]);
-      }
+      kernel_state.set_velocity(
+          i, particles.vx[i], particles.vy[i], particles.vz[i], particles.id[i]);
     for (const auto &b : bodies)
       b.place(particles, simulation_box, kernel_state, particles.time);
     refresh_kernel_positions();
@@ -236,11 +234,10 @@ namespace cellmech::particles
                                 t);
             // Crossing a Lees-Edwards boundary changes v_x; the predicted velocity the dissipative
             // forces use changes with it.
-            kernel_state.qx[i] += static_cast<float>(particles.vx[i] - vx_before);
+            kernel_state.add_to_u(i, particles.vx[i] - vx_before);
           }
-        kernel_state.px[i] = static_cast<float>(particles.x[i]);
-        kernel_state.py[i] = static_cast<float>(particles.y[i]);
-        kernel_state.pz[i] = static_cast<float>(particles.z[i]);
+        kernel_state.set_position(
+            i, particles.x[i], particles.y[i], particles.z[i], particles.species[i]);
       }
   }
 
@@ -252,18 +249,15 @@ namespace cellmech::particles
     const auto &order = list->order();
     // Forces are not carried along: compute_forces() follows every rebuild and overwrites them.
     particles.permute(order, /*with_forces=*/false);
-    // The predicted velocities were computed in the old order; the position copies are refreshed
-    // below. The spare position copies serve as the scratch of the permutation.
-    const std::size_t n = order.size();
-    for (auto [v, scratch] : {std::pair{&kernel_state.qx, &kernel_state.px},
-                              std::pair{&kernel_state.qy, &kernel_state.py},
-                              std::pair{&kernel_state.qz, &kernel_state.pz}})
-      {
+    // The predicted velocities (with their ids) were computed in the old order; the position
+    // records are refreshed below. Those serve as the scratch of the permutation.
+    const std::size_t   n      = order.size();
+    constexpr auto      record = KernelState::record;
+    std::vector<float> &from = kernel_state.velocities, &to = kernel_state.positions;
 #pragma omp parallel for schedule(static)
-        for (std::size_t k = 0; k < n; ++k)
-          (*scratch)[k] = (*v)[order[k]];
-        v->swap(*scratch);
-      }
+    for (std::size_t k = 0; k < n; ++k)
+      std::memcpy(to.data() + record * k, from.data() + record * order[k], record * sizeof(float));
+    from.swap(to);
     for (const auto &term : terms)
       term->on_reorder(particles);
     for (const auto &hook : hooks)
@@ -604,7 +598,8 @@ namespace cellmech::particles
         p.species.capacity() + p.mobility.capacity() +
         (p.force.fx.capacity() + p.force.fy.capacity() + p.force.fz.capacity()) *
             sizeof(std::int64_t);
-    bytes += (kernel_state.px.capacity() * 6) * sizeof(float);
+    bytes +=
+        (kernel_state.positions.capacity() + kernel_state.velocities.capacity()) * sizeof(float);
     bytes += (p.id.capacity() + p.index_of_id.capacity()) * sizeof(std::uint32_t);
     if (list)
       bytes += list->memory_bytes();

@@ -141,12 +141,8 @@ namespace cellmech::particles
         system.vx[i]      = v[0];
         system.vy[i]      = v[1];
         system.vz[i]      = v[2];
-        k.qx[i]           = static_cast<float>(v[0]);
-        k.qy[i]           = static_cast<float>(v[1]);
-        k.qz[i]           = static_cast<float>(v[2]);
-        k.px[i]           = static_cast<float>(x);
-        k.py[i]           = static_cast<float>(y);
-        k.pz[i]           = static_cast<float>(z);
+        k.set_velocity(i, v[0], v[1], v[2], member_ids[m]);
+        k.set_position(i, x, y, z, system.species[i]);
       }
   }
 

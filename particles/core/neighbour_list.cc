@@ -397,6 +397,10 @@ namespace cellmech::particles
           at += kept;
           row_end[k] = at;
         }
+      // Behind the block's last row: indices a kernel may read past its end (the filter left
+      // slots there that may lie past the last particle).
+      std::uint32_t *tail = grow ? grow->data() + at : list_neighbours.data() + at;
+      std::fill_n(tail, neighbour_filter::simd_slack, 0u);
       return static_cast<long>(at - base);
     };
 
@@ -432,6 +436,8 @@ namespace cellmech::particles
           row_begin[k] += at, row_end[k] += at;
         IndexRow().swap(overflow[b]);
         list_neighbours.resize(list_neighbours.size() + neighbour_filter::simd_slack);
+        std::fill_n(
+            list_neighbours.end() - neighbour_filter::simd_slack, neighbour_filter::simd_slack, 0u);
       }
     built_x.resize(n), built_y.resize(n), built_z.resize(n);
 #pragma omp parallel for schedule(static)

@@ -117,7 +117,9 @@ namespace cellmech::particles
     /// Neighbours of particle i (after the reordering): neighbours()[row_begins()[i]] up to, not
     /// including, [row_ends()[i]]. Rows of consecutive particles are consecutive except at the
     /// boundaries of the blocks that the build hands to threads, where unused slots may lie
-    /// between.
+    /// between. The neighbour_filter::simd_slack entries past any row's end are particle indices
+    /// too (of the next row, or 0), so that a SIMD kernel may read a whole vector of a row's tail
+    /// and use every lane as an index.
     const std::vector<std::uint32_t> &
     row_begins() const
     {

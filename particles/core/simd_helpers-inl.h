@@ -151,6 +151,71 @@ namespace cellmech::particles::simd
     };
 
 #undef CELLMECH_NATIVE_COMPRESS
+
+    /// Four-float records (16 bytes) of the particles idx[0], idx[1], ... (one a
+    /// lane), transposed: lane l of c0 ... c3 holds fields 0 ... 3 of record idx[l]. One 128-bit
+    /// load a record and a 4 x 4 transpose in each 128-bit block, in place of four gathers: a
+    /// gather of eight lanes costs about as much as eight loads on AVX2 CPUs, and reads one field
+    /// where a load brings all four.
+    template <class DF>
+    HWY_INLINE void
+    load_records(DF                  df,
+                 const float        *records,
+                 const std::int32_t *idx,
+                 hn::Vec<DF>        &c0,
+                 hn::Vec<DF>        &c1,
+                 hn::Vec<DF>        &c2,
+                 hn::Vec<DF>        &c3)
+    {
+#if HWY_HAVE_SCALABLE
+      const hn::RebindToSigned<DF> di;
+      const auto                   base = hn::ShiftLeft<2>(hn::LoadU(di, idx));
+      c0                                = hn::GatherIndex(df, records, base);
+      c1                                = hn::GatherIndex(df, records + 1, base);
+      c2                                = hn::GatherIndex(df, records + 2, base);
+      c3                                = hn::GatherIndex(df, records + 3, base);
+#elif HWY_TARGET == HWY_SCALAR
+      const float *r = records + 4 * static_cast<std::ptrdiff_t>(idx[0]);
+      c0 = hn::Set(df, r[0]), c1 = hn::Set(df, r[1]), c2 = hn::Set(df, r[2]);
+      c3 = hn::Set(df, r[3]);
+#else
+      constexpr std::size_t lanes = hn::MaxLanes(df);
+      static_assert(lanes % 4 == 0, "records are read whole 128-bit blocks at a time");
+      {
+        const hn::Full128<float> d4;
+        auto                     record = [&](std::size_t lane) {
+          return hn::LoadU(d4, records + 4 * static_cast<std::ptrdiff_t>(idx[lane]));
+        };
+        // Row k holds, in block b, the record of lane 4 b + k.
+        hn::Vec<DF> row[4];
+        for (std::size_t k = 0; k < 4; ++k)
+          {
+            if constexpr (lanes == 4)
+              row[k] = record(k);
+            else if constexpr (lanes == 8)
+              row[k] = hn::Combine(df, record(k + 4), record(k));
+            else
+              {
+                static_assert(lanes == 16, "up to four 128-bit blocks");
+                const hn::Half<DF> d8;
+                row[k] = hn::Combine(df,
+                                     hn::Combine(d8, record(k + 12), record(k + 8)),
+                                     hn::Combine(d8, record(k + 4), record(k)));
+              }
+          }
+        // The transpose within each block: pairs of fields, then 64-bit halves.
+        const hn::Repartition<double, DF> dd;
+        const auto t0 = hn::BitCast(dd, hn::InterleaveLower(df, row[0], row[1]));
+        const auto t1 = hn::BitCast(dd, hn::InterleaveLower(df, row[2], row[3]));
+        const auto t2 = hn::BitCast(dd, hn::InterleaveUpper(df, row[0], row[1]));
+        const auto t3 = hn::BitCast(dd, hn::InterleaveUpper(df, row[2], row[3]));
+        c0            = hn::BitCast(df, hn::InterleaveLower(dd, t0, t1));
+        c1            = hn::BitCast(df, hn::InterleaveUpper(dd, t0, t1));
+        c2            = hn::BitCast(df, hn::InterleaveLower(dd, t2, t3));
+        c3            = hn::BitCast(df, hn::InterleaveUpper(dd, t2, t3));
+      }
+#endif
+    }
   } // namespace HWY_NAMESPACE
 } // namespace cellmech::particles::simd
 HWY_AFTER_NAMESPACE();

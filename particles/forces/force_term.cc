@@ -18,7 +18,7 @@ namespace cellmech::particles
   void
   KernelState::resize(std::size_t n)
   {
-    for (auto *v : {&px, &py, &pz, &qx, &qy, &qz})
-      v->resize(n);
+    positions.resize(record * n);
+    velocities.resize(record * n);
   }
 } // namespace cellmech::particles

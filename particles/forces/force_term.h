@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -34,16 +35,74 @@ namespace cellmech::particles
     operator+=(const VirialTally &o);
   };
 
-  /// Float copies of the state that kernels read every step: positions and the Groot-Warren
-  /// predicted velocities. Single precision halves the memory traffic of the pair loop; the state
-  /// itself (positions, velocities, forces) stays in double and fixed point.
+  /// Float copies of the state that kernels read every step, one 16-byte record a particle:
+  /// position (x, y, z, species) and Groot-Warren predicted velocity (u, v, w, id), the species
+  /// and the global id as the bit patterns of 32-bit integers. Single precision halves the memory
+  /// traffic of the pair loop, and a record is one 128-bit load, where separate rows would take a
+  /// gather each; the state itself (positions, velocities, forces) stays in double and fixed
+  /// point.
   struct KernelState
   {
-    std::vector<float> px, py, pz;
-    std::vector<float> qx, qy, qz;
+    static constexpr std::size_t record = 4;
+
+    std::vector<float> positions;  ///< x, y, z, species of particle i at [4 i, 4 i + 4)
+    std::vector<float> velocities; ///< u, v, w, id of particle i at [4 i, 4 i + 4)
 
     void
     resize(std::size_t n);
+
+    const float *
+    position(std::size_t i) const
+    {
+      return positions.data() + record * i;
+    }
+    const float *
+    velocity(std::size_t i) const
+    {
+      return velocities.data() + record * i;
+    }
+
+    void
+    set_position(std::size_t i, double x, double y, double z, SpeciesIndex species)
+    {
+      set_record(positions, i, x, y, z, species);
+    }
+    void
+    set_velocity(std::size_t i, double u, double v, double w, std::uint32_t id)
+    {
+      set_record(velocities, i, u, v, w, id);
+    }
+    /// A change of the predicted u (a Lees-Edwards boundary crossed).
+    void
+    add_to_u(std::size_t i, double du)
+    {
+      velocities[record * i] += static_cast<float>(du);
+    }
+
+    /// The float that holds the integer `bits`.
+    static float
+    bits_as_float(std::uint32_t bits)
+    {
+      float f;
+      std::memcpy(&f, &bits, sizeof f);
+      return f;
+    }
+
+  private:
+    static void
+    set_record(std::vector<float> &rows,
+               std::size_t         i,
+               double              a,
+               double              b,
+               double              c,
+               std::uint32_t       bits)
+    {
+      float *r = rows.data() + record * i;
+      r[0]     = static_cast<float>(a);
+      r[1]     = static_cast<float>(b);
+      r[2]     = static_cast<float>(c);
+      r[3]     = bits_as_float(bits);
+    }
   };
 
   struct ForceContext

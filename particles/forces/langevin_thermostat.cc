@@ -49,10 +49,11 @@ namespace cellmech::particles
         const r123::Philox4x32::ctr_type c    = {{s.id[i], 0, 0, 0}};
         const auto                       bits = r123::Philox4x32()(c, key);
         // The velocity the other dissipative forces see (Groot-Warren prediction).
+        const float *u = k.velocity(i);
         forces.add(i,
-                   -prm.friction * k.qx[i] + sigma * unit_variance_uniform(bits[0]),
-                   -prm.friction * k.qy[i] + sigma * unit_variance_uniform(bits[1]),
-                   -prm.friction * k.qz[i] + sigma * unit_variance_uniform(bits[2]));
+                   -prm.friction * u[0] + sigma * unit_variance_uniform(bits[0]),
+                   -prm.friction * u[1] + sigma * unit_variance_uniform(bits[1]),
+                   -prm.friction * u[2] + sigma * unit_variance_uniform(bits[2]));
       }
   }
 } // namespace cellmech::particles

@@ -243,10 +243,6 @@ namespace cellmech::particles
         inv_rc[0] = inv_rc[first], rc2[0] = rc2[first], half_a_rc[0] = half_a_rc[first];
       }
 
-    std::vector<std::int32_t> species32;
-    if (!uniform)
-      species32.assign(system.species.begin(), system.species.end());
-
     const Box        &box = context.box;
     dpd_kernel::Input in{};
     in.n_particles        = n;
@@ -254,12 +250,10 @@ namespace cellmech::particles
     in.row_end            = context.neighbour_list->row_ends().data();
     in.neighbours         = context.neighbour_list->neighbours().data();
     const KernelState &ks = context.kernel_state;
-    in.px = ks.px.data(), in.py = ks.py.data(), in.pz = ks.pz.data();
-    in.qx = ks.qx.data(), in.qy = ks.qy.data(), in.qz = ks.qz.data();
-    in.id        = system.id.data();
-    in.max_row   = context.neighbour_list->max_row();
-    in.species   = species32.data();
-    in.n_species = ns;
+    in.positions          = ks.positions.data();
+    in.velocities         = ks.velocities.data();
+    in.max_row            = context.neighbour_list->max_row();
+    in.n_species          = ns;
     in.a = a.data(), in.gamma = gamma.data(), in.sigma_dt = sigma_dt.data();
     in.inv_rc = inv_rc.data(), in.rc2 = rc2.data(), in.half_a_rc = half_a_rc.data();
     in.uniform = uniform;

@@ -29,6 +29,7 @@
 
 #include <hwy/highway.h>
 
+#include <cstring>
 #include <vector>
 
 #include "particles/core/simd_helpers-inl.h"
@@ -77,6 +78,15 @@ namespace cellmech::particles::dpd_kernel
         }
       return c0;
 #endif
+    }
+
+    /// The integer whose bits a KernelState record's float holds (species, id).
+    inline std::int32_t
+    bits_of(float f)
+    {
+      std::int32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      return bits;
     }
 
     /// Scratch rows of the compacted pairs of one batch, one set per thread.
@@ -186,29 +196,34 @@ namespace cellmech::particles::dpd_kernel
                        const Scratch::Rows &rows,
                        std::uint32_t        m)
     {
-      const Scratch::Rows s  = rows;
-      const float        *px = in.px, *py = in.py, *pz = in.pz;
+      const Scratch::Rows s = rows;
       const DF            df;
       const DI            di;
-      const auto          lanes = static_cast<std::uint32_t>(hn::Lanes(df));
-      const VF            xi    = hn::Set(df, px[i]);
-      const VF            yi    = hn::Set(df, py[i]);
-      const VF            zi    = hn::Set(df, pz[i]);
-      const VI    row  = hn::Set(di, uniform ? 0 : in.species[i] * static_cast<int>(in.n_species));
-      const VF    ui   = hn::Set(df, in.qx[i]);
-      const VF    vi   = hn::Set(df, in.qy[i]);
-      const VF    wi   = hn::Set(df, in.qz[i]);
-      const VI    id_i = hn::Set(di, static_cast<std::int32_t>(in.id[i]));
-      const auto *list = reinterpret_cast<const std::int32_t *>(in.neighbours);
+      constexpr auto      lanes = static_cast<std::uint32_t>(hn::MaxLanes(df));
+      const float        *pi    = in.positions + KernelState::record * i;
+      const float        *qi    = in.velocities + KernelState::record * i;
+      const VF            xi    = hn::Set(df, pi[0]);
+      const VF            yi    = hn::Set(df, pi[1]);
+      const VF            zi    = hn::Set(df, pi[2]);
+      const VI            row =
+          hn::Set(di, uniform ? 0 : bits_of(pi[3]) * static_cast<std::int32_t>(in.n_species));
+      const VF            ui    = hn::Set(df, qi[0]);
+      const VF            vi    = hn::Set(df, qi[1]);
+      const VF            wi    = hn::Set(df, qi[2]);
+      const VI            id_i  = hn::Set(di, bits_of(qi[3]));
+      const auto         *list  = reinterpret_cast<const std::int32_t *>(in.neighbours);
       const std::uint32_t first = in.row_begin[i], last = in.row_end[i];
       for (std::uint32_t k = first; k < last; k += lanes)
         {
+          // Lanes past the row read the next row or the list's zeros behind the block: particle
+          // indices all (NeighbourList::neighbours()), dropped by the in_list mask below.
           const auto in_list = c.lane.first(last - k);
-          // Lanes past the row read the next row (or the list's slack): index 0 instead.
-          const VI j          = hn::IfThenElseZero(in_list, hn::LoadU(di, list + k));
-          VF       dx         = hn::Sub(xi, hn::GatherIndex(df, px, j));
-          VF       dy         = hn::Sub(yi, hn::GatherIndex(df, py, j));
-          VF       dz         = hn::Sub(zi, hn::GatherIndex(df, pz, j));
+          const VI   j       = hn::LoadU(di, list + k);
+          VF         xj, yj, zj, species_j;
+          simd::HWY_NAMESPACE::load_records(df, in.positions, list + k, xj, yj, zj, species_j);
+          VF       dx         = hn::Sub(xi, xj);
+          VF       dy         = hn::Sub(yi, yj);
+          VF       dz         = hn::Sub(zi, zj);
           const VF ky         = hn::Round(hn::Mul(dy, c.inv_y));
           dy                  = hn::Sub(dy, hn::Mul(ky, c.len_y));
           dx                  = hn::Sub(dx, hn::Mul(ky, c.le_offset));
@@ -219,7 +234,7 @@ namespace cellmech::particles::dpd_kernel
           VI       pair_index = hn::Zero(di);
           if constexpr (!uniform)
             {
-              pair_index = hn::Add(row, hn::GatherIndex(di, in.species, j));
+              pair_index = hn::Add(row, hn::BitCast(di, species_j));
               rc2        = hn::GatherIndex(df, in.rc2, pair_index);
             }
           // r2 > 0: a particle at the very position of another exerts no force (no direction).
@@ -255,14 +270,14 @@ namespace cellmech::particles::dpd_kernel
                 const Constants     &c,
                 const Scratch::Rows &s,
                 std::uint32_t        p,
-                std::uint32_t        m)
+                std::uint32_t        m,
+                VI                  &largest_bits)
     {
       const DF   df;
       const DI   di;
       const auto live_i = c.lane.first(m - p);
       const auto live   = hn::RebindMask(df, live_i);
-      // Slots past m hold stale values of an earlier batch: index 0 and r2 = 1 keep them harmless.
-      const VI j  = hn::IfThenElseZero(live_i, hn::LoadU(di, s.j + p));
+      // Slots past m hold index 0 (kernel() clears them) and get r2 = 1: harmless.
       const VF dx = hn::LoadU(df, s.dx + p);
       const VF dy = hn::LoadU(df, s.dy + p);
       const VF dz = hn::LoadU(df, s.dz + p);
@@ -282,16 +297,17 @@ namespace cellmech::particles::dpd_kernel
             half_a_rc = hn::GatherIndex(df, in.half_a_rc, pair_index);
         }
 
-      VF du = hn::Sub(hn::LoadU(df, s.ui + p), hn::GatherIndex(df, in.qx, j));
+      VF uj, vj, wj, id_j;
+      simd::HWY_NAMESPACE::load_records(df, in.velocities, s.j + p, uj, vj, wj, id_j);
+      VF du = hn::Sub(hn::LoadU(df, s.ui + p), uj);
       if constexpr (sliding)
         {
           // Lees-Edwards: the image above moves faster in x.
           du = hn::Sub(du, hn::Mul(hn::LoadU(df, s.ky + p), c.le_velocity));
         }
-      const VF dv   = hn::Sub(hn::LoadU(df, s.vi + p), hn::GatherIndex(df, in.qy, j));
-      const VF dw   = hn::Sub(hn::LoadU(df, s.wi + p), hn::GatherIndex(df, in.qz, j));
+      const VF dv   = hn::Sub(hn::LoadU(df, s.vi + p), vj);
+      const VF dw   = hn::Sub(hn::LoadU(df, s.wi + p), wj);
       const VI id_i = hn::LoadU(di, s.id_i + p);
-      const VI id_j = hn::GatherIndex(di, reinterpret_cast<const std::int32_t *>(in.id), j);
 
       const VF rinv = hn::Div(c.one, hn::Sqrt(r2));
       const VF r    = hn::Mul(r2, rinv);
@@ -299,8 +315,8 @@ namespace cellmech::particles::dpd_kernel
       const VF rv   = hn::Add(hn::Add(hn::Mul(dx, du), hn::Mul(dy, dv)), hn::Mul(dz, dw));
 
       const DU du32;
-      const VU ui = hn::BitCast(du32, id_i), uj = hn::BitCast(du32, id_j);
-      const VU bits = philox2x32_10(hn::Min(ui, uj), hn::Max(ui, uj), in.key);
+      const VU key_i = hn::BitCast(du32, id_i), key_j = hn::BitCast(du32, id_j);
+      const VU bits = philox2x32_10(hn::Min(key_i, key_j), hn::Max(key_i, key_j), in.key);
       const VF xi   = hn::Mul(hn::ConvertTo(df, hn::BitCast(di, bits)), c.uscale);
 
       const VF fc = hn::Mul(hn::Mul(a, w), rinv);
@@ -308,9 +324,18 @@ namespace cellmech::particles::dpd_kernel
           hn::Mul(hn::Mul(hn::Mul(hn::Mul(hn::Mul(hn::Neg(gamma), w), w), rv), rinv), rinv);
       const VF fr = hn::Mul(hn::Mul(hn::Mul(sigma, w), xi), rinv);
       const VF f  = hn::IfThenElseZero(live, hn::Add(hn::Add(fc, fd), fr));
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dx), c.scale)), df, s.fx + p);
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dy), c.scale)), df, s.fy + p);
-      hn::StoreU(hn::Round(hn::Mul(hn::Mul(f, dz), c.scale)), df, s.fz + p);
+      const VF fx = hn::Round(hn::Mul(hn::Mul(f, dx), c.scale));
+      const VF fy = hn::Round(hn::Mul(hn::Mul(f, dy), c.scale));
+      const VF fz = hn::Round(hn::Mul(hn::Mul(f, dz), c.scale));
+      hn::StoreU(fx, df, s.fx + p);
+      hn::StoreU(fy, df, s.fy + p);
+      hn::StoreU(fz, df, s.fz + p);
+      // The largest magnitude as the largest bit pattern with the sign cleared (a NaN lies above
+      // infinity), for the choice of the summation below.
+      const VI magnitude = hn::Set(di, 0x7fffffff);
+      largest_bits       = hn::Max(largest_bits, hn::And(hn::BitCast(di, fx), magnitude));
+      largest_bits       = hn::Max(largest_bits, hn::And(hn::BitCast(di, fy), magnitude));
+      largest_bits       = hn::Max(largest_bits, hn::And(hn::BitCast(di, fz), magnitude));
       if constexpr (observe)
         {
           hn::StoreU(fc, df, s.fc + p);
@@ -318,6 +343,47 @@ namespace cellmech::particles::dpd_kernel
           hn::StoreU(fr, df, s.fr + p);
           hn::StoreU(hn::Mul(hn::Mul(half_a_rc, w), w), df, s.energy + p);
         }
+    }
+
+    /// Scaled pair forces below 2^44 in magnitude, at most 2^9 of them a particle: their sums in
+    /// double are exact, whatever the order of the additions.
+    constexpr float         exact_sum_limit = 17592186044416.0f; // 2^44
+    constexpr std::uint32_t exact_sum_terms = 512;
+
+    /// The three sums of the rounded fixed-point forces in slots [b, e), a vector of doubles at a
+    /// time. Exact (see exact_sum_limit), hence equal to the integer sums of sum_fixed below on
+    /// every target.
+    inline void
+    sum_fixed_exact(const Scratch::Rows &s,
+                    std::uint32_t        b,
+                    std::uint32_t        e,
+                    std::int64_t        *out_x,
+                    std::int64_t        *out_y,
+                    std::int64_t        *out_z)
+    {
+      const hn::Repartition<double, DF>     dd;
+      const hn::Rebind<float, decltype(dd)> dh; // the floats of one double vector
+      const auto                            lanes = static_cast<std::uint32_t>(hn::Lanes(dd));
+      auto                                  sx = hn::Zero(dd), sy = hn::Zero(dd), sz = hn::Zero(dd);
+      std::uint32_t                         p = b;
+      for (; p + lanes <= e; p += lanes)
+        {
+          sx = hn::Add(sx, hn::PromoteTo(dd, hn::LoadU(dh, s.fx + p)));
+          sy = hn::Add(sy, hn::PromoteTo(dd, hn::LoadU(dh, s.fy + p)));
+          sz = hn::Add(sz, hn::PromoteTo(dd, hn::LoadU(dh, s.fz + p)));
+        }
+      double tx = hn::GetLane(hn::SumOfLanes(dd, sx));
+      double ty = hn::GetLane(hn::SumOfLanes(dd, sy));
+      double tz = hn::GetLane(hn::SumOfLanes(dd, sz));
+      for (; p < e; ++p)
+        {
+          tx += static_cast<double>(s.fx[p]);
+          ty += static_cast<double>(s.fy[p]);
+          tz += static_cast<double>(s.fz[p]);
+        }
+      *out_x += static_cast<std::int64_t>(tx);
+      *out_y += static_cast<std::int64_t>(ty);
+      *out_z += static_cast<std::int64_t>(tz);
     }
 
     /// Sum of the rounded fixed-point forces in slots [b, e): exact integers in float.
@@ -372,9 +438,16 @@ namespace cellmech::particles::dpd_kernel
               m = compact_neighbours<uniform, sliding>(in, c, i, rows, m);
             }
           scratch.start.push_back(m);
+          // Behind the last pair, indices pair_forces may read (the slots hold stale values of an
+          // earlier batch, or of another engine's: the scratch is per thread).
+          hn::StoreU(hn::Zero(DI()), DI(), rows.j + m);
 
+          VI largest_bits = hn::Zero(DI());
           for (std::uint32_t p = 0; p < m; p += lanes)
-            pair_forces<uniform, sliding, observe>(in, c, rows, p, m);
+            pair_forces<uniform, sliding, observe>(in, c, rows, p, m, largest_bits);
+          const bool exact_in_double =
+              in.max_row <= exact_sum_terms &&
+              hn::GetLane(hn::MaxOfLanes(DI(), largest_bits)) < bits_of(exact_sum_limit);
 
           for (std::size_t k = batch_begin; k < i; ++k)
             {
@@ -382,9 +455,14 @@ namespace cellmech::particles::dpd_kernel
               const std::uint32_t e = scratch.start[k - batch_begin + 1];
               if (b == e)
                 continue;
-              in.fx[k] += sum_fixed(rows.fx, b, e);
-              in.fy[k] += sum_fixed(rows.fy, b, e);
-              in.fz[k] += sum_fixed(rows.fz, b, e);
+              if (exact_in_double)
+                sum_fixed_exact(rows, b, e, in.fx + k, in.fy + k, in.fz + k);
+              else
+                {
+                  in.fx[k] += sum_fixed(rows.fx, b, e);
+                  in.fy[k] += sum_fixed(rows.fy, b, e);
+                  in.fz[k] += sum_fixed(rows.fz, b, e);
+                }
               if constexpr (observe)
                 tally(rows, b, e, tallies[in.bin_of ? in.bin_of[k] : 0]);
             }

@@ -16,11 +16,10 @@ namespace cellmech::particles::dpd_kernel
         *row_end; ///< particle i's neighbours: [row_begin[i], row_end[i])
     /// The list; readable for neighbour_filter::simd_slack entries past the last row's end.
     const std::uint32_t *neighbours;
-    const float         *px, *py, *pz; ///< positions
-    const float         *qx, *qy, *qz; ///< predicted velocities
-    const std::uint32_t *id;           ///< global id of each particle (random-number streams)
-    const std::int32_t  *species;      ///< as int32 for SIMD gathers; only read when !uniform
-    std::size_t          n_species;
+    /// KernelState's records: position and species; predicted velocity and global id (the key of
+    /// a pair's random numbers).
+    const float *positions, *velocities;
+    std::size_t  n_species;
     // Per species pair tables (n_species^2): a, gamma, sigma/sqrt(dt), 1/rc, rc^2, a rc / 2.
     const float        *a, *gamma, *sigma_dt, *inv_rc, *rc2, *half_a_rc;
     bool                uniform; ///< one coefficient set for all pairs: no table gathers

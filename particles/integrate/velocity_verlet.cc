@@ -31,22 +31,34 @@ namespace cellmech::particles
       int *__restrict ix, *__restrict iy, *__restrict iz;
       const std::int64_t *__restrict fx, *__restrict fy, *__restrict fz;
       const SpeciesIndex *__restrict species;
+      const std::uint32_t *__restrict id;
       const Mobility *__restrict mobility;
       const double *__restrict inverse_mass;
-      float *__restrict px, *__restrict py, *__restrict pz;
-      float *__restrict qx, *__restrict qy, *__restrict qz;
+      float *__restrict positions;  ///< KernelState records: x, y, z, species
+      float *__restrict velocities; ///< u, v, w, id
     };
 
     StepArrays
     arrays_of(ParticleSystem &s, KernelState &k)
     {
-      return {s.x.data(),        s.y.data(),        s.z.data(),
-              s.vx.data(),       s.vy.data(),       s.vz.data(),
-              s.image_x.data(),  s.image_y.data(),  s.image_z.data(),
-              s.force.fx.data(), s.force.fy.data(), s.force.fz.data(),
-              s.species.data(),  s.mobility.data(), s.inverse_masses().data(),
-              k.px.data(),       k.py.data(),       k.pz.data(),
-              k.qx.data(),       k.qy.data(),       k.qz.data()};
+      return {s.x.data(),
+              s.y.data(),
+              s.z.data(),
+              s.vx.data(),
+              s.vy.data(),
+              s.vz.data(),
+              s.image_x.data(),
+              s.image_y.data(),
+              s.image_z.data(),
+              s.force.fx.data(),
+              s.force.fy.data(),
+              s.force.fz.data(),
+              s.species.data(),
+              s.id.data(),
+              s.mobility.data(),
+              s.inverse_masses().data(),
+              k.positions.data(),
+              k.velocities.data()};
     }
 
     struct WrapGeometry
@@ -113,12 +125,16 @@ namespace cellmech::particles
           a.ix[i] += static_cast<int>(kx);
           a.iy[i] += static_cast<int>(ky);
           a.iz[i] += static_cast<int>(kz);
-          a.px[i] = static_cast<float>(x);
-          a.py[i] = static_cast<float>(y);
-          a.pz[i] = static_cast<float>(z);
-          a.qx[i] = static_cast<float>(qx);
-          a.qy[i] = static_cast<float>(vy + predict_i * ay);
-          a.qz[i] = static_cast<float>(vz + predict_i * az);
+          float *p = a.positions + KernelState::record * i;
+          float *q = a.velocities + KernelState::record * i;
+          p[0]     = static_cast<float>(x);
+          p[1]     = static_cast<float>(y);
+          p[2]     = static_cast<float>(z);
+          p[3]     = KernelState::bits_as_float(a.species[i]);
+          q[0]     = static_cast<float>(qx);
+          q[1]     = static_cast<float>(vy + predict_i * ay);
+          q[2]     = static_cast<float>(vz + predict_i * az);
+          q[3]     = KernelState::bits_as_float(a.id[i]);
           // The largest move as the largest bit pattern: for non-negative doubles the order of the
           // bits is the order of the values, and a NaN (sign cleared) lies above +inf, so the
           // stability monitor sees it. An integer maximum vectorises, a floating-point one does

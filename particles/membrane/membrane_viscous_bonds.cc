@@ -64,8 +64,8 @@ namespace cellmech::particles
         const auto           &ids = bond_list.ids(k);
         const Eigen::Vector3d d   = membrane::separation(context, idx[0], idx[1]);
         const Eigen::Vector3d e   = d / d.norm();
-        const Eigen::Vector3d v(
-            q.qx[idx[0]] - q.qx[idx[1]], q.qy[idx[0]] - q.qy[idx[1]], q.qz[idx[0]] - q.qz[idx[1]]);
+        const float          *u0 = q.velocity(idx[0]), *u1 = q.velocity(idx[1]);
+        const Eigen::Vector3d v(u0[0] - u1[0], u0[1] - u1[1], u0[2] - u1[2]);
         const Eigen::Vector3d fd = -gT * v - gC * v.dot(e) * e;
         const auto            w  = variates(key, ids[0], ids[1]);
         Eigen::Matrix3d       W;

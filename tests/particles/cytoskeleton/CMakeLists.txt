@@ -30,3 +30,11 @@ cellmech_add_gtest(test_cytoskeleton_polymerization
   SOURCES test_polymerization.cc
   LIBRARIES cellmech_particles
   TIMEOUT 300)
+
+# The seed ensemble behind the growth tests' thresholds: a bench (label bench), about five minutes
+# on one core.
+cellmech_add_gtest(bench_polymerization_ensemble
+  SOURCES bench_polymerization_ensemble.cc
+  LIBRARIES cellmech_particles
+  LABELS bench
+  TIMEOUT 3600)

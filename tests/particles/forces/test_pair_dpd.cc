@@ -214,6 +214,65 @@ TEST(PairDpd, EveryTargetGivesBitIdenticalStepsForcesAndVirial)
       }
 }
 
+namespace
+{
+  /// Fixed-point forces by id after the set-up's force computation: a fluid with one stiff
+  /// particle of species b near its middle, whose pairs with the fluid have conservative
+  /// coefficient a_ab.
+  std::vector<std::int64_t>
+  forces_with_one_stiff_particle(const std::string &target, double a_ab)
+  {
+    const ScopedSimdTarget on(target);
+    SpeciesTable           species;
+    species.add("a", 1.0);
+    species.add("b", 1.0);
+    ParticleSystem system(species);
+    fill_block(system, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 6, 6), 3.0, 1.0, 23);
+    system.add_particle(1, 3.01, 2.98, 3.02);
+    Box                box({{6, 6, 6}}, {{true, true, true}});
+    Engine::Parameters p;
+    p.time_step = 0.01;
+    p.seed      = 8;
+    Engine                engine(system, box, p);
+    const DpdCoefficients aa{25.0, 4.5, 1.0}, ab{a_ab, 4.5, 1.0};
+    engine.add_force_term(
+        std::make_unique<PairDpd>(1.0, 2, std::vector<DpdCoefficients>{aa, ab, ab, aa}));
+    engine.setup();
+    std::vector<std::int64_t> f = by_id(system, system.force.fx);
+    for (const auto &row : {by_id(system, system.force.fy), by_id(system, system.force.fz)})
+      f.insert(f.end(), row.begin(), row.end());
+    return f;
+  }
+} // namespace
+
+TEST(PairDpd, ForcesBeyondTheExactDoubleRangeSumInIntegersOnEveryTarget)
+{
+  // The kernel sums a particle's fixed-point pair forces in double when every scaled force of
+  // its batch lies below 2^44 (|F| < 4096: exact sums), in 64-bit integers otherwise. With
+  // a_ab = 1e9 the stiff particle's scaled pair forces reach about 2^61, some 30 bits above the
+  // smallest of the fluid's, so sums in double would round (with the integer sums removed, the
+  // net force below comes out at -206 and 121 fixed-point units): the batches holding those
+  // pairs must take the integer sums, the others may take the double sums, and each pair's two
+  // listings must still cancel to the bit, on every target alike.
+  const auto reference = forces_with_one_stiff_particle("scalar", 1e9);
+  const auto n         = reference.size() / 3;
+  const auto stiff     = n - 1; // the last id
+  EXPECT_GT(std::abs(static_cast<double>(reference[stiff])) * force_fixed_point_inv_scale, 4096.0)
+      << "the stiff particle's force must exceed the double-sum range";
+  for (const auto &target : available_simd_targets())
+    {
+      const auto f = forces_with_one_stiff_particle(target, 1e9);
+      EXPECT_TRUE(f == reference) << target << " differs from scalar";
+      for (int d = 0; d < 3; ++d)
+        {
+          std::int64_t sum = 0;
+          for (std::size_t i = 0; i < n; ++i)
+            sum += f[d * n + i];
+          EXPECT_EQ(sum, 0) << target << ", component " << d;
+        }
+    }
+}
+
 TEST(PairDpd, SimdTargetCanBeChosenAndIsRestored)
 {
   // The best target unless CELLMECH_SIMD_TARGET chose another.

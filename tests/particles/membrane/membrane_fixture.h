@@ -29,10 +29,8 @@ namespace cellmech::particles::testing
     ks.resize(s.size());
     for (std::size_t i = 0; i < s.size(); ++i)
       {
-        ks.px[i] = static_cast<float>(s.x[i]), ks.py[i] = static_cast<float>(s.y[i]),
-        ks.pz[i] = static_cast<float>(s.z[i]);
-        ks.qx[i] = static_cast<float>(s.vx[i]), ks.qy[i] = static_cast<float>(s.vy[i]),
-        ks.qz[i] = static_cast<float>(s.vz[i]);
+        ks.set_position(i, s.x[i], s.y[i], s.z[i], s.species[i]);
+        ks.set_velocity(i, s.vx[i], s.vy[i], s.vz[i], s.id[i]);
       }
     std::vector<VirialTally> tallies(1);
     ForceBuffer              fb;
