@@ -242,6 +242,14 @@ namespace cellmech::particles
         a[0] = a[first], gamma[0] = gamma[first], sigma_dt[0] = sigma_dt[first];
         inv_rc[0] = inv_rc[first], rc2[0] = rc2[first], half_a_rc[0] = half_a_rc[first];
       }
+    // The four coefficients every interacting pair needs, as one 16-byte record a species pair
+    // (the kernel reads them with one load where four gathers would be needed).
+    std::vector<float> pair_records(KernelState::record * ns * ns);
+    for (std::size_t p = 0; p < ns * ns; ++p)
+      {
+        float *r = pair_records.data() + KernelState::record * p;
+        r[0] = a[p], r[1] = gamma[p], r[2] = sigma_dt[p], r[3] = inv_rc[p];
+      }
 
     const Box        &box = context.box;
     dpd_kernel::Input in{};
@@ -256,7 +264,8 @@ namespace cellmech::particles
     in.n_species          = ns;
     in.a = a.data(), in.gamma = gamma.data(), in.sigma_dt = sigma_dt.data();
     in.inv_rc = inv_rc.data(), in.rc2 = rc2.data(), in.half_a_rc = half_a_rc.data();
-    in.uniform = uniform;
+    in.pair_records = pair_records.data();
+    in.uniform      = uniform;
     for (unsigned int d = 0; d < 3; ++d)
       {
         in.length[d]     = static_cast<float>(box.lengths()[d]);

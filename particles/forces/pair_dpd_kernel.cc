@@ -10,12 +10,16 @@
 //     single-precision pair maths; each pair's force is rounded to fixed point on its own;
 //  3. each particle sums its own pairs in 64-bit fixed point (and, on steps that observe, tallies
 //     the energy and virial of its pairs in double, pair by pair).
+// A neighbour's position and species, its predicted velocity and id, and a species pair's
+// coefficients are 16-byte records (KernelState), each read with one 128-bit load and
+// transposed in registers (load_records) rather than gathered field by field.
 //
 // The same result on every target: the pair maths uses only operations IEEE 754 rounds exactly
 // (add, subtract, multiply, divide, square root, round to nearest even), in the order of the
 // scalar formulas below, with no fused multiply-add (this file is compiled with
 // -ffp-contract=off, and Highway's Mul and Add stay separate instructions); the fixed-point sums
-// are integer additions, and the tallies are summed in pair order in double. So a trajectory does
+// are exact (integer additions, or additions in double of integers small enough that no sum
+// rounds), and the tallies are summed in pair order in double. So a trajectory does
 // not depend on the instruction set, the thread count or a restart.
 
 // foreach_target.h includes this file once per target, each time with another HWY_NAMESPACE.
@@ -288,13 +292,11 @@ namespace cellmech::particles::dpd_kernel
       VF a = c.a, gamma = c.gamma, sigma = c.sigma, inv_rc = c.inv_rc, half_a_rc = c.half_a_rc;
       if constexpr (!uniform)
         {
-          const VI pair_index = hn::IfThenElseZero(live_i, hn::LoadU(di, s.pair + p));
-          a                   = hn::GatherIndex(df, in.a, pair_index);
-          gamma               = hn::GatherIndex(df, in.gamma, pair_index);
-          sigma               = hn::GatherIndex(df, in.sigma_dt, pair_index);
-          inv_rc              = hn::GatherIndex(df, in.inv_rc, pair_index);
+          // Slots past m hold table entry 0 (kernel() clears them).
+          simd::HWY_NAMESPACE::load_records(
+              df, in.pair_records, s.pair + p, a, gamma, sigma, inv_rc);
           if constexpr (observe)
-            half_a_rc = hn::GatherIndex(df, in.half_a_rc, pair_index);
+            half_a_rc = hn::GatherIndex(df, in.half_a_rc, hn::LoadU(di, s.pair + p));
         }
 
       VF uj, vj, wj, id_j;
@@ -439,8 +441,11 @@ namespace cellmech::particles::dpd_kernel
             }
           scratch.start.push_back(m);
           // Behind the last pair, indices pair_forces may read (the slots hold stale values of an
-          // earlier batch, or of another engine's: the scratch is per thread).
+          // earlier batch, or of another engine's: the scratch is per thread): particle and table
+          // entry 0.
           hn::StoreU(hn::Zero(DI()), DI(), rows.j + m);
+          if constexpr (!uniform)
+            hn::StoreU(hn::Zero(DI()), DI(), rows.pair + m);
 
           VI largest_bits = hn::Zero(DI());
           for (std::uint32_t p = 0; p < m; p += lanes)
