@@ -10,8 +10,10 @@ add_library(cellmech_particles
   core/region.cc
   core/simd_target.cc
   core/species.cc
+  core/units.cc
   engine.cc
   forces/external_field.cc
+  forces/external_particle_forces.cc
   forces/force_term.cc
   forces/langevin_thermostat.cc
   forces/suction_force.cc

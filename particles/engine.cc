@@ -7,6 +7,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -108,8 +109,6 @@ namespace cellmech::particles
   void
   Engine::add_force_term(std::unique_ptr<ForceTerm> term)
   {
-    if (dynamic_cast<const ExternalField *>(term.get()))
-      has_external_forces = true;
     terms.push_back(std::move(term));
   }
 
@@ -121,17 +120,18 @@ namespace cellmech::particles
   }
 
   void
-  Engine::add_step_hook(std::unique_ptr<StepHook> hook)
+  Engine::add_plugin(std::unique_ptr<EnginePlugin> plugin)
   {
-    hooks.push_back(std::move(hook));
+    attached_plugins.push_back(std::move(plugin));
   }
 
   bool
   Engine::momentum_conserved() const
   {
     const auto &p = simulation_box.periodic();
-    return p[0] && p[1] && p[2] && !has_external_forces &&
-           particles.count_dynamic() == particles.size();
+    return p[0] && p[1] && p[2] && particles.count_dynamic() == particles.size() &&
+           std::all_of(
+               terms.begin(), terms.end(), [](const auto &t) { return t->conserves_momentum(); });
   }
 
   void
@@ -170,47 +170,79 @@ namespace cellmech::particles
       {
         for (const auto &term : terms)
           term->on_reorder(particles);
-        for (const auto &hook : hooks)
-          hook->on_reorder(particles);
+        for (const auto &plugin : attached_plugins)
+          plugin->on_reorder(particles);
       }
+    stop_reason.reset();
     try
       {
-        compute_forces(nullptr, nullptr);
+        evaluate_forces(nullptr, nullptr);
       }
     catch (const InstabilityError &e)
       {
         throw InstabilityError(std::string(e.what()) + " in the initial state (step " +
                                std::to_string(particles.step) + ")");
       }
-    StepContext context{particles,
-                        simulation_box,
-                        list.get(),
-                        particles.time,
-                        integrator.time_step(),
-                        particles.step,
-                        params.seed};
-    for (const auto &hook : hooks)
-      hook->setup(context);
+    PluginContext context = plugin_context();
+    for (const auto &plugin : attached_plugins)
+      plugin->setup(context);
+    poll_stop_requests();
     take_snapshot();
   }
 
-  void
-  Engine::run_step_hooks()
+  PluginContext
+  Engine::plugin_context()
   {
-    if (hooks.empty())
-      return;
-    StepContext context{particles,
-                        simulation_box,
-                        list.get(),
-                        particles.time,
-                        integrator.time_step(),
-                        particles.step,
-                        params.seed};
-    for (const auto &hook : hooks)
+    return {particles,
+            simulation_box,
+            list.get(),
+            particles.time,
+            integrator.time_step(),
+            particles.step,
+            params.seed};
+  }
+
+  void
+  Engine::evaluate_forces(Observables *observables, const ObservationBins *bins)
+  {
+    if (attached_plugins.empty())
       {
-        MaybeScope scope(timer, hook->timer_section());
-        hook->end_of_step(context);
+        compute_forces(observables, bins);
+        return;
       }
+    // No timer sections here: most plugins leave these points empty, and a section costs more
+    // than an empty call. A plugin that does work here books it under the force terms' sections.
+    PluginContext context = plugin_context();
+    for (const auto &plugin : attached_plugins)
+      plugin->before_forces(context);
+    compute_forces(observables, bins);
+    for (const auto &plugin : attached_plugins)
+      plugin->after_forces(context, particles.force);
+  }
+
+  void
+  Engine::run_end_of_step()
+  {
+    if (attached_plugins.empty())
+      return;
+    PluginContext context = plugin_context();
+    for (const auto &plugin : attached_plugins)
+      {
+        MaybeScope scope(timer, plugin->timer_section());
+        plugin->end_of_step(context);
+      }
+    poll_stop_requests();
+  }
+
+  void
+  Engine::poll_stop_requests()
+  {
+    for (const auto &plugin : attached_plugins)
+      if (auto reason = plugin->stop_request())
+        {
+          stop_reason = plugin->name() + ": " + *reason;
+          return;
+        }
   }
 
   void
@@ -260,8 +292,8 @@ namespace cellmech::particles
     from.swap(to);
     for (const auto &term : terms)
       term->on_reorder(particles);
-    for (const auto &hook : hooks)
-      hook->on_reorder(particles);
+    for (const auto &plugin : attached_plugins)
+      plugin->on_reorder(particles);
     refresh_kernel_positions();
   }
 
@@ -369,12 +401,12 @@ namespace cellmech::particles
       observables->term_energy.clear();
     try
       {
-        compute_forces(observables, bins);
+        evaluate_forces(observables, bins);
         {
           MaybeScope scope(timer, "integration");
           integrator.final_kick(particles);
         }
-        run_step_hooks();
+        run_end_of_step();
       }
     catch (const InstabilityError &e)
       {
@@ -387,11 +419,28 @@ namespace cellmech::particles
       take_snapshot();
   }
 
+  Engine::RunResult
+  Engine::run(std::uint64_t steps, const std::function<void(Engine &)> &after_each_step)
+  {
+    RunResult result;
+    while (result.steps < steps && !stop_reason)
+      {
+        step();
+        ++result.steps;
+        if (after_each_step)
+          after_each_step(*this);
+      }
+    result.stop_reason = stop_reason;
+    if (stop_reason && !stop_state_path.empty())
+      write_checkpoint(stop_state_path);
+    return result;
+  }
+
   void
   Engine::observe_now(Observables &observables, const ObservationBins *bins)
   {
     observables.term_energy.clear();
-    compute_forces(&observables, bins);
+    evaluate_forces(&observables, bins);
     finish_observation(observables, bins);
   }
 
@@ -527,8 +576,8 @@ namespace cellmech::particles
       h5.write("species", in_id_order<std::uint8_t>(p, p.species));
       for (std::size_t k = 0; k < terms.size(); ++k)
         terms[k]->write_state(h5, state_group("terms", k, terms[k]->name()));
-      for (std::size_t k = 0; k < hooks.size(); ++k)
-        hooks[k]->write_state(h5, state_group("hooks", k, hooks[k]->name()));
+      for (std::size_t k = 0; k < attached_plugins.size(); ++k)
+        attached_plugins[k]->write_state(h5, state_group("hooks", k, attached_plugins[k]->name()));
     }
     std::filesystem::rename(temporary, file);
   }
@@ -566,8 +615,8 @@ namespace cellmech::particles
     particles.image_z.assign(iz.begin(), iz.end());
     for (std::size_t k = 0; k < terms.size(); ++k)
       terms[k]->read_state(h5, state_group("terms", k, terms[k]->name()));
-    for (std::size_t k = 0; k < hooks.size(); ++k)
-      hooks[k]->read_state(h5, state_group("hooks", k, hooks[k]->name()));
+    for (std::size_t k = 0; k < attached_plugins.size(); ++k)
+      attached_plugins[k]->read_state(h5, state_group("hooks", k, attached_plugins[k]->name()));
     // Set up lists and kernel state, then restore the exact forces of the checkpointed step (the
     // next half kick uses them, and the predicted velocities depend on them).
     setup();

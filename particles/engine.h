@@ -6,14 +6,16 @@
 
 #include "particles/bodies/rigid_body.h"
 #include "particles/core/box.h"
+#include "particles/core/instability_error.h"
 #include "particles/core/neighbour_list.h"
 #include "particles/core/observables.h"
 #include "particles/core/particle_system.h"
 #include "particles/forces/force_term.h"
 #include "particles/integrate/velocity_verlet.h"
-#include "particles/kinetics/step_hook.h"
+#include "particles/plugins/engine_plugin.h"
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -28,17 +30,6 @@ namespace dealii
 
 namespace cellmech::particles
 {
-  /// The run became unstable (NaN, a particle jumping more than allowed in one step, an
-  /// over-stretched bond); the message says what, where and when.
-  class InstabilityError : public std::runtime_error
-  {
-  public:
-    explicit InstabilityError(const std::string &what)
-        : std::runtime_error(what)
-    {
-    }
-  };
-
   class Engine
   {
   public:
@@ -67,9 +58,10 @@ namespace cellmech::particles
     add_force_term(std::unique_ptr<ForceTerm> term);
     RigidBody &
     add_rigid_body(RigidBody body);
-    /// Kinetics, rupture and other between-step actions (particles/kinetics/step_hook.h).
+    /// Kinetics, rupture, sampling, coupling and stop criteria: what acts at the engine's call
+    /// points (particles/plugins/engine_plugin.h), in the order added.
     void
-    add_step_hook(std::unique_ptr<StepHook> hook);
+    add_plugin(std::unique_ptr<EnginePlugin> plugin);
 
     /// Build the neighbour list and compute the forces of the initial state. Call after all terms
     /// and bodies were added, and again after changing the state by hand.
@@ -79,6 +71,33 @@ namespace cellmech::particles
     /// Advance one time step; fill `observables` (if given) from this step's force evaluation.
     void
     step(Observables *observables = nullptr, const ObservationBins *bins = nullptr);
+
+    struct RunResult
+    {
+      std::uint64_t              steps = 0;   ///< steps taken by this call
+      std::optional<std::string> stop_reason; ///< "plugin: reason" when a plugin ended the run
+    };
+
+    /// Up to `steps` steps, fewer when a plugin requests a stop (EnginePlugin::stop_request); then
+    /// the state is written to the stop-state path, if one is set. `after_each_step` (optional)
+    /// runs after every step, for the caller's sampling.
+    RunResult
+    run(std::uint64_t steps, const std::function<void(Engine &)> &after_each_step = {});
+
+    /// The stop a plugin requested ("plugin: reason") at setup() or at a step; it stays until the
+    /// next setup(). None while no plugin asked.
+    const std::optional<std::string> &
+    stop_requested() const
+    {
+      return stop_reason;
+    }
+
+    /// Where run() writes the state when a plugin stops it (empty: nowhere).
+    void
+    set_stop_state_path(std::filesystem::path path)
+    {
+      stop_state_path = std::move(path);
+    }
 
     /// Recompute the forces of the current state and fill `observables` (energy, virial, kinetic
     /// parts) without advancing; the forces are identical to those of the step that produced the
@@ -130,10 +149,10 @@ namespace cellmech::particles
     {
       return terms;
     }
-    const std::vector<std::unique_ptr<StepHook>> &
-    step_hooks() const
+    const std::vector<std::unique_ptr<EnginePlugin>> &
+    plugins() const
     {
-      return hooks;
+      return attached_plugins;
     }
     std::vector<RigidBody> &
     rigid_bodies()
@@ -156,8 +175,9 @@ namespace cellmech::particles
       return integrator.time_step();
     }
 
-    /// Whether total momentum is conserved (no driven particles, no external fields, fully
-    /// periodic box): then the temperature has 3N - 3 degrees of freedom.
+    /// Whether total momentum is conserved (no driven particles, no term that declares it does not
+    /// conserve momentum, fully periodic box): then the temperature has 3N - 3 degrees of
+    /// freedom.
     bool
     momentum_conserved() const;
 
@@ -179,24 +199,31 @@ namespace cellmech::particles
     [[noreturn]] void
     fail(const std::string &what);
     void
-    run_step_hooks();
+    evaluate_forces(Observables *observables, const ObservationBins *bins);
+    PluginContext
+    plugin_context();
+    void
+    run_end_of_step();
+    void
+    poll_stop_requests();
     void
     write_checkpoint_of(const ParticleSystem &state, const std::filesystem::path &file) const;
 
-    ParticleSystem                         &particles;
-    Box                                     simulation_box;
-    Parameters                              params;
-    GrootWarrenIntegrator                   integrator;
-    std::vector<std::unique_ptr<ForceTerm>> terms;
-    std::vector<std::unique_ptr<StepHook>>  hooks;
-    std::vector<RigidBody>                  bodies;
-    std::unique_ptr<NeighbourList>          list;
-    KernelState                             kernel_state;
-    std::vector<std::uint8_t>               bin_of; ///< observation bin of each particle
-    double                                  max_step_length     = 0;
-    bool                                    has_external_forces = false;
-    dealii::TimerOutput                    *timer               = nullptr;
-    std::filesystem::path                   failure_path;
+    ParticleSystem                            &particles;
+    Box                                        simulation_box;
+    Parameters                                 params;
+    GrootWarrenIntegrator                      integrator;
+    std::vector<std::unique_ptr<ForceTerm>>    terms;
+    std::vector<std::unique_ptr<EnginePlugin>> attached_plugins;
+    std::vector<RigidBody>                     bodies;
+    std::unique_ptr<NeighbourList>             list;
+    KernelState                                kernel_state;
+    std::vector<std::uint8_t>                  bin_of; ///< observation bin of each particle
+    double                                     max_step_length = 0;
+    dealii::TimerOutput                       *timer           = nullptr;
+    std::filesystem::path                      failure_path;
+    std::filesystem::path                      stop_state_path;
+    std::optional<std::string>                 stop_reason;
 
     struct Snapshot;
     std::unique_ptr<Snapshot> snapshot;

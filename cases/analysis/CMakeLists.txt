@@ -1,4 +1,4 @@
-# Analysis shared by the cases (fits, rheology transforms, strain, histogram metrics, units). It
+# Analysis shared by the cases (fits, rheology transforms, strain, histogram metrics). It
 # reads time series and numbers only, never the engine. Sources are globbed so that each analysis
 # module (a .h/.cc pair) can be added without touching this file.
 file(GLOB analysis_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)

@@ -4,7 +4,6 @@
 // stress, G' and G'' against f, the crossover and the high-frequency power law. The same protocol
 // on a plain DPD fluid ("Material = fluid") is the pipeline check G' = 0, G'' = 2 pi f eta.
 
-#include "cases/analysis/units.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
@@ -12,6 +11,7 @@
 #include "cases/common/result_sink.h"
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 #include "particles/builders/fluid_fill.h"
+#include "particles/core/units.h"
 #include "particles/cytoskeleton/network_generator.h"
 #include "particles/engine.h"
 #include "particles/forces/langevin_thermostat.h"
@@ -108,7 +108,7 @@ namespace cellmech
     rheology::OscillationProtocol protocol;
     double                        immobilized = 0.05;
     bool                          plates      = false;
-    analysis::Units               units;
+    particles::Units              units;
   };
 
   void
@@ -231,7 +231,7 @@ namespace cellmech
             "actin-actin: 100/65/0.25; actin-acp: 100/65/0.25; acp-acp: 100/65/0.25; "
             "fluid-fluid: 25/4.5/1; fluid-actin: none; fluid-acp: none");
     prm.leave_subsection();
-    analysis::Units::declare_parameters(prm);
+    particles::Units::declare_parameters(prm);
   }
 
   void
@@ -447,7 +447,7 @@ namespace cellmech
                                                          angles,
                                                          torsions_after ? nullptr : torsion);
             hook   = h.get();
-            eng.add_step_hook(std::move(h));
+            eng.add_plugin(std::move(h));
           }
       }
     context.results.set_particle_count(system.size());

@@ -9,7 +9,6 @@
 
 #include "cases/analysis/shell_indentation.h"
 #include "cases/analysis/sneddon_fit.h"
-#include "cases/analysis/units.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
@@ -19,6 +18,7 @@
 #include "particles/builders/substrate.h"
 #include "particles/builders/whole_cell.h"
 #include "particles/core/region.h"
+#include "particles/core/units.h"
 #include "particles/engine.h"
 #include "particles/forces/external_field.h"
 #include "particles/forces/langevin_thermostat.h"
@@ -150,7 +150,7 @@ namespace cellmech
     unsigned int          contact_samples = 5;
     Engine::Parameters    engine;
     PairDpd::Parameters   pair;
-    analysis::Units       units;
+    particles::Units      units;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
 
@@ -267,7 +267,7 @@ namespace cellmech
             "acp-substrate: 100/65/0.25; probe-probe: none; probe-substrate: none; "
             "substrate-substrate: none");
     prm.leave_subsection();
-    analysis::Units::declare_parameters(prm);
+    particles::Units::declare_parameters(prm);
   }
 
   void

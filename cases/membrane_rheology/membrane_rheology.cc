@@ -6,12 +6,12 @@
 // fit at high frequency the power-law exponent, and G' = G'' the crossover.
 
 #include "cases/analysis/msd_gser.h"
-#include "cases/analysis/units.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "particles/core/units.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_area.h"
@@ -82,7 +82,7 @@ namespace cellmech
 
       Engine::Parameters  engine;
       PairDpd::Parameters pair;
-      analysis::Units     units;
+      particles::Units    units;
 
       static void
       declare_parameters(dealii::ParameterHandler &prm);
@@ -239,7 +239,7 @@ namespace cellmech
     prm.enter_subsection("Pair DPD");
     prm.set("Interactions", "membrane-membrane: 100/45/0.5");
     prm.leave_subsection();
-    analysis::Units::declare_parameters(prm);
+    particles::Units::declare_parameters(prm);
   }
 
   void
@@ -421,7 +421,7 @@ namespace cellmech
         rp.stop      = p.stop_at_rupture;
         auto hook    = std::make_unique<MembraneRupture>(wlc, viscous, rp);
         rupture      = hook.get();
-        engine.add_step_hook(std::move(hook));
+        engine.add_plugin(std::move(hook));
       }
     engine.setup();
 
@@ -538,7 +538,7 @@ namespace cellmech
               }
           }
         context.progress.update(s, system.time);
-        if (rupture && rupture->stop_requested())
+        if (engine.stop_requested())
           break;
       }
     context.progress.end_phase();

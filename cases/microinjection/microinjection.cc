@@ -13,7 +13,6 @@
 
 #include "cases/analysis/deformation_gradient.h"
 #include "cases/analysis/histogram_metrics.h"
-#include "cases/analysis/units.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
@@ -23,6 +22,7 @@
 #include "particles/builders/pipette.h"
 #include "particles/builders/whole_cell.h"
 #include "particles/core/region.h"
+#include "particles/core/units.h"
 #include "particles/engine.h"
 #include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
@@ -94,7 +94,7 @@ namespace cellmech
     std::string           reference_histogram;
     Engine::Parameters    engine;
     PairDpd::Parameters   pair;
-    analysis::Units       units;
+    particles::Units      units;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
 
@@ -239,7 +239,7 @@ namespace cellmech
             "acp-injection: 100/65/0.25; holding-holding: none; holding-injection: none; "
             "injection-injection: none");
     prm.leave_subsection();
-    analysis::Units::declare_parameters(prm);
+    particles::Units::declare_parameters(prm);
   }
 
   void
@@ -557,7 +557,7 @@ namespace cellmech
             eng.step();
             // The cell pushes back along +y, against the motion: that is the injection force.
             sum += eng.rigid_bodies()[injection_body].force().y();
-            if (wc.rupture->stop_requested())
+            if (eng.stop_requested())
               {
                 rupture = true;
                 break;

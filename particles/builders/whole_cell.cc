@@ -312,7 +312,7 @@ namespace cellmech::particles
     rp.stop      = p.stop_at_rupture;
     auto rupture = std::make_unique<MembraneRupture>(*cell.wlc, cell.viscous, rp);
     cell.rupture = rupture.get();
-    engine.add_step_hook(std::move(rupture));
+    engine.add_plugin(std::move(rupture));
 
     if (!cell.network)
       return;
@@ -343,19 +343,19 @@ namespace cellmech::particles
       {
         BellDemboParameters b = p.acp_binding;
         b.kBT                 = p.kBT;
-        engine.add_step_hook(std::make_unique<BellDemboKinetics>(
+        engine.add_plugin(std::make_unique<BellDemboKinetics>(
             "acp kinetics", b, net.acps, net.beads, net.map, *cell.acp_bonds, acp_angles, torsion));
       }
     if (p.link_kinetics)
       {
         BellDemboParameters b = p.link_binding;
         b.kBT                 = p.kBT;
-        engine.add_step_hook(std::make_unique<BellDemboKinetics>("membrane link kinetics",
-                                                                 b,
-                                                                 cell.mesh.particle_id,
-                                                                 net.beads,
-                                                                 net.map,
-                                                                 *cell.link_bonds));
+        engine.add_plugin(std::make_unique<BellDemboKinetics>("membrane link kinetics",
+                                                              b,
+                                                              cell.mesh.particle_id,
+                                                              net.beads,
+                                                              net.map,
+                                                              *cell.link_bonds));
       }
   }
 

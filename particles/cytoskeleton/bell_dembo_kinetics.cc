@@ -144,7 +144,7 @@ namespace cellmech::particles::cytoskeleton
   }
 
   void
-  BellDemboKinetics::setup(StepContext &context)
+  BellDemboKinetics::setup(PluginContext &context)
   {
     if (role.size() > context.system.size())
       throw std::invalid_argument(hook_name + ": ligand or receptor id beyond the system");
@@ -227,7 +227,7 @@ namespace cellmech::particles::cytoskeleton
   }
 
   void
-  BellDemboKinetics::end_of_step(StepContext &context)
+  BellDemboKinetics::end_of_step(PluginContext &context)
   {
     const ParticleSystem &s  = context.system;
     const double          dt = context.time_step;

@@ -1,8 +1,8 @@
 #pragma once
 // Bell-Dembo binding and unbinding (paper eqs 9-10; Bell 1978, Dembo et al. 1988) between ligands
 // (ACPs, or membrane particles for the filament-membrane links) and receptors (filament beads),
-// as a StepHook that edits the bond list of a BondHarmonic term (and, for ACPs, the ACP-filament
-// bending angles and the cross-link torsions that go with each bond).
+// as a EnginePlugin that edits the bond list of a BondHarmonic term (and, for ACPs, the
+// ACP-filament bending angles and the cross-link torsions that go with each bond).
 //
 // Rates at the instantaneous ligand-receptor distance l (eq 9):
 //   k_on(l)  = k0_on  exp(-sigma_on  (l - l0)^2 / (2 kBT)),
@@ -26,7 +26,7 @@
 #include "particles/cytoskeleton/angle_harmonic.h"
 #include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/cytoskeleton/dihedral_torsion.h"
-#include "particles/kinetics/step_hook.h"
+#include "particles/plugins/engine_plugin.h"
 
 #include <cstdint>
 #include <limits>
@@ -102,7 +102,7 @@ namespace cellmech::particles::cytoskeleton
     unbinding_rate(double l) const;
   };
 
-  class BellDemboKinetics : public StepHook
+  class BellDemboKinetics : public EnginePlugin
   {
   public:
     /// `bonds` receives and loses the bonds; `angles` (may be null) the ligand-filament bending
@@ -124,9 +124,9 @@ namespace cellmech::particles::cytoskeleton
     }
 
     void
-    setup(StepContext &context) override;
+    setup(PluginContext &context) override;
     void
-    end_of_step(StepContext &context) override;
+    end_of_step(PluginContext &context) override;
     void
     write_state(io::Hdf5File &file, const std::string &group) const override;
     void

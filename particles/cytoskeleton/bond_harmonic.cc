@@ -1,7 +1,7 @@
 #include "particles/cytoskeleton/bond_harmonic.h"
 
+#include "particles/core/instability_error.h"
 #include "particles/cytoskeleton/bonded_tally.h"
-#include "particles/engine.h"
 
 #include <algorithm>
 #include <cmath>

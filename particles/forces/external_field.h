@@ -32,6 +32,12 @@ namespace cellmech::particles
                   const Eigen::Vector3d &axis_direction,
                   double                 magnitude);
 
+    bool
+    conserves_momentum() const override
+    {
+      return false; // a field acts from outside
+    }
+
     std::string
     name() const override
     {

@@ -1,14 +1,15 @@
 #pragma once
 // The uniform interface of all force terms (LAMMPS "styles"): a term adds its forces to the
 // fixed-point ForceBuffer and, on observation steps, tallies its energy and virial. A term that
-// finds the state unphysical (an over-stretched bond) throws InstabilityError (particles/engine.h)
-// from compute(), outside any OpenMP region; the engine adds the step and time, saves the last good
-// state and stops the run. The virial is
-// kept in three parts (conservative, dissipative, random) so that each contribution to the pressure
-// tensor can be read separately. A term that the scene does not name is never constructed.
+// finds the state unphysical (an over-stretched bond) throws InstabilityError
+// (particles/core/instability_error.h) from compute(), outside any OpenMP region; the engine adds
+// the step and time, saves the last good state and stops the run. The virial is kept in three parts
+// (conservative, dissipative, random) so that each contribution to the pressure tensor can be read
+// separately. A term that the scene does not name is never constructed.
 
 #include "particles/core/box.h"
 #include "particles/core/force_buffer.h"
+#include "particles/core/instability_error.h"
 #include "particles/core/neighbour_list.h"
 #include "particles/core/particle_system.h"
 #include "particles/io/hdf5_file.h"
@@ -135,6 +136,15 @@ namespace cellmech::particles
     timer_section() const
     {
       return "other forces";
+    }
+
+    /// Whether the term's forces sum to zero (pair and bonded terms: Newton's third law). A term
+    /// that acts from outside the system (a field, a thermostat's friction and noise, forces set
+    /// by a coupling) does not, and then the total momentum is not conserved.
+    virtual bool
+    conserves_momentum() const
+    {
+      return true;
     }
 
     /// Species pairs this term needs listed, and their cutoffs (pair terms); default: none.

@@ -24,6 +24,12 @@ namespace cellmech::particles
 
     LangevinThermostat(std::vector<bool> acts_on_species, const Parameters &parameters);
 
+    bool
+    conserves_momentum() const override
+    {
+      return prm.friction == 0; // friction and noise against a fixed background
+    }
+
     std::string
     name() const override
     {

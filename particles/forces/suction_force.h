@@ -28,6 +28,12 @@ namespace cellmech::particles
                  double                 reach,
                  double                 total_force);
 
+    bool
+    conserves_momentum() const override
+    {
+      return false; // the pipette pulls from outside
+    }
+
     std::string
     name() const override
     {

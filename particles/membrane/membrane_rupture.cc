@@ -31,7 +31,7 @@ namespace cellmech::particles
   }
 
   void
-  MembraneRupture::end_of_step(StepContext &context)
+  MembraneRupture::end_of_step(PluginContext &context)
   {
     const ParticleSystem &s     = context.system;
     const auto           &bonds = wlc.bonds();

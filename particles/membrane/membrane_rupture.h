@@ -2,14 +2,14 @@
 // Rupture of membrane bonds (the paper's criterion): after every step, a WLC-POW bond longer than
 // `threshold` times its rest length breaks. It is removed from the WLC-POW term and, where present,
 // from the viscous bonds; the time, step, particle ids, midpoint and length of each break are
-// recorded (and checkpointed). With `stop` the hook asks the case to end the run at the first
-// break; otherwise the run continues with the broken network. Bending and area terms keep their
-// triangles: rupture here is of the elastic network, not a change of the surface's topology.
-// A threshold below l_max / l0 = 1 / x0 breaks a bond before the WLC singularity is reached.
+// recorded (and checkpointed). With `stop` the plugin ends the run at the first break; otherwise
+// the run continues with the broken network. Bending and area terms keep their triangles: rupture
+// here is of the elastic network, not a change of the surface's topology. A threshold below l_max /
+// l0 = 1 / x0 breaks a bond before the WLC singularity is reached.
 
-#include "particles/kinetics/step_hook.h"
 #include "particles/membrane/membrane_viscous_bonds.h"
 #include "particles/membrane/membrane_wlc_pow.h"
+#include "particles/plugins/engine_plugin.h"
 
 #include <Eigen/Core>
 
@@ -18,7 +18,7 @@
 
 namespace cellmech::particles
 {
-  class MembraneRupture : public StepHook
+  class MembraneRupture : public EnginePlugin
   {
   public:
     struct Parameters
@@ -47,12 +47,12 @@ namespace cellmech::particles
       return "membrane rupture";
     }
     void
-    setup(StepContext &context) override
+    setup(PluginContext &context) override
     {
       end_of_step(context);
     }
     void
-    end_of_step(StepContext &context) override;
+    end_of_step(PluginContext &context) override;
 
     void
     write_state(io::Hdf5File &file, const std::string &group) const override;
@@ -76,11 +76,13 @@ namespace cellmech::particles
     /// The largest l / l0 over the intact bonds now (the run stops at the threshold).
     double
     max_stretch(const ParticleSystem &system, const Box &box, double time) const;
-    /// A bond broke and the scene asked to stop there.
-    bool
-    stop_requested() const
+    /// With `stop`, the first break ends the run (Engine::run, Engine::stop_requested).
+    std::optional<std::string>
+    stop_request() const override
     {
-      return prm.stop && !broken.empty();
+      if (prm.stop && !broken.empty())
+        return "membrane ruptured: " + describe_first();
+      return std::nullopt;
     }
 
   private:

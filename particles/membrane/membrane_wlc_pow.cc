@@ -1,6 +1,6 @@
 #include "particles/membrane/membrane_wlc_pow.h"
 
-#include "particles/engine.h"
+#include "particles/core/instability_error.h"
 #include "particles/membrane/membrane_geometry.h"
 
 #include <cmath>

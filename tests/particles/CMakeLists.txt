@@ -3,6 +3,7 @@ set(particle_test_definitions CELLMECH_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURC
 
 cellmech_add_gtest(test_particles_core
   SOURCES core/test_random.cc core/test_neighbour_list.cc core/test_box_observables.cc
+          core/test_units.cc
   LIBRARIES cellmech_particles)
 
 cellmech_add_gtest(test_particles_forces
@@ -12,7 +13,7 @@ cellmech_add_gtest(test_particles_forces
 target_compile_definitions(test_particles_forces PRIVATE ${particle_test_definitions})
 
 cellmech_add_gtest(test_particles_engine
-  SOURCES test_engine.cc test_engine_hooks.cc
+  SOURCES test_engine.cc test_engine_hooks.cc test_engine_plugins.cc
   LIBRARIES cellmech_particles)
 
 # Physics validation of the engine (thermostat, equation of state, viscosity); a few minutes.

@@ -76,7 +76,7 @@ namespace
 
   /// Every step, each bond breaks with probability p (counter-based draw keyed on the bond's
   /// ids); counts the breaks.
-  class RandomBreaker : public StepHook
+  class RandomBreaker : public EnginePlugin
   {
   public:
     RandomBreaker(TestBonds &bonds, double p)
@@ -90,7 +90,7 @@ namespace
       return "random breaker";
     }
     void
-    end_of_step(StepContext &c) override
+    end_of_step(PluginContext &c) override
     {
       const auto key = stream_key(c.seed, c.step, RandomStream::user);
       breaks += term.bonds.keep_if([&](std::size_t b) {
@@ -139,7 +139,7 @@ namespace
       auto hook = std::make_unique<RandomBreaker>(*term, 2e-3);
       breaker   = hook.get();
       fluid.engine->add_force_term(std::move(term));
-      fluid.engine->add_step_hook(std::move(hook));
+      fluid.engine->add_plugin(std::move(hook));
       fluid.engine->setup();
     }
   };

@@ -105,7 +105,7 @@ namespace cellmech::particles::testing
                                                       acp_angles,
                                                       nullptr);
       kinetics           = hook.get();
-      engine->add_step_hook(std::move(hook));
+      engine->add_plugin(std::move(hook));
       engine->setup();
     }
 

@@ -137,7 +137,7 @@ TEST(BellDembo, FixedPairBoundFractionAndLifetime)
   auto  bonds_owner = std::make_unique<BondHarmonic>("acp bonds", 0.0);
   auto &bonds       = *bonds_owner;
   engine.add_force_term(std::move(bonds_owner));
-  engine.add_step_hook(
+  engine.add_plugin(
       std::make_unique<BellDemboKinetics>("acp kinetics", p, acps, beads, filaments, bonds));
   engine.setup();
   const auto x0 = by_id(s, s.x);
@@ -260,7 +260,7 @@ namespace
       auto hook     = std::make_unique<BellDemboKinetics>(
           "acp kinetics", p, acps, beads, filaments, *acp_bonds, acp_angles, torsion);
       kinetics = hook.get();
-      engine->add_step_hook(std::move(hook));
+      engine->add_plugin(std::move(hook));
       engine->setup();
     }
 

@@ -260,12 +260,12 @@ TEST(MembraneRupture, BreaksExactlyTheOverStretchedBondsAndRecordsThem)
 
   m.system.time = 1.25;
   m.system.step = 125;
-  StepContext context{m.system, m.box, nullptr, 1.25, 0.01, 125, 1};
+  PluginContext context{m.system, m.box, nullptr, 1.25, 0.01, 125, 1};
   rupture.end_of_step(context);
   EXPECT_EQ(rupture.count(), expected.size());
   EXPECT_EQ(wlc.bonds().size(), n_bonds - expected.size());
   EXPECT_EQ(visc.bonds().size(), n_bonds - expected.size());
-  EXPECT_FALSE(rupture.stop_requested());
+  EXPECT_FALSE(rupture.stop_request().has_value());
   for (const auto &e : rupture.events())
     {
       EXPECT_TRUE(expected.count({e.id_a, e.id_b})) << e.id_a << "-" << e.id_b;
@@ -289,9 +289,9 @@ TEST(MembraneRupture, BreaksExactlyTheOverStretchedBondsAndRecordsThem)
   stop.stop = true;
   MembraneRupture rupture2(wlc2, nullptr, stop);
   m2.pull(lo);
-  StepContext context2{m2.system, m2.box, nullptr, 0, 0.01, 0, 1};
+  PluginContext context2{m2.system, m2.box, nullptr, 0, 0.01, 0, 1};
   rupture2.end_of_step(context2);
-  EXPECT_TRUE(rupture2.stop_requested());
+  EXPECT_TRUE(rupture2.stop_request().has_value());
 }
 
 TEST(MembraneRupture, BondAtLmaxIsAnInstabilityNeverNaN)

@@ -320,7 +320,7 @@ namespace
           std::make_unique<MembraneArea>(mesh, system, box, MembraneArea::Parameters{}));
       engine->add_force_term(
           std::make_unique<MembraneVolume>(mesh, system, box, MembraneVolume::Parameters{}));
-      engine->add_step_hook(std::move(hook));
+      engine->add_plugin(std::move(hook));
       engine->setup();
     }
   };

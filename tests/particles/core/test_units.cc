@@ -1,10 +1,10 @@
-#include "cases/analysis/units.h"
+#include "particles/core/units.h"
 
 #include <deal.II/base/parameter_handler.h>
 
 #include <gtest/gtest.h>
 
-using namespace cellmech::analysis;
+using namespace cellmech::particles;
 
 TEST(Units, DefaultMappingReproducesTableOneSpringConstants)
 {

@@ -9,7 +9,7 @@ namespace dealii
   class ParameterHandler;
 }
 
-namespace cellmech::analysis
+namespace cellmech::particles
 {
   class Units
   {
@@ -105,4 +105,4 @@ namespace cellmech::analysis
       return t / time_s;
     }
   };
-} // namespace cellmech::analysis
+} // namespace cellmech::particles

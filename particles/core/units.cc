@@ -1,11 +1,11 @@
-#include "cases/analysis/units.h"
+#include "particles/core/units.h"
 
 #include <deal.II/base/parameter_handler.h>
 
 #include <limits>
 #include <sstream>
 
-namespace cellmech::analysis
+namespace cellmech::particles
 {
   namespace
   {
@@ -51,4 +51,4 @@ namespace cellmech::analysis
     time_s   = prm.get_double("Time");
     prm.leave_subsection();
   }
-} // namespace cellmech::analysis
+} // namespace cellmech::particles

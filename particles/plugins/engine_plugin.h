@@ -1,0 +1,106 @@
+#pragma once
+// What acts on a run from outside the force terms (Mirheo's SimulationPlugin, LAMMPS's fix call
+// points): binding and unbinding kinetics that add and remove bonds, rupture bookkeeping, probe
+// force sampling, a coupling that reads and adds forces, a criterion that ends the run. The
+// engine calls every plugin, in the order they were added, at these points of a step:
+//
+//   drift + predict -> place bodies -> wrap -> list check
+//     -> before_forces -> force terms -> after_forces -> final kick -> end_of_step
+//     -> stop_request (polled; a reason ends Engine::run)
+//
+// before_forces and after_forces run at every force evaluation (each step, Engine::setup and
+// Engine::observe_now), so that the forces of a state do not depend on why they were computed:
+// what they do must be a function of the state. end_of_step runs once a step and sees the state a
+// checkpoint at that step would hold. Random numbers must be counter-based
+// (particles/core/random.h) so that a run is thread-count independent and restart-exact.
+
+#include "particles/core/box.h"
+#include "particles/core/force_buffer.h"
+#include "particles/core/neighbour_list.h"
+#include "particles/core/particle_system.h"
+#include "particles/io/hdf5_file.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace cellmech::particles
+{
+  struct PluginContext
+  {
+    ParticleSystem      &system;
+    const Box           &box;
+    const NeighbourList *neighbour_list; ///< null when no pair term needs one
+    double               time;
+    double               time_step;
+    std::uint64_t        step;
+    std::uint32_t        seed;
+  };
+
+  class EnginePlugin
+  {
+  public:
+    virtual ~EnginePlugin() = default;
+
+    virtual std::string
+    name() const = 0;
+
+    /// The engine's timer section this plugin's time is booked under.
+    virtual const char *
+    timer_section() const
+    {
+      return "kinetics";
+    }
+
+    /// Once in Engine::setup(), after the first force evaluation.
+    virtual void
+    setup(PluginContext &)
+    {
+    }
+
+    /// Before the force terms: the positions of the step are final; the force buffer still holds
+    /// the previous evaluation's forces.
+    virtual void
+    before_forces(PluginContext &)
+    {
+    }
+
+    /// After the force terms, before the final kick: `forces` holds every term's forces and may
+    /// be added to. Forces added here carry no energy or virial in the observables (a force with
+    /// an energy belongs in a ForceTerm, e.g. ExternalParticleForces).
+    virtual void
+    after_forces(PluginContext &, ForceBuffer & /*forces*/)
+    {
+    }
+
+    /// After the final kick of every step.
+    virtual void
+    end_of_step(PluginContext &)
+    {
+    }
+
+    /// A reason to end the run now (a ruptured membrane, a criterion met), or none. Polled after
+    /// end_of_step; Engine::run stops at the first step for which a plugin gives one.
+    virtual std::optional<std::string>
+    stop_request() const
+    {
+      return std::nullopt;
+    }
+
+    /// The particle arrays were reordered; refresh cached indices from ids.
+    virtual void
+    on_reorder(const ParticleSystem &)
+    {
+    }
+
+    /// Checkpoint state (event counters, records); see ForceTerm::write_state.
+    virtual void
+    write_state(io::Hdf5File &, const std::string & /*group*/) const
+    {
+    }
+    virtual void
+    read_state(const io::Hdf5File &, const std::string & /*group*/)
+    {
+    }
+  };
+} // namespace cellmech::particles
