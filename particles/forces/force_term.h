@@ -8,6 +8,7 @@
 // separately. A term that the scene does not name is never constructed.
 
 #include "particles/core/box.h"
+#include "particles/core/engine_component.h"
 #include "particles/core/force_buffer.h"
 #include "particles/core/instability_error.h"
 #include "particles/core/neighbour_list.h"
@@ -122,18 +123,11 @@ namespace cellmech::particles
     const std::vector<std::uint8_t> *bin_of  = nullptr;
   };
 
-  class ForceTerm
+  class ForceTerm : public EngineComponent
   {
   public:
-    virtual ~ForceTerm() = default;
-
-    /// Registered name, e.g. "pair dpd".
-    virtual std::string
-    name() const = 0;
-
-    /// The engine's timer section this term's time is booked under.
-    virtual const char *
-    timer_section() const
+    const char *
+    timer_section() const override
     {
       return "other forces";
     }
@@ -155,24 +149,5 @@ namespace cellmech::particles
 
     virtual void
     compute(const ForceContext &context, ForceBuffer &forces) = 0;
-
-    /// The particle arrays were reordered (see ParticleSystem::permute); a term that caches
-    /// particle indices refreshes them from ids here.
-    virtual void
-    on_reorder(const ParticleSystem &)
-    {
-    }
-
-    /// State that is not particle state (bond lists that kinetics or rupture changed, broken-bond
-    /// records, counters): written into and read from checkpoints under `group` ("terms/3_name/").
-    /// A term whose state is fixed by the scene needs neither.
-    virtual void
-    write_state(io::Hdf5File &, const std::string & /*group*/) const
-    {
-    }
-    virtual void
-    read_state(const io::Hdf5File &, const std::string & /*group*/)
-    {
-    }
   };
 } // namespace cellmech::particles

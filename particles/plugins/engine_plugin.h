@@ -15,6 +15,7 @@
 // (particles/core/random.h) so that a run is thread-count independent and restart-exact.
 
 #include "particles/core/box.h"
+#include "particles/core/engine_component.h"
 #include "particles/core/force_buffer.h"
 #include "particles/core/neighbour_list.h"
 #include "particles/core/particle_system.h"
@@ -37,17 +38,11 @@ namespace cellmech::particles
     std::uint32_t        seed;
   };
 
-  class EnginePlugin
+  class EnginePlugin : public EngineComponent
   {
   public:
-    virtual ~EnginePlugin() = default;
-
-    virtual std::string
-    name() const = 0;
-
-    /// The engine's timer section this plugin's time is booked under.
-    virtual const char *
-    timer_section() const
+    const char *
+    timer_section() const override
     {
       return "kinetics";
     }
@@ -85,22 +80,6 @@ namespace cellmech::particles
     stop_request() const
     {
       return std::nullopt;
-    }
-
-    /// The particle arrays were reordered; refresh cached indices from ids.
-    virtual void
-    on_reorder(const ParticleSystem &)
-    {
-    }
-
-    /// Checkpoint state (event counters, records); see ForceTerm::write_state.
-    virtual void
-    write_state(io::Hdf5File &, const std::string & /*group*/) const
-    {
-    }
-    virtual void
-    read_state(const io::Hdf5File &, const std::string & /*group*/)
-    {
     }
   };
 } // namespace cellmech::particles
