@@ -1,6 +1,6 @@
 #include "particles/cytoskeleton/angle_harmonic.h"
 
-#include "particles/cytoskeleton/bonded_tally.h"
+#include "particles/forces/tally.h"
 
 #include <Eigen/Geometry>
 
@@ -106,13 +106,13 @@ namespace cellmech::particles::cytoskeleton
         forces.add(a, fa[0], fa[1], fa[2]);
         forces.add(b, fb[0], fb[1], fb[2]);
         forces.add(c, fc[0], fc[1], fc[2]);
-        tally_bonded<3>(context,
-                        {{b, a, c}},
-                        {{Eigen::Vector3d::Zero(), u, v}},
-                        {{Eigen::Vector3d(fb[0], fb[1], fb[2]),
-                          Eigen::Vector3d(fa[0], fa[1], fa[2]),
-                          Eigen::Vector3d(fc[0], fc[1], fc[2])}},
-                        e);
+        tally_tuple<3>(context,
+                       {{b, a, c}},
+                       {{Eigen::Vector3d::Zero(), u, v}},
+                       {{Eigen::Vector3d(fb[0], fb[1], fb[2]),
+                         Eigen::Vector3d(fa[0], fa[1], fa[2]),
+                         Eigen::Vector3d(fc[0], fc[1], fc[2])}},
+                       e);
       }
   }
 

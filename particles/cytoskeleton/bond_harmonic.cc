@@ -1,7 +1,7 @@
 #include "particles/cytoskeleton/bond_harmonic.h"
 
 #include "particles/core/instability_error.h"
-#include "particles/cytoskeleton/bonded_tally.h"
+#include "particles/forces/tally.h"
 
 #include <algorithm>
 #include <cmath>
@@ -86,11 +86,11 @@ namespace cellmech::particles::cytoskeleton
         const Eigen::Vector3d f = -2 * k * (r - r0[b]) * e;
         forces.add(i, f[0], f[1], f[2]);
         forces.add(j, -f[0], -f[1], -f[2]);
-        tally_bonded<2>(context,
-                        {{i, j}},
-                        {{Eigen::Vector3d::Zero(), -d}},
-                        {{f, -f}},
-                        bond_energy(k, r0[b], r));
+        tally_tuple<2>(context,
+                       {{i, j}},
+                       {{Eigen::Vector3d::Zero(), -d}},
+                       {{f, -f}},
+                       bond_energy(k, r0[b], r));
       }
   }
 

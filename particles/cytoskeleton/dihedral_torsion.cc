@@ -1,6 +1,6 @@
 #include "particles/cytoskeleton/dihedral_torsion.h"
 
-#include "particles/cytoskeleton/bonded_tally.h"
+#include "particles/forces/tally.h"
 
 #include <Eigen/Geometry>
 
@@ -221,14 +221,14 @@ namespace cellmech::particles::cytoskeleton
             torsion_forces(k, phi0[t], taper, a.data(), b.data(), c.data(), f, axis_cutoff);
         for (int m = 0; m < 4; ++m)
           forces.add(idx[m], f[m][0], f[m][1], f[m][2]);
-        tally_bonded<4>(context,
-                        idx,
-                        {{Vec::Zero(), a, Vec(a + b), Vec(a + b + c)}},
-                        {{Vec(f[0][0], f[0][1], f[0][2]),
-                          Vec(f[1][0], f[1][1], f[1][2]),
-                          Vec(f[2][0], f[2][1], f[2][2]),
-                          Vec(f[3][0], f[3][1], f[3][2])}},
-                        e);
+        tally_tuple<4>(context,
+                       idx,
+                       {{Vec::Zero(), a, Vec(a + b), Vec(a + b + c)}},
+                       {{Vec(f[0][0], f[0][1], f[0][2]),
+                         Vec(f[1][0], f[1][1], f[1][2]),
+                         Vec(f[2][0], f[2][1], f[2][2]),
+                         Vec(f[3][0], f[3][1], f[3][2])}},
+                       e);
       }
   }
 

@@ -17,8 +17,8 @@ namespace cellmech::particles
     double             initial = 0;
     for (std::size_t k = 0; k < triangles.size(); ++k)
       {
-        A0_local.push_back(membrane::triangle_area(
-            membrane::relative_positions<3>(probe, triangles.indices(k)), nullptr));
+        A0_local.push_back(
+            membrane::triangle_area(relative_positions<3>(probe, triangles.indices(k)), nullptr));
         initial += A0_local.back();
       }
     A0 = initial;
@@ -36,8 +36,7 @@ namespace cellmech::particles
     const ForceContext probe{system, box, nullptr, KernelState{}, system.time, 0, 0, 0};
     double             total = 0;
     for (std::size_t k = 0; k < triangles.size(); ++k)
-      total += membrane::triangle_area(membrane::relative_positions<3>(probe, triangles.indices(k)),
-                                       nullptr);
+      total += membrane::triangle_area(relative_positions<3>(probe, triangles.indices(k)), nullptr);
     return total;
   }
 
@@ -50,7 +49,7 @@ namespace cellmech::particles
     for (std::size_t k = 0; k < triangles.size(); ++k)
       {
         const auto  &idx = triangles.indices(k);
-        const auto   r   = membrane::relative_positions<3>(context, idx);
+        const auto   r   = relative_positions<3>(context, idx);
         const double a   = membrane::triangle_area(r, &grad);
         const double c   = global + prm.kd * (a - A0_local[k]) / A0_local[k];
         for (int j = 0; j < 3; ++j)
@@ -62,7 +61,7 @@ namespace cellmech::particles
             const double energy =
                 prm.kd * (a - A0_local[k]) * (a - A0_local[k]) / (2 * A0_local[k]) +
                 prm.ka * (A - A0) * (A - A0) / (2 * A0) * a / A;
-            membrane::tally<3>(context, idx, r, f, energy);
+            tally_tuple<3>(context, idx, r, f, energy);
           }
       }
   }

@@ -42,7 +42,7 @@ namespace cellmech::particles
     // Pass 1: integrated mean curvature and area of every vertex.
     for (std::size_t k = 0; k < quads.size(); ++k)
       {
-        const auto   r     = membrane::relative_positions<4>(context, quads.indices(k));
+        const auto   r     = relative_positions<4>(context, quads.indices(k));
         const double theta = membrane::dihedral_angle(r, nullptr);
         const double m     = 0.25 * (r[2] - r[1]).norm() * theta;
         M[quad_vertex[k][0]] += m;
@@ -51,8 +51,7 @@ namespace cellmech::particles
     for (std::size_t k = 0; k < triangles.size(); ++k)
       {
         const double a =
-            membrane::triangle_area(membrane::relative_positions<3>(context, triangles.indices(k)),
-                                    nullptr) /
+            membrane::triangle_area(relative_positions<3>(context, triangles.indices(k)), nullptr) /
             3;
         for (const auto v : triangle_vertex[k])
           A[v] += a;
@@ -65,17 +64,17 @@ namespace cellmech::particles
         cM[v]          = 4 * kappa * D / A[v];
         cA[v]          = -4 * kappa * D * H0 / A[v] - 2 * kappa * D * D / (A[v] * A[v]);
         if (context.tallies)
-          membrane::tally<1>(context,
-                             vertices.indices(v),
-                             {{Eigen::Vector3d::Zero()}},
-                             {{Eigen::Vector3d::Zero()}},
-                             2 * kappa * D * D / A[v]);
+          tally_tuple<1>(context,
+                         vertices.indices(v),
+                         {{Eigen::Vector3d::Zero()}},
+                         {{Eigen::Vector3d::Zero()}},
+                         2 * kappa * D * D / A[v]);
       }
     // Pass 2: forces through d(l theta) of every edge and dA of every triangle.
     for (std::size_t k = 0; k < quads.size(); ++k)
       {
         const auto           &idx   = quads.indices(k);
-        const auto            r     = membrane::relative_positions<4>(context, idx);
+        const auto            r     = relative_positions<4>(context, idx);
         const double          theta = membrane::dihedral_angle(r, &dtheta);
         const Eigen::Vector3d e     = r[1] - r[2];
         const double          l     = e.norm();
@@ -86,12 +85,12 @@ namespace cellmech::particles
         fq[2] -= c * theta / l * e;
         membrane::add_forces<4>(forces, idx, fq);
         if (context.tallies)
-          membrane::tally<4>(context, idx, r, fq, 0);
+          tally_tuple<4>(context, idx, r, fq, 0);
       }
     for (std::size_t k = 0; k < triangles.size(); ++k)
       {
         const auto &idx = triangles.indices(k);
-        const auto  r   = membrane::relative_positions<3>(context, idx);
+        const auto  r   = relative_positions<3>(context, idx);
         membrane::triangle_area(r, &darea);
         const auto  &tv = triangle_vertex[k];
         const double c  = -(cA[tv[0]] + cA[tv[1]] + cA[tv[2]]) / 3;
@@ -99,7 +98,7 @@ namespace cellmech::particles
           ft[j] = c * darea[j];
         membrane::add_forces<3>(forces, idx, ft);
         if (context.tallies)
-          membrane::tally<3>(context, idx, r, ft, 0);
+          tally_tuple<3>(context, idx, r, ft, 0);
       }
   }
 } // namespace cellmech::particles

@@ -17,10 +17,10 @@ namespace cellmech::particles
     quads.refresh(system);
     const ForceContext probe{system, box, nullptr, KernelState{}, system.time, 0, 0, 0};
     for (std::size_t k = 0; k < quads.size(); ++k)
-      theta0.push_back(prm.stress_free
-                           ? membrane::dihedral_angle(
-                                 membrane::relative_positions<4>(probe, quads.indices(k)), nullptr)
-                           : prm.theta0);
+      theta0.push_back(
+          prm.stress_free
+              ? membrane::dihedral_angle(relative_positions<4>(probe, quads.indices(k)), nullptr)
+              : prm.theta0);
   }
 
   void
@@ -30,14 +30,14 @@ namespace cellmech::particles
     for (std::size_t k = 0; k < quads.size(); ++k)
       {
         const auto  &idx   = quads.indices(k);
-        const auto   r     = membrane::relative_positions<4>(context, idx);
+        const auto   r     = relative_positions<4>(context, idx);
         const double theta = membrane::dihedral_angle(r, &grad);
         const double dU    = prm.kb * std::sin(theta - theta0[k]);
         for (int c = 0; c < 4; ++c)
           f[c] = -dU * grad[c];
         membrane::add_forces<4>(forces, idx, f);
         if (context.tallies)
-          membrane::tally<4>(context, idx, r, f, prm.kb * (1 - std::cos(theta - theta0[k])));
+          tally_tuple<4>(context, idx, r, f, prm.kb * (1 - std::cos(theta - theta0[k])));
       }
   }
 } // namespace cellmech::particles

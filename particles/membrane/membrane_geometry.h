@@ -1,9 +1,10 @@
 #pragma once
-// Geometry shared by the membrane terms: positions of a tuple made contiguous by the minimum image
-// (so a sheet that wraps around a periodic box is seen unbroken), dihedral angles and triangle
-// areas with their gradients, and the tally of energy and virial into the observation bins.
+// Geometry shared by the membrane terms: dihedral angles and triangle areas with their gradients.
+// Separations, tuple positions and the tally of energy and virial are every term's
+// (particles/forces/tally.h).
 
 #include "particles/forces/force_term.h"
+#include "particles/forces/tally.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -18,28 +19,6 @@ namespace cellmech::particles::membrane
   position(const ParticleSystem &s, std::uint32_t i)
   {
     return {s.x[i], s.y[i], s.z[i]};
-  }
-
-  /// r_i - r_j by the minimum image.
-  inline Eigen::Vector3d
-  separation(const ForceContext &c, std::uint32_t i, std::uint32_t j)
-  {
-    const auto &s  = c.system;
-    double      dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j], dz = s.z[i] - s.z[j], dv = 0;
-    c.box.minimum_image(dx, dy, dz, dv, c.time);
-    return {dx, dy, dz};
-  }
-
-  /// Positions of the particles of a tuple relative to its first one.
-  template <std::size_t N>
-  std::array<Eigen::Vector3d, N>
-  relative_positions(const ForceContext &c, const std::array<std::uint32_t, N> &idx)
-  {
-    std::array<Eigen::Vector3d, N> r;
-    r[0].setZero();
-    for (std::size_t k = 1; k < N; ++k)
-      r[k] = separation(c, idx[k], idx[0]);
-    return r;
   }
 
   /// Signed angle between the outward normals of triangles (a, b, c) and (d, c, b), positive
@@ -81,51 +60,6 @@ namespace cellmech::particles::membrane
         (*grad)[2]              = 0.5 * n.cross(r[1] - r[0]);
       }
     return 0.5 * norm;
-  }
-
-  /// Which virial part a tally goes to.
-  enum class VirialPart
-  {
-    conservative,
-    dissipative,
-    random
-  };
-
-  /// Add the energy and virial sum_k r_k (x) F_k of one tuple (r relative to any common origin:
-  /// the tuple's forces sum to zero) to the tallies, split evenly over the bins of its particles.
-  template <std::size_t N>
-  void
-  tally(const ForceContext                   &c,
-        const std::array<std::uint32_t, N>   &idx,
-        const std::array<Eigen::Vector3d, N> &r,
-        const std::array<Eigen::Vector3d, N> &f,
-        double                                energy,
-        VirialPart                            part = VirialPart::conservative)
-  {
-    if (!c.tallies)
-      return;
-    Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
-    for (std::size_t k = 0; k < N; ++k)
-      w += r[k] * f[k].transpose();
-    const SymmetricTensor v   = {w(0, 0),
-                                 w(1, 1),
-                                 w(2, 2),
-                                 0.5 * (w(0, 1) + w(1, 0)),
-                                 0.5 * (w(0, 2) + w(2, 0)),
-                                 0.5 * (w(1, 2) + w(2, 1))};
-    auto                  add = [&](VirialTally &t, double share) {
-      t.energy += share * energy;
-      SymmetricTensor &target = part == VirialPart::conservative  ? t.conservative
-                                                 : part == VirialPart::dissipative ? t.dissipative
-                                                                                   : t.random;
-      for (int k = 0; k < 6; ++k)
-        target[k] += share * v[k];
-    };
-    if (!c.bin_of)
-      add((*c.tallies)[0], 1.0);
-    else
-      for (std::size_t k = 0; k < N; ++k)
-        add((*c.tallies)[(*c.bin_of)[idx[k]]], 1.0 / N);
   }
 
   template <std::size_t N>

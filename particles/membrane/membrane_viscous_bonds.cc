@@ -62,7 +62,7 @@ namespace cellmech::particles
       {
         const auto           &idx = bond_list.indices(k);
         const auto           &ids = bond_list.ids(k);
-        const Eigen::Vector3d d   = membrane::separation(context, idx[0], idx[1]);
+        const Eigen::Vector3d d   = separation(context, idx[0], idx[1]);
         const Eigen::Vector3d e   = d / d.norm();
         const float          *u0 = q.velocity(idx[0]), *u1 = q.velocity(idx[1]);
         const Eigen::Vector3d v(u0[0] - u1[0], u0[1] - u1[1], u0[2] - u1[2]);
@@ -78,18 +78,14 @@ namespace cellmech::particles
         forces.add(idx[1], -f[0], -f[1], -f[2]);
         if (context.tallies)
           {
-            membrane::tally<2>(context,
-                               idx,
-                               {{d, Eigen::Vector3d::Zero()}},
-                               {{fd, -fd}},
-                               0,
-                               membrane::VirialPart::dissipative);
-            membrane::tally<2>(context,
-                               idx,
-                               {{d, Eigen::Vector3d::Zero()}},
-                               {{fr, -fr}},
-                               0,
-                               membrane::VirialPart::random);
+            tally_tuple<2>(context,
+                           idx,
+                           {{d, Eigen::Vector3d::Zero()}},
+                           {{fd, -fd}},
+                           0,
+                           VirialPart::dissipative);
+            tally_tuple<2>(
+                context, idx, {{d, Eigen::Vector3d::Zero()}}, {{fr, -fr}}, 0, VirialPart::random);
           }
       }
   }

@@ -71,7 +71,7 @@ namespace cellmech::particles
         f[2] = -c / 6 * r[0].cross(r[1]);
         membrane::add_forces<3>(forces, idx, f);
         if (context.tallies)
-          membrane::tally<3>(
+          tally_tuple<3>(
               context, idx, r, f, prm.kv * (V - V0) * (V - V0) / (2 * V0) / triangles.size());
       }
   }

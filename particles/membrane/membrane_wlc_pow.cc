@@ -78,7 +78,7 @@ namespace cellmech::particles
     for (std::size_t k = 0; k < n; ++k)
       {
         const auto           &idx = bond_list.indices(k);
-        const Eigen::Vector3d d   = membrane::separation(context, idx[0], idx[1]);
+        const Eigen::Vector3d d   = separation(context, idx[0], idx[1]);
         const double          l   = d.norm();
         const BondConstants  &b   = bond_constants[k];
         if (!(l < b.l_max))
@@ -93,11 +93,11 @@ namespace cellmech::particles
         forces.add(idx[0], fi[0], fi[1], fi[2]);
         forces.add(idx[1], -fi[0], -fi[1], -fi[2]);
         if (context.tallies)
-          membrane::tally<2>(context,
-                             idx,
-                             {{d, Eigen::Vector3d::Zero()}},
-                             {{fi, -fi}},
-                             bond_energy(b, prm.kBT, prm.m, l));
+          tally_tuple<2>(context,
+                         idx,
+                         {{d, Eigen::Vector3d::Zero()}},
+                         {{fi, -fi}},
+                         bond_energy(b, prm.kBT, prm.m, l));
       }
     if (failed < n)
       {
