@@ -119,6 +119,31 @@ namespace cellmech::particles
     return bodies.back();
   }
 
+  const RigidBody &
+  Engine::rigid_body(const std::string &name) const
+  {
+    for (const auto &b : bodies)
+      if (b.name() == name)
+        return b;
+    throw std::invalid_argument("no rigid body named '" + name + "'");
+  }
+
+  void
+  Engine::set_body_motion(const std::string     &name,
+                          PrescribedMotion       motion,
+                          const Eigen::Vector3d &pivot,
+                          std::optional<double>  start_time)
+  {
+    const RigidBody &old = rigid_body(name);
+    auto             it  = bodies.begin() + (&old - bodies.data());
+    *it                  = RigidBody(old.name(),
+                    old.members(),
+                    particles,
+                    std::move(motion),
+                    pivot,
+                    start_time.value_or(particles.time));
+  }
+
   void
   Engine::add_plugin(std::unique_ptr<EnginePlugin> plugin)
   {

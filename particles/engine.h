@@ -154,11 +154,22 @@ namespace cellmech::particles
     {
       return attached_plugins;
     }
-    std::vector<RigidBody> &
-    rigid_bodies()
+    const std::vector<RigidBody> &
+    rigid_bodies() const
     {
       return bodies;
     }
+    /// The body of that name (RigidBody::name); throws std::invalid_argument naming it if there is
+    /// none.
+    const RigidBody &
+    rigid_body(const std::string &name) const;
+    /// A new motion for the body of that name from its members' current positions: its reference
+    /// configuration becomes the current one, displacement 0 at `start_time` (default: now).
+    void
+    set_body_motion(const std::string     &name,
+                    PrescribedMotion       motion,
+                    const Eigen::Vector3d &pivot,
+                    std::optional<double>  start_time = std::nullopt);
     const NeighbourList *
     neighbour_list() const
     {

@@ -80,18 +80,16 @@ namespace cellmech::rheology
     plates.bottom_height = bottom_sum / static_cast<double>(plates.bottom_ids.size());
     plates.top_height    = top_sum / static_cast<double>(plates.top_ids.size());
     plates.gap           = plates.top_height - plates.bottom_height;
-    engine.add_rigid_body(RigidBody("bottom plate",
+    engine.add_rigid_body(RigidBody(ShearPlates::bottom_name,
                                     plates.bottom_ids,
                                     system,
                                     PrescribedMotion::fixed(),
                                     Eigen::Vector3d(0.5 * L[0], plates.bottom_height, 0.5 * L[2])));
-    plates.bottom_body = engine.rigid_bodies().size() - 1;
-    engine.add_rigid_body(RigidBody("top plate",
+    engine.add_rigid_body(RigidBody(ShearPlates::top_name,
                                     plates.top_ids,
                                     system,
                                     PrescribedMotion::fixed(),
                                     Eigen::Vector3d(0.5 * L[0], plates.top_height, 0.5 * L[2])));
-    plates.top_body = engine.rigid_bodies().size() - 1;
 
     if (wall_force > 0)
       {
@@ -184,16 +182,11 @@ namespace cellmech::rheology
             times.push_back(t);
             points.emplace_back(plates->gap * amplitude(t) * std::sin(omega * t), 0.0, 0.0);
           }
-        auto            &bodies = engine.rigid_bodies();
-        const RigidBody &top    = bodies.at(plates->top_body);
-        const auto      &L      = engine.box().lengths();
-        RigidBody        driven_plate(top.name(),
-                               top.members(),
-                               system,
+        const auto &L = engine.box().lengths();
+        engine.set_body_motion(ShearPlates::top_name,
                                PrescribedMotion::path(std::move(times), std::move(points)),
                                Eigen::Vector3d(0.5 * L[0], plates->top_height, 0.5 * L[2]),
                                0.0);
-        bodies[plates->top_body] = std::move(driven_plate);
       }
     else
       engine.box().set_lees_edwards(LeesEdwardsMode::oscillatory, 0, amplitude(0), frequency);
@@ -218,7 +211,7 @@ namespace cellmech::rheology
         engine.step(sample && !plates ? &obs : nullptr);
         if (plates)
           {
-            force_sum += engine.rigid_bodies()[plates->top_body].force()[0];
+            force_sum += engine.rigid_body(ShearPlates::top_name).force()[0];
             time_sum += system.time;
             ++summed;
           }
@@ -232,7 +225,7 @@ namespace cellmech::rheology
         if (plates)
           {
             t         = time_sum / summed;
-            strain    = engine.rigid_bodies()[plates->top_body].displacement(t)[0] / plates->gap;
+            strain    = engine.rigid_body(ShearPlates::top_name).displacement(t)[0] / plates->gap;
             stress    = -force_sum / summed / plates->area;
             rate      = amplitude(t) * omega * std::cos(omega * t);
             force_sum = time_sum = 0;

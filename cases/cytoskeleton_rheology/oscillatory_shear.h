@@ -30,8 +30,9 @@ namespace cellmech::rheology
   /// -F_x / (L_x L_z) (a solid pulls the displaced plate back).
   struct ShearPlates
   {
-    std::vector<std::uint32_t> bottom_ids, top_ids;
-    std::size_t                bottom_body = 0, top_body = 0; ///< in Engine::rigid_bodies()
+    /// The rigid bodies' names (Engine::rigid_body).
+    static constexpr const char *bottom_name = "bottom plate", *top_name = "top plate";
+    std::vector<std::uint32_t>   bottom_ids, top_ids;
     double bottom_height = 0, top_height = 0; ///< [length] mean y of each plate's particles
     double gap  = 0;                          ///< [length] H = top_height - bottom_height
     double area = 0;                          ///< [length^2] L_x L_z

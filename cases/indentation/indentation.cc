@@ -494,14 +494,11 @@ namespace cellmech
             std::ceil(std::abs(approach) / approach_speed / eng.time_step()));
         if (approach_steps > 0)
           {
-            eng.rigid_bodies()[0] = RigidBody(
+            eng.set_body_motion(
                 "probe",
-                probe_ids,
-                system,
                 PrescribedMotion::constant_velocity(Eigen::Vector3d(
                     0, 0, -approach / (static_cast<double>(approach_steps) * eng.time_step()))),
-                pivot,
-                system.time);
+                pivot);
             for (unsigned long long k = 0; k < approach_steps; ++k)
               eng.step();
             steps += approach_steps;
@@ -510,13 +507,8 @@ namespace cellmech
         context.results.set_result("probe_approach_um", units.length_um(approach));
 
         // Indentation: the probe moves down at constant speed from here.
-        RigidBody &body = eng.rigid_bodies()[0];
-        body            = RigidBody("probe",
-                         probe_ids,
-                         system,
-                         PrescribedMotion::constant_velocity(Eigen::Vector3d(0, 0, -speed)),
-                         pivot,
-                         system.time);
+        eng.set_body_motion(
+            "probe", PrescribedMotion::constant_velocity(Eigen::Vector3d(0, 0, -speed)), pivot);
         const double t0 = system.time;
         const auto   total_steps =
             static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
@@ -542,8 +534,8 @@ namespace cellmech
         for (unsigned long long k = 1; k <= total_steps; ++k)
           {
             eng.step();
-            sum += eng.rigid_bodies()[0].force().z();
-            sum_substrate += eng.rigid_bodies()[1].force().z();
+            sum += eng.rigid_body("probe").force().z();
+            sum_substrate += eng.rigid_body("substrate").force().z();
             if (k % sample_interval == 0)
               {
                 const double f  = sum / sample_interval;

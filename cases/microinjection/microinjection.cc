@@ -366,16 +366,11 @@ namespace cellmech
     context.results.set_result("suction_force_total", f_suction);
     context.results.set_result("suction_force_total_nN", units.force_nN(f_suction));
     SuctionForce *suction_term = nullptr;
-    std::size_t   holding_body = 0, injection_body = 0;
     if (holding_enabled)
-      {
-        eng.add_rigid_body(RigidBody(
-            "holding pipette", holding_ids, system, PrescribedMotion::fixed(), holding.mouth));
-        ++injection_body;
-      }
+      eng.add_rigid_body(RigidBody(
+          "holding pipette", holding_ids, system, PrescribedMotion::fixed(), holding.mouth));
     eng.add_rigid_body(RigidBody(
         "injection pipette", injection_ids, system, PrescribedMotion::fixed(), injection.mouth));
-    (void)holding_body;
     const bool suction = holding_enabled && f_suction > 0;
     context.results.set_particle_count(system.size());
 
@@ -499,13 +494,9 @@ namespace cellmech
         const auto reference = positions(system, strain_ids);
 
         // Injection towards the cell centre (-y).
-        eng.rigid_bodies()[injection_body] =
-            RigidBody("injection pipette",
-                      injection_ids,
-                      system,
-                      PrescribedMotion::constant_velocity(-speed * Eigen::Vector3d::UnitY()),
-                      injection.mouth,
-                      system.time);
+        eng.set_body_motion("injection pipette",
+                            PrescribedMotion::constant_velocity(-speed * Eigen::Vector3d::UnitY()),
+                            injection.mouth);
         // The mouth's particles (its first layer): one of them inside the membrane is a puncture.
         std::vector<std::uint32_t> mouth_ids;
         for (const auto id : injection_ids)
@@ -556,7 +547,7 @@ namespace cellmech
           {
             eng.step();
             // The cell pushes back along +y, against the motion: that is the injection force.
-            sum += eng.rigid_bodies()[injection_body].force().y();
+            sum += eng.rigid_body("injection pipette").force().y();
             if (eng.stop_requested())
               {
                 rupture = true;
