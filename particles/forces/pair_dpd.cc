@@ -203,17 +203,21 @@ namespace cellmech::particles
     const std::size_t     n      = system.size();
     const std::size_t     ns     = n_species;
 
-    // Per-pair tables in single precision; sigma already divided by sqrt(dt).
-    std::vector<float> a(ns * ns), gamma(ns * ns), sigma_dt(ns * ns), inv_rc(ns * ns), rc2(ns * ns),
-        half_a_rc(ns * ns);
-    const double inv_sqrt_dt = 1.0 / std::sqrt(context.time_step);
+    // Per-pair tables in single precision; sigma already divided by sqrt(dt). The four
+    // coefficients every interacting pair needs are one 16-byte record a species pair (a, gamma,
+    // sigma/sqrt(dt), 1/rc: the kernel reads them with one load where four gathers would be
+    // needed); rc^2 and a rc / 2 are tables of their own.
+    constexpr std::size_t record = KernelState::record;
+    std::vector<float>    pair_records(record * ns * ns), rc2(ns * ns), half_a_rc(ns * ns);
+    const double          inv_sqrt_dt = 1.0 / std::sqrt(context.time_step);
     for (std::size_t p = 0; p < ns * ns; ++p)
       {
         const auto &c = table[p];
-        a[p]          = static_cast<float>(c.a);
-        gamma[p]      = static_cast<float>(c.gamma);
-        sigma_dt[p]   = static_cast<float>(std::sqrt(2 * c.gamma * kBT) * inv_sqrt_dt);
-        inv_rc[p]     = c.rc > 0 ? static_cast<float>(1 / c.rc) : 0.0f;
+        float      *r = pair_records.data() + record * p;
+        r[0]          = static_cast<float>(c.a);
+        r[1]          = static_cast<float>(c.gamma);
+        r[2]          = static_cast<float>(std::sqrt(2 * c.gamma * kBT) * inv_sqrt_dt);
+        r[3]          = c.rc > 0 ? static_cast<float>(1 / c.rc) : 0.0f;
         rc2[p]        = static_cast<float>(c.rc * c.rc);
         half_a_rc[p]  = static_cast<float>(0.5 * c.a * c.rc);
       }
@@ -239,16 +243,8 @@ namespace cellmech::particles
     if (uniform && first != 0)
       {
         // The uniform kernel reads entry 0 of the tables.
-        a[0] = a[first], gamma[0] = gamma[first], sigma_dt[0] = sigma_dt[first];
-        inv_rc[0] = inv_rc[first], rc2[0] = rc2[first], half_a_rc[0] = half_a_rc[first];
-      }
-    // The four coefficients every interacting pair needs, as one 16-byte record a species pair
-    // (the kernel reads them with one load where four gathers would be needed).
-    std::vector<float> pair_records(KernelState::record * ns * ns);
-    for (std::size_t p = 0; p < ns * ns; ++p)
-      {
-        float *r = pair_records.data() + KernelState::record * p;
-        r[0] = a[p], r[1] = gamma[p], r[2] = sigma_dt[p], r[3] = inv_rc[p];
+        std::copy_n(pair_records.data() + record * first, record, pair_records.data());
+        rc2[0] = rc2[first], half_a_rc[0] = half_a_rc[first];
       }
 
     const Box        &box = context.box;
@@ -262,10 +258,9 @@ namespace cellmech::particles
     in.velocities         = ks.velocities.data();
     in.max_row            = context.neighbour_list->max_row();
     in.n_species          = ns;
-    in.a = a.data(), in.gamma = gamma.data(), in.sigma_dt = sigma_dt.data();
-    in.inv_rc = inv_rc.data(), in.rc2 = rc2.data(), in.half_a_rc = half_a_rc.data();
-    in.pair_records = pair_records.data();
-    in.uniform      = uniform;
+    in.pair_records       = pair_records.data();
+    in.rc2 = rc2.data(), in.half_a_rc = half_a_rc.data();
+    in.uniform = uniform;
     for (unsigned int d = 0; d < 3; ++d)
       {
         in.length[d]     = static_cast<float>(box.lengths()[d]);

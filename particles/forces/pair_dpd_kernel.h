@@ -20,10 +20,9 @@ namespace cellmech::particles::dpd_kernel
     /// a pair's random numbers).
     const float *positions, *velocities;
     std::size_t  n_species;
-    // Per species pair tables (n_species^2): a, gamma, sigma/sqrt(dt), 1/rc, rc^2, a rc / 2.
-    const float *a, *gamma, *sigma_dt, *inv_rc, *rc2, *half_a_rc;
-    /// The same tables as records of 4: a, gamma, sigma/sqrt(dt), 1/rc.
-    const float        *pair_records;
+    // Per species pair (n_species^2): records of a, gamma, sigma/sqrt(dt), 1/rc; tables of rc^2
+    // and a rc / 2.
+    const float        *pair_records, *rc2, *half_a_rc;
     bool                uniform; ///< one coefficient set for all pairs: no table gathers
     float               length[3], inv_length[3];
     float               le_offset, le_velocity;
