@@ -4,12 +4,14 @@ add_library(cellmech_cases_common
   common/cli.cc
   common/experiment.cc
   common/json.cc
+  common/plateau_criterion.cc
   common/plotting.cc
   common/progress.cc
   common/result_sink.cc
   common/scene.cc
   common/summary.cc
   common/sweep.cc
+  common/whole_cell_case.cc
 )
 target_include_directories(cellmech_cases_common PUBLIC
   ${PROJECT_SOURCE_DIR}

@@ -22,6 +22,7 @@ add_library(cellmech_particles
   integrate/velocity_verlet.cc
   io/hdf5_file.cc
   io/particle_output.cc
+  plugins/rigid_body_force_sampler.cc
 )
 target_include_directories(cellmech_particles PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(cellmech_particles SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR})

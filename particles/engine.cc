@@ -110,6 +110,8 @@ namespace cellmech::particles
   Engine::add_force_term(std::unique_ptr<ForceTerm> term)
   {
     terms.push_back(std::move(term));
+    if (prepared)
+      prepare();
   }
 
   RigidBody &
@@ -150,6 +152,17 @@ namespace cellmech::particles
     attached_plugins.push_back(std::move(plugin));
   }
 
+  void
+  Engine::remove_plugin(const EnginePlugin *plugin)
+  {
+    const auto it = std::find_if(attached_plugins.begin(),
+                                 attached_plugins.end(),
+                                 [plugin](const auto &p) { return p.get() == plugin; });
+    if (it == attached_plugins.end())
+      throw std::invalid_argument("remove_plugin: the plugin is not attached to this engine");
+    attached_plugins.erase(it);
+  }
+
   bool
   Engine::momentum_conserved() const
   {
@@ -161,6 +174,21 @@ namespace cellmech::particles
 
   void
   Engine::setup()
+  {
+    const bool for_plugins =
+        std::any_of(attached_plugins.begin(), attached_plugins.end(), [this](const auto &plugin) {
+          return plugin->wants_observables(particles.step);
+        });
+    prepare(for_plugins ? &plugin_observables : nullptr);
+    PluginContext context = plugin_context();
+    context.observables   = for_plugins ? &plugin_observables : nullptr;
+    for (const auto &plugin : attached_plugins)
+      plugin->setup(context);
+    poll_stop_requests();
+  }
+
+  void
+  Engine::prepare(Observables *observables)
   {
     const std::size_t n = particles.size();
     particles.shrink_to_fit();
@@ -201,18 +229,19 @@ namespace cellmech::particles
     stop_reason.reset();
     try
       {
-        evaluate_forces(nullptr, nullptr);
+        if (observables)
+          observables->term_energy.clear();
+        evaluate_forces(observables, nullptr);
+        if (observables)
+          finish_observation(*observables, nullptr);
       }
     catch (const InstabilityError &e)
       {
         throw InstabilityError(std::string(e.what()) + " in the initial state (step " +
                                std::to_string(particles.step) + ")");
       }
-    PluginContext context = plugin_context();
-    for (const auto &plugin : attached_plugins)
-      plugin->setup(context);
-    poll_stop_requests();
     take_snapshot();
+    prepared = true;
   }
 
   PluginContext
@@ -224,7 +253,8 @@ namespace cellmech::particles
             particles.time,
             integrator.time_step(),
             particles.step,
-            params.seed};
+            params.seed,
+            this};
   }
 
   void
@@ -246,17 +276,23 @@ namespace cellmech::particles
   }
 
   void
-  Engine::run_end_of_step()
+  Engine::run_end_of_step(const Observables *observables)
   {
     if (attached_plugins.empty())
       return;
     PluginContext context = plugin_context();
+    context.observables   = observables;
     for (const auto &plugin : attached_plugins)
       {
-        MaybeScope scope(timer, plugin->timer_section());
-        plugin->end_of_step(context);
+        {
+          MaybeScope scope(timer, plugin->timer_section());
+          plugin->end_of_step(context);
+        }
+        if (!stop_reason)
+          if (auto reason = plugin->stop_request())
+            stop_reason = plugin->name() + ": " + *reason;
+        context.stopping = stop_reason.has_value();
       }
-    poll_stop_requests();
   }
 
   void
@@ -377,6 +413,16 @@ namespace cellmech::particles
   void
   Engine::step(Observables *observables, const ObservationBins *bins)
   {
+    // A plugin that asks for this step's observables gets the caller's, or the engine's own.
+    const bool for_plugins =
+        std::any_of(attached_plugins.begin(), attached_plugins.end(), [this](const auto &plugin) {
+          return plugin->wants_observables(particles.step + 1);
+        });
+    if (for_plugins && !observables)
+      {
+        observables = &plugin_observables;
+        bins        = nullptr;
+      }
     double max_move2 = 0;
     {
       MaybeScope scope(timer, "integration");
@@ -431,15 +477,15 @@ namespace cellmech::particles
           MaybeScope scope(timer, "integration");
           integrator.final_kick(particles);
         }
-        run_end_of_step();
+        if (observables)
+          finish_observation(*observables, bins);
+        run_end_of_step(for_plugins ? observables : nullptr);
       }
     catch (const InstabilityError &e)
       {
         fail(std::string(e.what()) + " at step " + std::to_string(particles.step) +
              ", t = " + std::to_string(particles.time));
       }
-    if (observables)
-      finish_observation(*observables, bins);
     if (params.snapshot_interval > 0 && particles.step % params.snapshot_interval == 0)
       take_snapshot();
   }
@@ -448,6 +494,8 @@ namespace cellmech::particles
   Engine::run(std::uint64_t steps, const std::function<void(Engine &)> &after_each_step)
   {
     RunResult result;
+    stop_reason.reset();
+    poll_stop_requests();
     while (result.steps < steps && !stop_reason)
       {
         step();

@@ -54,6 +54,9 @@ namespace cellmech::particles
     Engine(ParticleSystem &system, Box box, const Parameters &parameters);
     ~Engine();
 
+    /// A term added after setup() joins at once: the engine redoes its preparation (neighbour
+    /// list, forces of the current state with the new term) as setup() does, without calling the
+    /// plugins' setup again; the next step starts from those forces (suction switched on mid-run).
     void
     add_force_term(std::unique_ptr<ForceTerm> term);
     RigidBody &
@@ -62,6 +65,19 @@ namespace cellmech::particles
     /// points (particles/plugins/engine_plugin.h), in the order added.
     void
     add_plugin(std::unique_ptr<EnginePlugin> plugin);
+    /// Adds the plugin and returns it, for a caller that reads it later.
+    template <class Plugin>
+    Plugin *
+    attach(std::unique_ptr<Plugin> plugin)
+    {
+      Plugin *raw = plugin.get();
+      add_plugin(std::move(plugin));
+      return raw;
+    }
+    /// Detach a plugin (one that acts during one phase of a run, e.g. a plateau criterion); it is
+    /// destroyed. Throws std::invalid_argument if it is not attached.
+    void
+    remove_plugin(const EnginePlugin *plugin);
 
     /// Build the neighbour list and compute the forces of the initial state. Call after all terms
     /// and bodies were added, and again after changing the state by hand.
@@ -79,13 +95,14 @@ namespace cellmech::particles
     };
 
     /// Up to `steps` steps, fewer when a plugin requests a stop (EnginePlugin::stop_request); then
-    /// the state is written to the stop-state path, if one is set. `after_each_step` (optional)
-    /// runs after every step, for the caller's sampling.
+    /// the state is written to the stop-state path, if one is set. The requests are polled before
+    /// the first step too: a condition that still holds (a ruptured membrane) ends the run at
+    /// once. `after_each_step` (optional) runs after every step (progress reports).
     RunResult
     run(std::uint64_t steps, const std::function<void(Engine &)> &after_each_step = {});
 
     /// The stop a plugin requested ("plugin: reason") at setup() or at a step; it stays until the
-    /// next setup(). None while no plugin asked.
+    /// next setup() or run(). None while no plugin asked.
     const std::optional<std::string> &
     stop_requested() const
     {
@@ -213,8 +230,11 @@ namespace cellmech::particles
     evaluate_forces(Observables *observables, const ObservationBins *bins);
     PluginContext
     plugin_context();
+    /// setup() without the plugins' setup hooks; fills `observables` if given.
     void
-    run_end_of_step();
+    prepare(Observables *observables = nullptr);
+    void
+    run_end_of_step(const Observables *observables);
     void
     poll_stop_requests();
     void
@@ -235,6 +255,8 @@ namespace cellmech::particles
     std::filesystem::path                      failure_path;
     std::filesystem::path                      stop_state_path;
     std::optional<std::string>                 stop_reason;
+    bool                                       prepared = false;
+    Observables                                plugin_observables;
 
     struct Snapshot;
     std::unique_ptr<Snapshot> snapshot;

@@ -89,6 +89,18 @@ namespace cellmech
     set_steps(unsigned long long steps);
     void
     set_particle_count(unsigned long long n_particles);
+    /// Why the run ended before its protocol's last step, as the engine reported it ("membrane
+    /// rupture: membrane ruptured: bond 12-40 ..."); summary.json "stop_reason" (null: none).
+    void
+    set_stop_reason(const std::string &reason)
+    {
+      stop = reason;
+    }
+    const std::string &
+    stop_reason() const
+    {
+      return stop;
+    }
 
     /// Open a CSV time series in the output folder.
     CsvTable
@@ -135,6 +147,7 @@ namespace cellmech
     std::vector<std::string>           headline_lines;
     unsigned long long                 n_steps     = 0;
     unsigned long long                 n_particles = 0;
+    std::string                        stop;
   };
 
   /// Whether this process writes the run's files and prints its results: always, except on the

@@ -17,6 +17,8 @@ namespace cellmech
     summary["threads"]      = JsonValue::integer(run.threads);
     summary["simd_target"]  = JsonValue::string(run.simd_target);
     summary["n_particles"]  = JsonValue::integer(static_cast<long long>(results.particle_count()));
+    summary["stop_reason"] =
+        results.stop_reason().empty() ? JsonValue() : JsonValue::string(results.stop_reason());
 
     JsonValue &timers = summary["timers"] = JsonValue::object();
     for (const auto &[section, seconds] : run.timers)

@@ -8,6 +8,7 @@
 #include "cases/common/scene.h"
 
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/utilities.h>
 
 #include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
@@ -37,16 +38,6 @@ namespace cellmech
 {
   namespace
   {
-    std::string
-    trim(const std::string &s)
-    {
-      const auto first = s.find_first_not_of(" \t\r");
-      if (first == std::string::npos)
-        return "";
-      const auto last = s.find_last_not_of(" \t\r");
-      return s.substr(first, last - first + 1);
-    }
-
     /// "a | b | c" -> {"a", "b", "c"}; empty items are kept so that the caller can reject them.
     std::vector<std::string>
     split(const std::string &text, const char separator)
@@ -56,7 +47,7 @@ namespace cellmech
       while (true)
         {
           const auto end = text.find(separator, start);
-          items.push_back(trim(text.substr(start, end - start)));
+          items.push_back(dealii::Utilities::trim(text.substr(start, end - start)));
           if (end == std::string::npos)
             return items;
           start = end + 1;
@@ -70,7 +61,8 @@ namespace cellmech
       const auto at = text.find(" vs ");
       if (at == std::string::npos)
         return std::nullopt;
-      const std::string y = trim(text.substr(0, at)), x = trim(text.substr(at + 4));
+      const std::string y = dealii::Utilities::trim(text.substr(0, at)),
+                        x = dealii::Utilities::trim(text.substr(at + 4));
       if (y.empty() || x.empty())
         return std::nullopt;
       return std::make_pair(y, x);
@@ -216,8 +208,8 @@ namespace cellmech
       std::ifstream in(log);
       std::string   line, last;
       while (std::getline(in, line))
-        if (!trim(line).empty())
-          last = trim(line);
+        if (!dealii::Utilities::trim(line).empty())
+          last = dealii::Utilities::trim(line);
       return last;
     }
 
@@ -390,17 +382,18 @@ for curve in spec["curves"]:
     while (std::getline(in, text))
       {
         ++line;
-        const std::string statement = trim(text.substr(0, text.find('#')));
+        const std::string statement = dealii::Utilities::trim(text.substr(0, text.find('#')));
         if (statement.empty())
           continue;
         const auto equals = statement.find('=');
         if (equals == std::string::npos)
           throw fail("cannot parse '" + statement + "': expected 'KEYWORD [PARAMETER] = VALUE'");
-        const std::string left    = trim(statement.substr(0, equals));
-        const std::string value   = trim(statement.substr(equals + 1));
+        const std::string left    = dealii::Utilities::trim(statement.substr(0, equals));
+        const std::string value   = dealii::Utilities::trim(statement.substr(equals + 1));
         const auto        blank   = left.find_first_of(" \t");
         const std::string keyword = left.substr(0, blank);
-        const std::string path    = blank == std::string::npos ? "" : trim(left.substr(blank + 1));
+        const std::string path =
+            blank == std::string::npos ? "" : dealii::Utilities::trim(left.substr(blank + 1));
         static const std::set<std::string> keywords{
             "scene", "combine", "vary", "set", "name", "plot", "curve"};
         if (keywords.count(keyword) == 0)
@@ -462,9 +455,10 @@ for curve in spec["curves"]:
             const auto colon = value.find(':');
             const auto yx =
                 colon == std::string::npos ? std::nullopt : split_vs(value.substr(colon + 1));
-            if (!yx || trim(value.substr(0, colon)).empty())
+            if (!yx || dealii::Utilities::trim(value.substr(0, colon)).empty())
               throw fail("curve: expected 'FILE.csv: YCOLUMN vs XCOLUMN', got '" + value + "'");
-            sweep.curves.push_back(Curve{trim(value.substr(0, colon)), yx->first, yx->second});
+            sweep.curves.push_back(
+                Curve{dealii::Utilities::trim(value.substr(0, colon)), yx->first, yx->second});
           }
         else
           throw fail("unknown keyword '" + keyword +

@@ -13,6 +13,7 @@
 #include "particles/builders/fluid_fill.h"
 #include "particles/core/units.h"
 #include "particles/cytoskeleton/network_generator.h"
+#include "particles/cytoskeleton/rest_length_shrink.h"
 #include "particles/engine.h"
 #include "particles/forces/langevin_thermostat.h"
 #include "particles/forces/pair_dpd.h"
@@ -471,15 +472,17 @@ namespace cellmech
               after.k0_on = after.k0_off = 0; // p = 1 - exp(0) = 0: no event
             hook->set_parameters(after);
           }
+        const EnginePlugin *shrink = nullptr;
+        if (acp_bonds)
+          shrink = eng.attach(std::make_unique<RestLengthShrink>(
+              *acp_bonds, network.acp_rest_length, shrink_per_step, system.step));
         context.progress.begin_phase("relaxation", relaxation_steps);
-        for (unsigned int s = 1; s <= relaxation_steps; ++s)
-          {
-            if (acp_bonds)
-              acp_bonds->shrink_rest_lengths(network.acp_rest_length, shrink_per_step);
-            eng.step();
-            context.progress.update(s, system.time);
-          }
+        unsigned long long done = 0;
+        eng.run(relaxation_steps,
+                [&](Engine &e) { context.progress.update(++done, e.system().time); });
         context.progress.end_phase();
+        if (shrink)
+          eng.remove_plugin(shrink);
         total_steps += relaxation_steps;
         if (acp_bonds)
           {

@@ -16,6 +16,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
 
 #include <chrono>
 #include <cmath>
@@ -31,16 +32,11 @@ namespace cellmech
   {
     using namespace particles;
 
+    /// A value that Patterns::List(Patterns::Double()) accepted, as numbers.
     std::vector<double>
-    parse_list(const std::string &text)
+    doubles(const std::string &list)
     {
-      std::vector<double> values;
-      std::stringstream   in(text);
-      std::string         item;
-      while (std::getline(in, item, ','))
-        if (item.find_first_not_of(" \t") != std::string::npos)
-          values.push_back(std::stod(item));
-      return values;
+      return dealii::Utilities::string_to_double(dealii::Utilities::split_string_list(list));
     }
   } // namespace
 
@@ -172,7 +168,7 @@ namespace cellmech
     prm.enter_subsection("Time step study");
     prm.declare_entry("Time steps",
                       "",
-                      dealii::Patterns::Anything(),
+                      dealii::Patterns::List(dealii::Patterns::Double(0.0)),
                       "[time] Comma-separated time steps at which temperature and pressure are "
                       "measured again (empty: no study), e.g. '0.005, 0.01, 0.02, 0.04'.");
     prm.declare_entry(
@@ -205,7 +201,7 @@ namespace cellmech
   DpdFluidExperiment::Parameters::parse_parameters(dealii::ParameterHandler &prm)
   {
     prm.enter_subsection("DPD fluid");
-    const auto size = parse_list(prm.get("Box size"));
+    const auto size = doubles(prm.get("Box size"));
     for (unsigned int d = 0; d < 3; ++d)
       box_size[d] = size[d];
     density             = prm.get_double("Density");
@@ -225,15 +221,7 @@ namespace cellmech
     prm.leave_subsection();
 
     prm.enter_subsection("Time step study");
-    try
-      {
-        study_time_steps = parse_list(prm.get("Time steps"));
-      }
-    catch (const std::exception &)
-      {
-        throw InputError("Time step study/Time steps: expected comma-separated numbers, got '" +
-                         prm.get("Time steps") + "'");
-      }
+    study_time_steps          = doubles(prm.get("Time steps"));
     study_equilibration_steps = prm.get_integer("Equilibration steps");
     study_production_steps    = prm.get_integer("Production steps");
     prm.leave_subsection();

@@ -29,3 +29,9 @@ set_tests_properties(regression.indentation_mu0_order PROPERTIES LABELS regressi
 add_test(NAME cli.wholecell_bad_geometry
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_geometry.sh $<TARGET_FILE:cellmech> ${PROJECT_SOURCE_DIR}/cases)
 set_tests_properties(cli.wholecell_bad_geometry PROPERTIES LABELS unit TIMEOUT 120)
+
+# Benchmark of the whole cell's step (ctest label `bench`, not part of `make test`).
+add_executable(bench_whole_cell bench_whole_cell.cc)
+target_link_libraries(bench_whole_cell PRIVATE cellmech_particles cellmech_warnings)
+add_test(NAME bench_whole_cell COMMAND bench_whole_cell 500 3 1)
+set_tests_properties(bench_whole_cell PROPERTIES LABELS bench TIMEOUT 900)

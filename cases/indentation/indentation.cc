@@ -11,20 +11,16 @@
 #include "cases/analysis/sneddon_fit.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
-#include "cases/common/plotting.h"
-#include "cases/common/progress.h"
+#include "cases/common/plateau_criterion.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/whole_cell_case.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/substrate.h"
-#include "particles/builders/whole_cell.h"
 #include "particles/core/region.h"
-#include "particles/core/units.h"
-#include "particles/engine.h"
 #include "particles/forces/external_field.h"
-#include "particles/forces/langevin_thermostat.h"
-#include "particles/forces/pair_dpd.h"
 #include "particles/membrane/membrane_observables.h"
 #include "particles/membrane/membrane_rupture.h"
+#include "particles/plugins/rigid_body_force_sampler.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
@@ -133,24 +129,42 @@ namespace cellmech
     void
     lay_out();
 
-    WholeCellParameters cell;
-    ConeProbeGeometry   probe;
-    SubstrateGeometry   substrate;
-    double              gap = 0.5, speed = 0.05, max_depth = 1.2;
-    double              substrate_side  = 13;
-    double              settling_force  = 1e-3;
-    unsigned int        sample_interval = 50;
-    // Relaxation plateau.
-    unsigned int           relax_min = 2000, relax_max = 20000, relax_check = 500, relax_checks = 3;
-    double                 energy_tolerance = 1e-3, shape_tolerance = 1e-2;
-    CellAssemblyParameters assembly;
+    /// What one run carries from phase to phase.
+    struct Run : WholeCellRun
+    {
+      using WholeCellRun::WholeCellRun;
+      std::vector<std::uint32_t> probe_ids, membrane_ids;
+      Eigen::Vector3d            pivot = Eigen::Vector3d::Zero(); ///< of the probe
+      std::vector<double>        travel, force;                   ///< the sampled curve
+      double                     puncture_travel = std::numeric_limits<double>::quiet_NaN();
+    };
+
+    // The phases of a run, in order.
+    void
+    set_up(Run &run) const;
+    void
+    relax(Run &run) const;
+    void
+    approach(Run &run) const;
+    void
+    indent(Run &run) const;
+    void
+    analyse(Run &run) const;
+
+    WholeCellScene                    scene;
+    ConeProbeGeometry                 probe;
+    SubstrateGeometry                 substrate;
+    double                            gap = 0.5, speed = 0.05, max_depth = 1.2;
+    double                            substrate_side  = 13;
+    double                            settling_force  = 1e-3;
+    unsigned int                      sample_interval = 50;
+    PlateauCriterion                  relaxation{2000, 20000, 500, 3};
+    double                            energy_tolerance = 1e-3, shape_tolerance = 1e-2;
+    particles::CellAssemblyParameters assembly;
     // Analysis.
     double                poisson = 0.5, window_min_um = 0.4, window_max_um = 0.8;
     double                contact_force   = 20;
     unsigned int          contact_samples = 5;
-    Engine::Parameters    engine;
-    PairDpd::Parameters   pair;
-    particles::Units      units;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
 
@@ -159,7 +173,10 @@ namespace cellmech
   {
     using dealii::Patterns::Double;
     using dealii::Patterns::Integer;
-    WholeCellParameters::declare_parameters(prm);
+    WholeCellScene::declare_parameters(
+        prm,
+        {{"probe", "100/65/0.25", "100/65/0.25", "100/65/0.25"},
+         {"substrate", "100/65/0.25", "100/65/0.25", "100/65/0.25"}});
 
     prm.enter_subsection("Probe");
     prm.declare_entry("Half angle", "18", Double(0.0, 90.0), "[deg] Half-angle of the cone.");
@@ -212,18 +229,7 @@ namespace cellmech
     prm.leave_subsection();
 
     prm.enter_subsection("Relaxation");
-    prm.declare_entry("Min steps", "2000", Integer(0), "[steps] Relax at least this long.");
-    prm.declare_entry("Max steps",
-                      "20000",
-                      Integer(0),
-                      "[steps] Give up waiting for the plateau after this many steps (reported as "
-                      "relaxation_plateau = 0).");
-    prm.declare_entry(
-        "Check interval", "500", Integer(1), "[steps] Steps between two plateau checks.");
-    prm.declare_entry("Consecutive checks",
-                      "3",
-                      Integer(1),
-                      "[count] The plateau holds when this many checks in a row pass.");
+    relaxation.declare_parameters(prm);
     prm.declare_entry("Energy tolerance",
                       "1e-3",
                       Double(0.0),
@@ -251,29 +257,13 @@ namespace cellmech
     prm.declare_entry(
         "Contact samples", "5", Integer(1), "[count] ...for this many samples in a row.");
     prm.leave_subsection();
-
-    Engine::Parameters::declare_parameters(prm);
-    prm.enter_subsection("Integrator");
-    prm.set("Time step", "5e-4");
-    prm.leave_subsection();
-    PairDpd::Parameters::declare_parameters(prm);
-    // Table 2; probe and substrate are frozen and do not interact with each other.
-    prm.enter_subsection("Pair DPD");
-    prm.set("Interactions",
-            "membrane-membrane: 100/45/0.5; membrane-actin: 100/45/0.5; membrane-acp: 100/45/0.5; "
-            "membrane-probe: 100/65/0.25; membrane-substrate: 100/65/0.25; "
-            "actin-actin: 100/65/0.25; actin-acp: 100/65/0.25; actin-probe: 100/65/0.25; "
-            "actin-substrate: 100/65/0.25; acp-acp: 100/65/0.25; acp-probe: 100/65/0.25; "
-            "acp-substrate: 100/65/0.25; probe-probe: none; probe-substrate: none; "
-            "substrate-substrate: none");
-    prm.leave_subsection();
-    particles::Units::declare_parameters(prm);
   }
 
   void
   Indentation::parse_parameters(dealii::ParameterHandler &prm)
   {
-    cell.parse_parameters(prm);
+    scene.tool_species = {"probe", "substrate"};
+    scene.parse_parameters(prm);
     prm.enter_subsection("Probe");
     probe.half_angle = prm.get_double("Half angle") * M_PI / 180;
     probe.height     = prm.get_double("Height");
@@ -292,10 +282,7 @@ namespace cellmech
     substrate.spacing = prm.get_double("Spacing");
     prm.leave_subsection();
     prm.enter_subsection("Relaxation");
-    relax_min        = prm.get_integer("Min steps");
-    relax_max        = prm.get_integer("Max steps");
-    relax_check      = prm.get_integer("Check interval");
-    relax_checks     = prm.get_integer("Consecutive checks");
+    relaxation.parse_parameters(prm, "Relaxation");
     energy_tolerance = prm.get_double("Energy tolerance");
     shape_tolerance  = prm.get_double("Shape tolerance");
     assembly.parse_parameters(prm);
@@ -307,29 +294,23 @@ namespace cellmech
     contact_force   = prm.get_double("Contact force");
     contact_samples = prm.get_integer("Contact samples");
     prm.leave_subsection();
-    engine.parse_parameters(prm);
-    pair.parse_parameters(prm);
-    units.parse_parameters(prm);
-    cell.kBT = pair.kBT;
 
-    if (relax_max < relax_min)
-      throw InputError("Relaxation/Max steps: must be at least Relaxation/Min steps");
     if (!(window_max_um > window_min_um))
       throw InputError("Analysis/Depth max: must exceed Analysis/Depth min");
-    if (units.length_um(max_depth) < window_max_um)
-      throw InputError("Probe/Max depth: " + format_double(units.length_um(max_depth)) +
+    if (scene.units.length_um(max_depth) < window_max_um)
+      throw InputError("Probe/Max depth: " + format_double(scene.units.length_um(max_depth)) +
                        " um is shallower than Analysis/Depth max");
-    if (!(substrate_side >= cell.radius))
+    if (!(substrate_side >= scene.cell.radius))
       throw InputError("Substrate/Side: must be at least Cell/Radius, the cell would roll off");
     {
       probe.validate("Probe/");
       substrate.validate("Substrate/");
-      const PairDpd check(pair, whole_cell_species({"probe", "substrate"}));
+      const PairDpd check(scene.pair, scene.species());
     }
     lay_out();
     // Bad geometry: the probe must start outside the cell (with a cutoff of clearance).
     const auto   points    = cone_probe_points(probe);
-    const double clearance = min_distance(points, cell.centre) - cell.radius;
+    const double clearance = min_distance(points, scene.cell.centre) - scene.cell.radius;
     if (!(clearance > 0.25))
       throw InputError("Probe/Gap: the probe starts inside or touching the cell (closest probe "
                        "particle " +
@@ -342,355 +323,342 @@ namespace cellmech
   {
     // z: substrate slab, then the cell resting on it one cutoff (0.25) above, then the probe.
     const double margin = 2.0;
-    const double half   = 0.5 * std::max(substrate_side, 2 * cell.radius) + margin;
+    const double half   = 0.5 * std::max(substrate_side, 2 * scene.cell.radius) + margin;
     const double bottom = margin + 0.5 * substrate.spacing * substrate.layers;
     substrate.top       = bottom;
     substrate.lower     = Eigen::Vector2d(half - 0.5 * substrate_side, half - 0.5 * substrate_side);
     substrate.upper     = Eigen::Vector2d(half + 0.5 * substrate_side, half + 0.5 * substrate_side);
-    cell.centre         = Eigen::Vector3d(half, half, bottom + 0.25 + cell.radius);
-    probe.tip           = cell.centre + Eigen::Vector3d(0, 0, cell.radius + gap);
+    scene.cell.centre   = Eigen::Vector3d(half, half, bottom + 0.25 + scene.cell.radius);
+    probe.tip           = scene.cell.centre + Eigen::Vector3d(0, 0, scene.cell.radius + gap);
     box_lengths         = {{2 * half, 2 * half, probe.tip.z() + probe.height + margin}};
   }
 
   void
   Indentation::run(RunContext &context)
   {
-    const SpeciesTable species = whole_cell_species({"probe", "substrate"});
-    ParticleSystem     system(species);
-    WholeCell          wc           = build_whole_cell(system, cell);
-    const auto         probe_points = cone_probe_points(probe);
-    const auto         probe_ids    = add_particles(system, species.index("probe"), probe_points);
-    const auto         slab_ids =
-        add_particles(system, species.index("substrate"), substrate_points(substrate));
-    const auto membrane_ids = wc.membrane_ids();
+    Run run(context, scene);
+    run_reporting_instability([&] {
+      set_up(run);
+      relax(run);
+      approach(run);
+      indent(run);
+      analyse(run);
+    });
+    run.finish(std::filesystem::path(CELLMECH_SOURCE_DIR) /
+               "cases/indentation/plot_indentation.py");
+  }
 
-    Engine eng(system, Box(box_lengths, {{false, false, false}}), engine);
-    eng.set_timer(&context.timer);
-    eng.set_failure_state_path(context.results.directory() / "last_good_state.h5");
-    eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
-    install(wc, eng, cell);
-    LangevinThermostat *relaxation_damping =
-        add_relaxation_damping(eng, species, assembly.friction, pair.kBT);
+  void
+  Indentation::set_up(Run &run) const
+  {
+    const auto probe_points = cone_probe_points(probe);
+    run.probe_ids           = run.add_tool("probe", probe_points);
+    const auto slab_ids     = run.add_tool("substrate", substrate_points(substrate));
+    run.membrane_ids        = run.cell().membrane_ids();
+    Engine &eng             = run.start_engine(box_lengths, assembly);
     if (settling_force > 0)
-      {
-        eng.add_force_term(std::make_unique<ExternalField>(whole_cell_mask(species),
-                                                           Region::everywhere(),
-                                                           ExternalField::Shape::uniform,
-                                                           Eigen::Vector3d(0, 0, -settling_force),
-                                                           Eigen::Vector3d::UnitZ(),
-                                                           0.0));
-      }
-    Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+      eng.add_force_term(std::make_unique<ExternalField>(whole_cell_mask(run.species()),
+                                                         Region::everywhere(),
+                                                         ExternalField::Shape::uniform,
+                                                         Eigen::Vector3d(0, 0, -settling_force),
+                                                         Eigen::Vector3d::UnitZ(),
+                                                         0.0));
     for (const auto &p : probe_points)
-      pivot += p / static_cast<double>(probe_points.size());
-    eng.add_rigid_body(RigidBody("probe", probe_ids, system, PrescribedMotion::fixed(), pivot));
+      run.pivot += p / static_cast<double>(probe_points.size());
+    ParticleSystem &system = run.system();
+    eng.add_rigid_body(
+        RigidBody("probe", run.probe_ids, system, PrescribedMotion::fixed(), run.pivot));
     eng.add_rigid_body(RigidBody("substrate",
                                  slab_ids,
                                  system,
                                  PrescribedMotion::fixed(),
                                  Eigen::Vector3d(substrate.lower.x(), substrate.lower.y(), 0)));
-    context.results.set_particle_count(system.size());
-    context.results.set_result("probe_particles", static_cast<double>(probe_ids.size()));
-    context.results.set_result("mean_edge_length_um", units.length_um(wc.mean_edge_length));
+    auto &results = run.context().results;
+    results.set_particle_count(system.size());
+    results.set_result("probe_particles", static_cast<double>(run.probe_ids.size()));
+    results.set_result("mean_edge_length_um", scene.units.length_um(run.cell().mean_edge_length));
+  }
 
-    unsigned long long steps = 0;
+  void
+  Indentation::relax(Run &run) const
+  {
+    // Until the potential energy and the cell's height plateau, with the cell assembled; a broken
+    // membrane bond ends it (and the run).
+    Engine               &eng       = run.engine();
+    const ParticleSystem &system    = run.system();
+    WholeCell            &wc        = run.cell();
+    auto                 &results   = run.context().results;
+    CsvTable              relax_csv = results.open_csv(
+        "relaxation.csv", {"step", "time", "potential_energy", "cell_height", "acp_bonds"});
+    double     last_energy = 0, last_height = 0;
+    const auto start = system.step;
+    wc.rupture->set_stop(true);
+    auto assembly_plugin =
+        std::make_unique<CellAssembly>(wc, scene.cell, assembly.shrink_rate, false);
+    PlateauWatch::Hooks hooks;
+    hooks.observables = true;
+    hooks.start       = [&](PluginContext &ctx) {
+      last_energy = potential_energy(*ctx.observables);
+      last_height = cell_height(system, run.membrane_ids);
+    };
+    hooks.check = [&](PluginContext &ctx) {
+      const double energy = potential_energy(*ctx.observables);
+      const double height = cell_height(system, run.membrane_ids);
+      relax_csv.add_row({static_cast<double>(ctx.step - start),
+                         system.time,
+                         energy,
+                         height,
+                         wc.acp_bonds ? static_cast<double>(wc.acp_bonds->bonds().size()) : 0.0});
+      const bool ok =
+          std::abs(energy - last_energy) <= energy_tolerance * std::max(1.0, std::abs(energy)) &&
+          std::abs(height - last_height) <= shape_tolerance * height;
+      last_energy = energy;
+      last_height = height;
+      return ok;
+    };
+    hooks.ready = [cell_assembly = assembly_plugin.get()] { return cell_assembly->assembled(); };
+    // The plateau is checked before the assembly acts on a step, as the energy it compares is
+    // that of the step's forces.
+    auto *plateau       = eng.attach(std::make_unique<PlateauWatch>(relaxation, hooks));
+    auto *cell_assembly = eng.attach(std::move(assembly_plugin));
+    eng.setup();
+    const auto phase          = run.run_phase("relaxation", relaxation.max_steps);
+    const auto s              = phase.steps;
+    const bool assembled      = cell_assembly->assembled();
+    const auto assembled_step = cell_assembly->assembled_at_step() - start;
+    const bool reached        = plateau->reached();
+    eng.remove_plugin(plateau);
+    eng.remove_plugin(cell_assembly);
+    wc.rupture->set_stop(false);
+    relax_csv.close();
+    if (assembled)
+      results.set_result("assembled_at_step", static_cast<double>(assembled_step));
+    results.set_result("relaxation_steps", static_cast<double>(s));
+    results.set_result("relaxation_plateau", reached ? 1.0 : 0.0);
+    results.set_result("membrane_links", static_cast<double>(wc.links.size()));
+    results.set_result("relaxed_cell_height_um", scene.units.length_um(last_height));
+    {
+      std::ostringstream line;
+      line << "relaxation: " << s << " steps, "
+           << (reached ? "plateau reached" : "NO plateau within Relaxation/Max steps")
+           << " (energy and height changes below " << energy_tolerance << " and " << shape_tolerance
+           << " for " << relaxation.consecutive_checks << " checks of " << relaxation.check_interval
+           << " steps); " << wc.links.size() << " membrane links";
+      if (assembly.shrink_rate > 0)
+        line << ", made when the network had contracted (step " << assembled_step << ")";
+      results.add_headline(line.str());
+    }
+    if (wc.rupture->count() > 0)
+      {
+        run.save_state("rupture_state.h5");
+        throw RunFailure("a membrane bond broke during the relaxation: " +
+                         wc.rupture->describe_first() + " (state saved: rupture_state.h5)");
+      }
+    if (!assembled)
+      throw RunFailure("Relaxation/Max steps: the as-built ACP bonds had not shrunk to their "
+                       "rest length after " +
+                       std::to_string(s) +
+                       " steps, so the membrane was never linked to the network (raise it or "
+                       "Relaxation/Rest length shrink rate)");
+    run.end_relaxation();
+    // The relaxed cell, the reference a user compares the indented state with.
+    run.save_state("relaxed_state.h5");
+  }
+
+  void
+  Indentation::approach(Run &run) const
+  {
+    // The probe moves (fast, the cell out of its reach) to Gap above the relaxed cell's top under
+    // the tip, so the indentation starts where the scene says.
+    Engine      &eng = run.engine();
+    const double top = highest_point_near_axis(
+        run.system(), run.membrane_ids, probe.tip, std::max(0.5, run.cell().mean_edge_length));
+    const double approach       = probe.tip.z() - (top + gap);
+    const double approach_speed = std::max(speed, 1.0);
+    const auto   approach_steps = static_cast<unsigned long long>(
+        std::ceil(std::abs(approach) / approach_speed / eng.time_step()));
+    if (approach_steps > 0)
+      {
+        eng.set_body_motion(
+            "probe",
+            PrescribedMotion::constant_velocity(Eigen::Vector3d(
+                0, 0, -approach / (static_cast<double>(approach_steps) * eng.time_step()))),
+            run.pivot);
+        run.run_phase("approach", approach_steps);
+        run.pivot.z() -= approach;
+      }
+    run.context().results.set_result("probe_approach_um", scene.units.length_um(approach));
+  }
+
+  void
+  Indentation::indent(Run &run) const
+  {
+    // The probe moves down at constant speed; its force is averaged over each sample interval.
+    Engine               &eng    = run.engine();
+    const ParticleSystem &system = run.system();
+    const WholeCell      &wc     = run.cell();
+    eng.set_body_motion(
+        "probe", PrescribedMotion::constant_velocity(Eigen::Vector3d(0, 0, -speed)), run.pivot);
+    const double t0 = system.time;
+    const auto   total_steps =
+        static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
+    CsvTable curve_csv = run.context().results.open_csv(
+        "force_travel.csv",
+        {"time", "travel", "force", "travel_um", "force_nN", "substrate_force_nN", "tip_winding"});
+    // Whether the probe went through the membrane instead of indenting it: the generalised
+    // winding number of the membrane at a point 0.5 above the probe's lowest particle (inside
+    // the probe, beyond the cutoff and the sag of a triangle over the tip).
+    std::uint32_t apex = run.probe_ids.front();
+    for (const auto id : run.probe_ids)
+      if (system.z[system.index(id)] < system.z[system.index(apex)])
+        apex = id;
+    auto sample = [&](PluginContext &ctx, const std::vector<Eigen::Vector3d> &mean) {
+      // Travel at the middle of the averaging window.
+      const double d = speed * (system.time - t0 - 0.5 * (sample_interval - 1) * ctx.time_step);
+      run.travel.push_back(d);
+      run.force.push_back(mean[0].z());
+      const auto   a = ctx.system.index(apex);
+      const double w =
+          membrane_winding_numbers(
+              wc.mesh,
+              ctx.system,
+              ctx.box,
+              {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
+              .front();
+      if (w > 0.5 && std::isnan(run.puncture_travel))
+        run.puncture_travel = d;
+      curve_csv.add_row({system.time,
+                         d,
+                         mean[0].z(),
+                         scene.units.length_um(d),
+                         scene.units.force_nN(mean[0].z()),
+                         scene.units.force_nN(mean[1].z()),
+                         w});
+    };
+    auto *sampler = eng.attach(std::make_unique<RigidBodyForceSampler>(
+        std::vector<std::string>{"probe", "substrate"}, sample_interval, sample));
+    run.run_phase("indentation", total_steps);
+    eng.remove_plugin(sampler);
+    curve_csv.close();
+    // The cell at the deepest indentation: where the membrane and the network carry the load.
+    run.save_state("indented_state.h5");
+  }
+
+  void
+  Indentation::analyse(Run &run) const
+  {
+    const auto  &units           = scene.units;
+    auto        &results         = run.context().results;
+    const auto  &travel          = run.travel;
+    const auto  &force           = run.force;
+    const double puncture_travel = run.puncture_travel;
+    // Contact: the samples before the nominal contact (the gap) give the noise baseline.
+    std::size_t baseline = 0;
+    while (baseline < travel.size() && travel[baseline] < 0.5 * gap)
+      ++baseline;
+    double threshold = contact_force;
+    if (baseline >= 2)
+      threshold = std::max(threshold, analysis::baseline_noise_threshold(force, baseline));
+    const auto contact = analysis::detect_contact(travel, force, threshold, contact_samples);
+    if (!contact)
+      throw RunFailure("the probe never touched the cell (force below " + format_double(threshold) +
+                       " over the whole travel)");
+    const auto          curve = analysis::indentation_curve(travel, force, *contact);
+    std::vector<double> depth_um, force_nN;
+    for (std::size_t k = 0; k < curve.depth.size(); ++k)
+      {
+        depth_um.push_back(units.length_um(curve.depth[k]));
+        force_nN.push_back(units.force_nN(curve.force[k]));
+      }
+    analysis::SneddonFit fit;
     try
       {
-        eng.setup();
-        // Relaxation until the potential energy and the cell's height plateau.
-        CsvTable relax_csv = context.results.open_csv(
-            "relaxation.csv", {"step", "time", "potential_energy", "cell_height", "acp_bonds"});
-        Observables obs;
-        eng.observe_now(obs);
-        double       last_energy = potential_energy(obs);
-        double       last_height = cell_height(system, membrane_ids);
-        unsigned int passed = 0, s = 0;
-        bool         plateau = false, assembled = false;
-        unsigned int assembled_step = 0;
-        context.progress.begin_phase("relaxation", relax_max);
-        while (s < relax_max)
-          {
-            for (unsigned int k = 0; k < relax_check && s < relax_max; ++k, ++s)
-              {
-                if (!assembled && assembly_step(wc, system, cell, assembly.shrink_rate))
-                  {
-                    assembled      = true;
-                    assembled_step = s;
-                    context.results.set_result("assembled_at_step", static_cast<double>(s));
-                  }
-                eng.step();
-                context.progress.update(s + 1, system.time);
-                if (wc.rupture->count() > 0)
-                  break;
-              }
-            if (wc.rupture->count() > 0)
-              break;
-            eng.observe_now(obs);
-            const double energy = potential_energy(obs);
-            const double height = cell_height(system, membrane_ids);
-            relax_csv.add_row(
-                {static_cast<double>(s),
-                 system.time,
-                 energy,
-                 height,
-                 wc.acp_bonds ? static_cast<double>(wc.acp_bonds->bonds().size()) : 0.0});
-            const bool ok = std::abs(energy - last_energy) <=
-                                energy_tolerance * std::max(1.0, std::abs(energy)) &&
-                            std::abs(height - last_height) <= shape_tolerance * height;
-            passed      = ok ? passed + 1 : 0;
-            last_energy = energy;
-            last_height = height;
-            if (passed >= relax_checks && s >= relax_min && assembled)
-              {
-                plateau = true;
-                break;
-              }
-          }
-        context.progress.end_phase();
-        relax_csv.close();
-        steps += s;
-        context.results.set_result("relaxation_steps", static_cast<double>(s));
-        context.results.set_result("relaxation_plateau", plateau ? 1.0 : 0.0);
-        context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
-        context.results.set_result("relaxed_cell_height_um", units.length_um(last_height));
-        {
-          std::ostringstream line;
-          line << "relaxation: " << s << " steps, "
-               << (plateau ? "plateau reached" : "NO plateau within Relaxation/Max steps")
-               << " (energy and height changes below " << energy_tolerance << " and "
-               << shape_tolerance << " for " << relax_checks << " checks of " << relax_check
-               << " steps); " << wc.links.size() << " membrane links";
-          if (assembly.shrink_rate > 0)
-            line << ", made when the network had contracted (step " << assembled_step << ")";
-          context.results.add_headline(line.str());
-        }
-        if (wc.rupture->count() > 0)
-          {
-            eng.write_checkpoint(context.results.temporary_path("rupture_state.h5"));
-            context.results.commit_file("rupture_state.h5");
-            throw RunFailure("a membrane bond broke during the relaxation: " +
-                             wc.rupture->describe_first() + " (state saved: rupture_state.h5)");
-          }
-        if (!assembled)
-          throw RunFailure("Relaxation/Max steps: the as-built ACP bonds had not shrunk to their "
-                           "rest length after " +
-                           std::to_string(s) +
-                           " steps, so the membrane was never linked to the network (raise it or "
-                           "Relaxation/Rest length shrink rate)");
-
-        if (relaxation_damping)
-          relaxation_damping->set_friction(0);
-        // The relaxed cell, the reference a user compares the indented state with.
-        eng.write_checkpoint(context.results.temporary_path("relaxed_state.h5"));
-        context.results.commit_file("relaxed_state.h5");
-
-        // Approach: the probe moves (fast, the cell out of its reach) to Gap above the relaxed
-        // cell's top under the tip, so the indentation starts where the scene says.
-        const double top = highest_point_near_axis(
-            system, membrane_ids, probe.tip, std::max(0.5, wc.mean_edge_length));
-        const double approach       = probe.tip.z() - (top + gap);
-        const double approach_speed = std::max(speed, 1.0);
-        const auto   approach_steps = static_cast<unsigned long long>(
-            std::ceil(std::abs(approach) / approach_speed / eng.time_step()));
-        if (approach_steps > 0)
-          {
-            eng.set_body_motion(
-                "probe",
-                PrescribedMotion::constant_velocity(Eigen::Vector3d(
-                    0, 0, -approach / (static_cast<double>(approach_steps) * eng.time_step()))),
-                pivot);
-            for (unsigned long long k = 0; k < approach_steps; ++k)
-              eng.step();
-            steps += approach_steps;
-            pivot.z() -= approach;
-          }
-        context.results.set_result("probe_approach_um", units.length_um(approach));
-
-        // Indentation: the probe moves down at constant speed from here.
-        eng.set_body_motion(
-            "probe", PrescribedMotion::constant_velocity(Eigen::Vector3d(0, 0, -speed)), pivot);
-        const double t0 = system.time;
-        const auto   total_steps =
-            static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
-        std::vector<double> travel, force;
-        CsvTable            curve_csv = context.results.open_csv("force_travel.csv",
-                                                      {"time",
-                                                                  "travel",
-                                                                  "force",
-                                                                  "travel_um",
-                                                                  "force_nN",
-                                                                  "substrate_force_nN",
-                                                                  "tip_winding"});
-        // Whether the probe went through the membrane instead of indenting it: the generalised
-        // winding number of the membrane at a point 0.5 above the probe's lowest particle (inside
-        // the probe, beyond the cutoff and the sag of a triangle over the tip).
-        std::uint32_t apex = probe_ids.front();
-        for (const auto id : probe_ids)
-          if (system.z[system.index(id)] < system.z[system.index(apex)])
-            apex = id;
-        double puncture_travel = std::numeric_limits<double>::quiet_NaN();
-        context.progress.begin_phase("indentation", total_steps);
-        double sum = 0, sum_substrate = 0;
-        for (unsigned long long k = 1; k <= total_steps; ++k)
-          {
-            eng.step();
-            sum += eng.rigid_body("probe").force().z();
-            sum_substrate += eng.rigid_body("substrate").force().z();
-            if (k % sample_interval == 0)
-              {
-                const double f  = sum / sample_interval;
-                const double fs = sum_substrate / sample_interval;
-                // Travel at the middle of the averaging window.
-                const double d =
-                    speed * (system.time - t0 - 0.5 * (sample_interval - 1) * eng.time_step());
-                travel.push_back(d);
-                force.push_back(f);
-                const auto   a = system.index(apex);
-                const double w =
-                    membrane_winding_numbers(
-                        wc.mesh,
-                        system,
-                        eng.box(),
-                        {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
-                        .front();
-                if (w > 0.5 && std::isnan(puncture_travel))
-                  puncture_travel = d;
-                curve_csv.add_row({system.time,
-                                   d,
-                                   f,
-                                   units.length_um(d),
-                                   units.force_nN(f),
-                                   units.force_nN(fs),
-                                   w});
-                sum = sum_substrate = 0;
-              }
-            context.progress.update(k, system.time);
-          }
-        context.progress.end_phase();
-        curve_csv.close();
-        steps += total_steps;
-        // The cell at the deepest indentation: where the membrane and the network carry the load.
-        eng.write_checkpoint(context.results.temporary_path("indented_state.h5"));
-        context.results.commit_file("indented_state.h5");
-
-        // Contact: the samples before the nominal contact (the gap) give the noise baseline.
-        std::size_t baseline = 0;
-        while (baseline < travel.size() && travel[baseline] < 0.5 * gap)
-          ++baseline;
-        double threshold = contact_force;
-        if (baseline >= 2)
-          threshold = std::max(threshold, analysis::baseline_noise_threshold(force, baseline));
-        const auto contact = analysis::detect_contact(travel, force, threshold, contact_samples);
-        if (!contact)
-          throw RunFailure("the probe never touched the cell (force below " +
-                           format_double(threshold) + " over the whole travel)");
-        const auto          curve = analysis::indentation_curve(travel, force, *contact);
-        std::vector<double> depth_um, force_nN;
-        for (std::size_t k = 0; k < curve.depth.size(); ++k)
-          {
-            depth_um.push_back(units.length_um(curve.depth[k]));
-            force_nN.push_back(units.force_nN(curve.force[k]));
-          }
-        analysis::SneddonFit fit;
-        try
-          {
-            fit = analysis::fit_sneddon_cone(
-                depth_um, force_nN, probe.half_angle, poisson, window_min_um, window_max_um);
-          }
-        catch (const std::invalid_argument &e)
-          {
-            throw RunFailure(std::string("Sneddon fit: ") + e.what());
-          }
-        CsvTable out = context.results.open_csv(
-            "force_indentation.csv", {"depth_um", "force_nN", "sneddon_fit_nN", "in_window"});
-        for (std::size_t k = 0; k < depth_um.size(); ++k)
-          out.add_row({depth_um[k],
-                       force_nN[k],
-                       analysis::sneddon_cone_force(
-                           depth_um[k], fit.young_modulus, probe.half_angle, poisson),
-                       (depth_um[k] >= window_min_um && depth_um[k] <= window_max_um) ? 1.0 : 0.0});
-        out.close();
-
-        // The slope of the curve over the same window and samples as the Sneddon fit, next to
-        // what the membrane alone carries as a thin elastic shell (Reissner, both poles in
-        // series): the analytic check of the scale. 1 nN/um = 1e-3 N/m.
-        double stiffness_N_per_m        = std::numeric_limits<double>::quiet_NaN();
-        double stiffness_stderr_N_per_m = std::numeric_limits<double>::quiet_NaN();
-        try
-          {
-            const auto line =
-                analysis::fit_linear_stiffness(depth_um, force_nN, window_min_um, window_max_um);
-            stiffness_N_per_m        = 1e-3 * line.stiffness;
-            stiffness_stderr_N_per_m = 1e-3 * line.stiffness_stderr;
-          }
-        catch (const std::invalid_argument &)
-          {
-            // Too few samples for a line (the Sneddon fit needs two): reported as null, the
-            // modulus above stands.
-          }
-        const double shell_stiffness_N_per_m =
-            units.tension_N_per_m(analysis::membrane_shell_stiffness_on_substrate(
-                cell.mu0, cell.kd, cell.kb, cell.radius));
-        context.results.set_result("stiffness_N_per_m", stiffness_N_per_m);
-        context.results.set_result("stiffness_stderr_N_per_m", stiffness_stderr_N_per_m);
-        context.results.set_result("shell_stiffness_reissner_N_per_m", shell_stiffness_N_per_m);
-
-        const double max_force = *std::max_element(force_nN.begin(), force_nN.end());
-        context.results.set_result("young_modulus_kPa", fit.young_modulus);
-        context.results.set_result("young_modulus_stderr_kPa", fit.young_modulus_stderr);
-        context.results.set_result("young_modulus_two_point_kPa", fit.young_modulus_two_point);
-        context.results.set_result("young_modulus", fit.young_modulus / units.pressure_kPa(1.0));
-        context.results.set_result("fit_points", static_cast<double>(fit.points_used));
-        context.results.set_result("max_force_nN", max_force);
-        context.results.set_result("max_depth_um", depth_um.back());
-        context.results.set_result("contact_travel_um", units.length_um(contact->travel));
-        context.results.set_result("force_depth_rank_correlation",
-                                   rank_correlation(depth_um, force_nN));
-        context.results.set_result("probe_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);
-        context.results.set_result("membrane_bonds_broken",
-                                   static_cast<double>(wc.rupture->count()));
-        const double puncture_depth_um = units.length_um(puncture_travel - contact->travel);
-        context.results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
-        context.results.set_result("probe_puncture_depth_um", puncture_depth_um);
-        std::ostringstream line;
-        line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um
-             << " um): " << fit.young_modulus << " +- " << fit.young_modulus_stderr
-             << " kPa least squares, ";
-        if (std::isnan(fit.young_modulus_two_point))
-          line << "no two-point estimate (the force does not grow across the window)";
-        else
-          line << fit.young_modulus_two_point << " kPa two-point";
-        line << " (paper: 17.96 simulated, 17.63 +- 5.10 measured)";
-        context.results.add_headline(line.str());
-        std::ostringstream line2;
-        line2 << "max force " << max_force << " nN at depth " << depth_um.back()
-              << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
-        context.results.add_headline(line2.str());
-        std::ostringstream line_stiffness;
-        line_stiffness << "stiffness over the window " << stiffness_N_per_m << " +- "
-                       << stiffness_stderr_N_per_m
-                       << " N/m; the bare membrane as a thin shell on the substrate (Reissner) "
-                       << shell_stiffness_N_per_m << " N/m";
-        context.results.add_headline(line_stiffness.str());
-        if (!std::isnan(puncture_travel))
-          {
-            std::ostringstream line3;
-            line3 << "the probe went through the membrane at depth " << puncture_depth_um
-                  << " um (tip inside the membrane's surface): beyond it the force is not that of "
-                     "an indentation";
-            if (puncture_depth_um < window_max_um)
-              line3 << ", and the Sneddon window reaches past it";
-            context.results.add_headline(line3.str());
-          }
+        fit = analysis::fit_sneddon_cone(
+            depth_um, force_nN, probe.half_angle, poisson, window_min_um, window_max_um);
       }
-    catch (const InstabilityError &e)
+    catch (const std::invalid_argument &e)
       {
-        throw RunFailure(e.what());
+        throw RunFailure(std::string("Sneddon fit: ") + e.what());
       }
-    context.results.set_steps(steps);
-    draw_plots(std::filesystem::path(CELLMECH_SOURCE_DIR) / "cases/indentation/plot_indentation.py",
-               context.results.directory(),
-               context.quiet);
+    CsvTable out = results.open_csv("force_indentation.csv",
+                                    {"depth_um", "force_nN", "sneddon_fit_nN", "in_window"});
+    for (std::size_t k = 0; k < depth_um.size(); ++k)
+      out.add_row(
+          {depth_um[k],
+           force_nN[k],
+           analysis::sneddon_cone_force(depth_um[k], fit.young_modulus, probe.half_angle, poisson),
+           (depth_um[k] >= window_min_um && depth_um[k] <= window_max_um) ? 1.0 : 0.0});
+    out.close();
+
+    // The slope of the curve over the same window and samples as the Sneddon fit, next to
+    // what the membrane alone carries as a thin elastic shell (Reissner, both poles in
+    // series): the analytic check of the scale. 1 nN/um = 1e-3 N/m.
+    double stiffness_N_per_m        = std::numeric_limits<double>::quiet_NaN();
+    double stiffness_stderr_N_per_m = std::numeric_limits<double>::quiet_NaN();
+    try
+      {
+        const auto line =
+            analysis::fit_linear_stiffness(depth_um, force_nN, window_min_um, window_max_um);
+        stiffness_N_per_m        = 1e-3 * line.stiffness;
+        stiffness_stderr_N_per_m = 1e-3 * line.stiffness_stderr;
+      }
+    catch (const std::invalid_argument &)
+      {
+        // Too few samples for a line (the Sneddon fit needs two): reported as null, the
+        // modulus above stands.
+      }
+    const double shell_stiffness_N_per_m =
+        units.tension_N_per_m(analysis::membrane_shell_stiffness_on_substrate(
+            scene.cell.wlc.mu0, scene.cell.area.kd, scene.cell.bending.kb, scene.cell.radius));
+    results.set_result("stiffness_N_per_m", stiffness_N_per_m);
+    results.set_result("stiffness_stderr_N_per_m", stiffness_stderr_N_per_m);
+    results.set_result("shell_stiffness_reissner_N_per_m", shell_stiffness_N_per_m);
+
+    const double max_force = *std::max_element(force_nN.begin(), force_nN.end());
+    results.set_result("young_modulus_kPa", fit.young_modulus);
+    results.set_result("young_modulus_stderr_kPa", fit.young_modulus_stderr);
+    results.set_result("young_modulus_two_point_kPa", fit.young_modulus_two_point);
+    results.set_result("young_modulus", fit.young_modulus / units.pressure_kPa(1.0));
+    results.set_result("fit_points", static_cast<double>(fit.points_used));
+    results.set_result("max_force_nN", max_force);
+    results.set_result("max_depth_um", depth_um.back());
+    results.set_result("contact_travel_um", units.length_um(contact->travel));
+    results.set_result("force_depth_rank_correlation", rank_correlation(depth_um, force_nN));
+    results.set_result("probe_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);
+    results.set_result("membrane_bonds_broken", static_cast<double>(run.cell().rupture->count()));
+    const double puncture_depth_um = units.length_um(puncture_travel - contact->travel);
+    results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
+    results.set_result("probe_puncture_depth_um", puncture_depth_um);
+    std::ostringstream line;
+    line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um
+         << " um): " << fit.young_modulus << " +- " << fit.young_modulus_stderr
+         << " kPa least squares, ";
+    if (std::isnan(fit.young_modulus_two_point))
+      line << "no two-point estimate (the force does not grow across the window)";
+    else
+      line << fit.young_modulus_two_point << " kPa two-point";
+    line << " (paper: 17.96 simulated, 17.63 +- 5.10 measured)";
+    results.add_headline(line.str());
+    std::ostringstream line2;
+    line2 << "max force " << max_force << " nN at depth " << depth_um.back()
+          << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
+    results.add_headline(line2.str());
+    std::ostringstream line_stiffness;
+    line_stiffness << "stiffness over the window " << stiffness_N_per_m << " +- "
+                   << stiffness_stderr_N_per_m
+                   << " N/m; the bare membrane as a thin shell on the substrate (Reissner) "
+                   << shell_stiffness_N_per_m << " N/m";
+    results.add_headline(line_stiffness.str());
+    if (!std::isnan(puncture_travel))
+      {
+        std::ostringstream line3;
+        line3 << "the probe went through the membrane at depth " << puncture_depth_um
+              << " um (tip inside the membrane's surface): beyond it the force is not that of "
+                 "an indentation";
+        if (puncture_depth_um < window_max_um)
+          line3 << ", and the Sneddon window reaches past it";
+        results.add_headline(line3.str());
+      }
   }
 
   CELLMECH_REGISTER_EXPERIMENT(Indentation,

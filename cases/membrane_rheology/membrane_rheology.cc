@@ -23,6 +23,7 @@
 #include "particles/membrane/membrane_viscous_bonds.h"
 #include "particles/membrane/membrane_volume.h"
 #include "particles/membrane/membrane_wlc_pow.h"
+#include "particles/plugins/step_callback.h"
 
 #include <Eigen/Dense>
 #include <deal.II/base/parameter_handler.h>
@@ -48,37 +49,32 @@ namespace cellmech
   public:
     struct Parameters
     {
-      double       radius            = 8;
-      unsigned int vertices          = 1500;
-      double       mass              = 1;
-      double       box_margin        = 3;
-      double       mu0               = 100;
-      double       x0                = 0.45;
-      double       m                 = 2;
-      bool         stress_free       = true;
-      std::string  bending_model     = "kantor";
-      double       kb                = 65;
-      double       kappa             = 56.29;
-      double       ka                = 7.5e3;
-      double       kd                = 300;
-      double       kv                = 7.5e3;
-      double       eta_m             = 5;
-      double       gamma_ratio       = 1.0 / 3.0;
-      bool         rupture           = true;
-      double       rupture_threshold = 2.0;
-      bool         stop_at_rupture   = false;
-      unsigned int tracked           = 40;
-      unsigned int equilibration     = 2000;
-      unsigned int production        = 20000;
-      unsigned int sample_interval   = 5;
-      unsigned int observe_interval  = 100;
-      double       max_lag_fraction  = 0.3;
-      unsigned int points_per_decade = 12;
-      double       probe_radius      = 0.25;
-      double       slope_half_width  = 0.15;
-      double       fit_decades       = 1.0;
-      bool         remove_drift      = true;
-      unsigned int histogram_bins    = 40;
+      double       radius     = 8;
+      unsigned int vertices   = 1500;
+      double       mass       = 1;
+      double       box_margin = 3;
+      // The membrane terms' own parameters (entries of `Membrane`, declared by each term).
+      MembraneWlcPow::Parameters           wlc{1.0, 100, 0.45, 2};
+      std::string                          bending_model = "kantor";
+      MembraneBendingKantor::Parameters    kantor{65};
+      MembraneBendingJuelicher::Parameters juelicher{56.29};
+      MembraneArea::Parameters             area;
+      MembraneVolume::Parameters           volume;
+      MembraneViscousBonds::Parameters     viscous{1.0, 5, 1.0 / 3.0};
+      bool                                 rupture = true;
+      MembraneRupture::Parameters          rupture_parameters;
+      unsigned int                         tracked           = 40;
+      unsigned int                         equilibration     = 2000;
+      unsigned int                         production        = 20000;
+      unsigned int                         sample_interval   = 5;
+      unsigned int                         observe_interval  = 100;
+      double                               max_lag_fraction  = 0.3;
+      unsigned int                         points_per_decade = 12;
+      double                               probe_radius      = 0.25;
+      double                               slope_half_width  = 0.15;
+      double                               fit_decades       = 1.0;
+      bool                                 remove_drift      = true;
+      unsigned int                         histogram_bins    = 40;
 
       Engine::Parameters  engine;
       PairDpd::Parameters pair;
@@ -130,61 +126,28 @@ namespace cellmech
                       "3",
                       Double(0.5),
                       "[length] Free space between the sphere and the periodic box's faces.");
-    prm.leave_subsection();
-
-    prm.enter_subsection("WLC-POW");
-    prm.declare_entry("Shear modulus",
-                      "100",
-                      Double(0.0),
-                      "[energy/length^2] Linear shear modulus mu0 of the network (eq 6); p and "
-                      "k_p follow from it and a force-free rest length.");
-    prm.declare_entry(
-        "x0", "0.45", Double(0.01, 0.99), "[-] Rest length over maximum length, l0 / l_max.");
-    prm.declare_entry("Exponent", "2", Double(0.1), "[-] Exponent m of the POW repulsion.");
     prm.declare_entry("Stress free",
                       "true",
                       Bool(),
-                      "Each edge's initial length is its rest length (else the mean edge length).");
-    prm.leave_subsection();
-
-    prm.enter_subsection("Bending");
-    prm.declare_entry("Model",
+                      "Each edge's initial length is its WLC-POW rest length (else the mean edge "
+                      "length).");
+    prm.declare_entry("Bending model",
                       "kantor",
                       Selection("kantor|juelicher"),
-                      "Dihedral (Kantor, eq 8) or discrete mean-curvature (Juelicher) bending.");
-    prm.declare_entry("k_b",
-                      "65",
-                      Double(0.0),
-                      "[energy] Kantor dihedral constant (the paper's k_bending, Figure 4).");
-    prm.declare_entry("kappa",
-                      "56.29",
-                      Double(0.0),
-                      "[energy] Juelicher bending rigidity (default sqrt(3)/2 x 65: the Kantor "
-                      "k_b of 65 under k_b = 2 kappa / sqrt 3).");
-    prm.leave_subsection();
-
-    prm.enter_subsection("Area and volume");
-    prm.declare_entry(
-        "k_a", "7500", Double(0.0), "[energy/length^2] Global area constant (Table 1).");
-    prm.declare_entry(
-        "k_d", "300", Double(0.0), "[energy/length^2] Local area constant (Table 1).");
-    prm.declare_entry("k_v", "7500", Double(0.0), "[energy/length^3] Volume constant (Table 1).");
-    prm.leave_subsection();
-
-    prm.enter_subsection("Viscous bonds");
-    prm.declare_entry("Membrane viscosity",
-                      "5",
-                      Double(0.0),
-                      "[energy time/length^2] eta_m = sqrt(3) (gamma_T + gamma_C / 4).");
-    prm.declare_entry("Gamma ratio",
-                      "0.333333333333",
-                      Double(1.0 / 3.0 - 1e-9),
-                      "[-] gamma_C / gamma_T (at least 1/3 for a real random force).");
+                      "Dihedral (Kantor, eq 8: Bending stiffness) or discrete mean-curvature "
+                      "(Juelicher: Bending rigidity) bending.");
+    MembraneWlcPow::Parameters::declare_parameters(prm);
+    MembraneBendingKantor::Parameters::declare_parameters(prm);
+    MembraneBendingJuelicher::Parameters::declare_parameters(prm);
+    MembraneArea::Parameters::declare_parameters(prm);
+    MembraneVolume::Parameters::declare_parameters(prm);
+    MembraneViscousBonds::Parameters::declare_parameters(prm);
+    MembraneRupture::Parameters::declare_parameters(prm);
     prm.leave_subsection();
 
     prm.enter_subsection("Rupture");
-    prm.declare_entry("Enabled", "true", Bool(), "Break bonds longer than Threshold x l0.");
-    prm.declare_entry("Threshold", "2", Double(1.0), "[l0] Rupture length over rest length.");
+    prm.declare_entry(
+        "Enabled", "true", Bool(), "Break bonds longer than Membrane/Rupture threshold x l0.");
     prm.declare_entry("Stop at rupture",
                       "false",
                       Bool(),
@@ -250,31 +213,20 @@ namespace cellmech
     vertices   = prm.get_integer("Vertices");
     mass       = prm.get_double("Mass");
     box_margin = prm.get_double("Box margin");
-    prm.leave_subsection();
-    prm.enter_subsection("WLC-POW");
-    mu0         = prm.get_double("Shear modulus");
-    x0          = prm.get_double("x0");
-    m           = prm.get_double("Exponent");
-    stress_free = prm.get_bool("Stress free");
-    prm.leave_subsection();
-    prm.enter_subsection("Bending");
-    bending_model = prm.get("Model");
-    kb            = prm.get_double("k_b");
-    kappa         = prm.get_double("kappa");
-    prm.leave_subsection();
-    prm.enter_subsection("Area and volume");
-    ka = prm.get_double("k_a");
-    kd = prm.get_double("k_d");
-    kv = prm.get_double("k_v");
-    prm.leave_subsection();
-    prm.enter_subsection("Viscous bonds");
-    eta_m       = prm.get_double("Membrane viscosity");
-    gamma_ratio = std::max(1.0 / 3.0, prm.get_double("Gamma ratio"));
+    wlc.parse_parameters(prm);
+    wlc.stress_free = prm.get_bool("Stress free");
+    bending_model   = prm.get("Bending model");
+    kantor.parse_parameters(prm);
+    juelicher.parse_parameters(prm);
+    area.parse_parameters(prm);
+    volume.parse_parameters(prm);
+    viscous.parse_parameters(prm);
+    viscous.ratio = std::max(1.0 / 3.0, viscous.ratio);
+    rupture_parameters.parse_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Rupture");
-    rupture           = prm.get_bool("Enabled");
-    rupture_threshold = prm.get_double("Threshold");
-    stop_at_rupture   = prm.get_bool("Stop at rupture");
+    rupture                 = prm.get_bool("Enabled");
+    rupture_parameters.stop = prm.get_bool("Stop at rupture");
     prm.leave_subsection();
     prm.enter_subsection("Rheology");
     tracked           = prm.get_integer("Tracked particles");
@@ -317,11 +269,13 @@ namespace cellmech
                            "Rheology/Production steps",
                            "fewer than 20 recorded frames (Production steps / Sample interval = " +
                                std::to_string(frames) + ")");
-    if (p.rupture && p.rupture_threshold >= 1 / p.x0)
+    if (!(p.wlc.x0 > 0 && p.wlc.x0 < 1))
+      throw InputError::at("", 0, "Membrane/x0", "must lie strictly between 0 and 1");
+    if (p.rupture && p.rupture_parameters.threshold >= 1 / p.wlc.x0)
       throw InputError::at("",
                            0,
-                           "Rupture/Threshold",
-                           "must be below l_max / l0 = 1 / x0 = " + std::to_string(1 / p.x0) +
+                           "Membrane/Rupture threshold",
+                           "must be below l_max / l0 = 1 / x0 = " + std::to_string(1 / p.wlc.x0) +
                                " (a bond cannot stretch to l_max)");
     if (!(p.probe_radius > 0))
       throw InputError::at("", 0, "Rheology/Probe radius", "must be positive");
@@ -374,56 +328,32 @@ namespace cellmech
     engine.set_timer(&context.timer);
     engine.set_failure_state_path(context.results.directory() / "last_good_state.h5");
     engine.add_force_term(std::make_unique<PairDpd>(p.pair, system.species_table()));
-    MembraneWlcPow::Parameters wp;
-    wp.kBT         = p.pair.kBT;
-    wp.mu0         = p.mu0;
-    wp.x0          = p.x0;
-    wp.m           = p.m;
-    wp.stress_free = p.stress_free;
-    auto  wlc_term = std::make_unique<MembraneWlcPow>(mesh, system, box, wp);
-    auto &wlc      = *wlc_term;
+    MembraneWlcPow::Parameters wp = p.wlc;
+    wp.kBT                        = p.pair.kBT;
+    auto  wlc_term                = std::make_unique<MembraneWlcPow>(mesh, system, box, wp);
+    auto &wlc                     = *wlc_term;
     engine.add_force_term(std::move(wlc_term));
-    MembraneViscousBonds::Parameters vp;
-    vp.kBT          = p.pair.kBT;
-    vp.eta_m        = p.eta_m;
-    vp.ratio        = p.gamma_ratio;
-    auto  viscous_t = std::make_unique<MembraneViscousBonds>(mesh, system, vp);
-    auto *viscous   = viscous_t.get();
+    MembraneViscousBonds::Parameters vp = p.viscous;
+    vp.kBT                              = p.pair.kBT;
+    auto  viscous_t                     = std::make_unique<MembraneViscousBonds>(mesh, system, vp);
+    auto *viscous                       = viscous_t.get();
     engine.add_force_term(std::move(viscous_t));
     if (p.bending_model == "kantor")
-      {
-        MembraneBendingKantor::Parameters kp;
-        kp.kb = p.kb;
-        engine.add_force_term(std::make_unique<MembraneBendingKantor>(mesh, system, box, kp));
-      }
+      engine.add_force_term(std::make_unique<MembraneBendingKantor>(mesh, system, box, p.kantor));
     else
-      {
-        MembraneBendingJuelicher::Parameters jp;
-        jp.kappa = p.kappa;
-        engine.add_force_term(std::make_unique<MembraneBendingJuelicher>(mesh, system, jp));
-      }
-    MembraneArea::Parameters ap;
-    ap.ka                  = p.ka;
-    ap.kd                  = p.kd;
-    auto         area_term = std::make_unique<MembraneArea>(mesh, system, box, ap);
+      engine.add_force_term(std::make_unique<MembraneBendingJuelicher>(mesh, system, p.juelicher));
+    auto         area_term = std::make_unique<MembraneArea>(mesh, system, box, p.area);
     const double A0        = area_term->target_area();
     engine.add_force_term(std::move(area_term));
-    MembraneVolume::Parameters vo;
-    vo.kv                    = p.kv;
-    auto         volume_term = std::make_unique<MembraneVolume>(mesh, system, box, vo);
+    auto         volume_term = std::make_unique<MembraneVolume>(mesh, system, box, p.volume);
     const double V0          = volume_term->target_volume();
     engine.add_force_term(std::move(volume_term));
     MembraneRupture *rupture = nullptr;
     if (p.rupture)
-      {
-        MembraneRupture::Parameters rp;
-        rp.threshold = p.rupture_threshold;
-        rp.stop      = p.stop_at_rupture;
-        auto hook    = std::make_unique<MembraneRupture>(wlc, viscous, rp);
-        rupture      = hook.get();
-        engine.add_plugin(std::move(hook));
-      }
+      rupture =
+          engine.attach(std::make_unique<MembraneRupture>(wlc, viscous, p.rupture_parameters));
     engine.setup();
+    const auto start_step = system.step;
 
     // Tracked particles: evenly spread over the vertex numbering (the relaxed mesh numbers
     // vertices along a spiral from pole to pole, so this samples the whole sphere).
@@ -464,86 +394,92 @@ namespace cellmech
     analysis::Trajectory         frames;
     std::vector<Eigen::Vector3d> reference_shape;
     double                       sum_dA = 0, sum_dV = 0, sum_T = 0;
-    unsigned int                 n_obs = 0;
-    const unsigned long long     total = p.equilibration + p.production;
+    unsigned int                 n_obs  = 0;
+    const unsigned long long     total  = p.equilibration + p.production;
+    auto                         sample = [&](PluginContext &ctx, const unsigned long long s) {
+      const bool observe = s % p.observe_interval == 0;
+      if (s > p.equilibration && (s - p.equilibration) % p.sample_interval == 0)
+        {
+          Eigen::Vector3d c = Eigen::Vector3d::Zero();
+          Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+          if (p.remove_drift)
+            {
+              c = centre_of_mass();
+              // The vesicle's rigid rotation (thermal, and not damped by any solvent) would add
+              // R^2 theta^2 to the MSD: express positions in the frame that best matches the
+              // membrane's first tracked configuration (Kabsch).
+              std::vector<Eigen::Vector3d> now(mesh.n_vertices());
+              for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
+                now[v] = unwrapped(mesh.particle_id[v]) - c;
+              if (reference_shape.empty())
+                reference_shape = now;
+              Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+              for (std::size_t v = 0; v < now.size(); ++v)
+                H += now[v] * reference_shape[v].transpose();
+              const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
+                  H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+              Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+              D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+              R = svd.matrixV() * D * svd.matrixU().transpose();
+            }
+          std::vector<std::array<double, 3>> frame;
+          for (const auto id : tracked)
+            {
+              const Eigen::Vector3d r = R * (unwrapped(id) - c);
+              frame.push_back({r[0], r[1], r[2]});
+            }
+          frames.push_back(std::move(frame));
+        }
+      if (observe)
+        {
+          const double A = membrane_area(mesh, system, box), V = membrane_volume(mesh, system, box);
+          const double T      = membrane_temperature(mesh, system);
+          auto         energy = [&](const std::string &name) {
+            const auto it = ctx.observables->term_energy.find(name);
+            return it == ctx.observables->term_energy.end() ? 0.0 : it->second;
+          };
+          series.add_row({static_cast<double>(s),
+                          system.time,
+                          p.units.time_seconds(system.time),
+                          A,
+                          V,
+                          reduced_volume(A, V),
+                          A / A0 - 1,
+                          V / V0 - 1,
+                          T,
+                          energy("membrane wlc pow"),
+                          energy("membrane bending kantor") + energy("membrane bending juelicher"),
+                          energy("membrane area"),
+                          energy("membrane volume"),
+                          rupture ? static_cast<double>(rupture->count()) : 0.0});
+          if (s > p.equilibration)
+            {
+              sum_dA += std::abs(A / A0 - 1);
+              sum_dV += std::abs(V / V0 - 1);
+              sum_T += T;
+              ++n_obs;
+            }
+        }
+    };
+    engine.add_plugin(
+        std::make_unique<StepCallback>("membrane sampling", p.observe_interval, sample));
     context.progress.begin_phase("membrane", total);
-    Observables        obs;
-    unsigned long long s = 0;
-    for (s = 1; s <= total; ++s)
-      {
-        const bool observe = s % p.observe_interval == 0;
-        engine.step(observe ? &obs : nullptr);
-        if (s > p.equilibration && (s - p.equilibration) % p.sample_interval == 0)
-          {
-            Eigen::Vector3d c = Eigen::Vector3d::Zero();
-            Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-            if (p.remove_drift)
-              {
-                c = centre_of_mass();
-                // The vesicle's rigid rotation (thermal, and not damped by any solvent) would add
-                // R^2 theta^2 to the MSD: express positions in the frame that best matches the
-                // membrane's first tracked configuration (Kabsch).
-                std::vector<Eigen::Vector3d> now(mesh.n_vertices());
-                for (std::size_t v = 0; v < mesh.n_vertices(); ++v)
-                  now[v] = unwrapped(mesh.particle_id[v]) - c;
-                if (reference_shape.empty())
-                  reference_shape = now;
-                Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-                for (std::size_t v = 0; v < now.size(); ++v)
-                  H += now[v] * reference_shape[v].transpose();
-                const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
-                    H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-                Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-                D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-                R       = svd.matrixV() * D * svd.matrixU().transpose();
-              }
-            std::vector<std::array<double, 3>> frame;
-            for (const auto id : tracked)
-              {
-                const Eigen::Vector3d r = R * (unwrapped(id) - c);
-                frame.push_back({r[0], r[1], r[2]});
-              }
-            frames.push_back(std::move(frame));
-          }
-        if (observe)
-          {
-            const double A      = membrane_area(mesh, system, box),
-                         V      = membrane_volume(mesh, system, box);
-            const double T      = membrane_temperature(mesh, system);
-            auto         energy = [&](const std::string &name) {
-              const auto it = obs.term_energy.find(name);
-              return it == obs.term_energy.end() ? 0.0 : it->second;
-            };
-            series.add_row(
-                {static_cast<double>(s),
-                 system.time,
-                 p.units.time_seconds(system.time),
-                 A,
-                 V,
-                 reduced_volume(A, V),
-                 A / A0 - 1,
-                 V / V0 - 1,
-                 T,
-                 energy("membrane wlc pow"),
-                 energy("membrane bending kantor") + energy("membrane bending juelicher"),
-                 energy("membrane area"),
-                 energy("membrane volume"),
-                 rupture ? static_cast<double>(rupture->count()) : 0.0});
-            if (s > p.equilibration)
-              {
-                sum_dA += std::abs(A / A0 - 1);
-                sum_dV += std::abs(V / V0 - 1);
-                sum_T += T;
-                ++n_obs;
-              }
-          }
-        context.progress.update(s, system.time);
-        if (engine.stop_requested())
-          break;
-      }
+    const auto run = engine.run(total, [&](Engine &e) {
+      context.progress.update(e.system().step - start_step, e.system().time);
+    });
     context.progress.end_phase();
     series.close();
-    const unsigned long long steps_done = std::min<unsigned long long>(s, total);
+    const unsigned long long steps_done = run.steps;
+    if (run.stop_reason)
+      {
+        // The state the run stopped in (a ruptured membrane), next to the reason.
+        context.results.set_stop_reason(*run.stop_reason);
+        context.results.add_headline("stopped after " + std::to_string(run.steps) + " of " +
+                                     std::to_string(total) + " steps (" + *run.stop_reason +
+                                     "); the rheology below covers only the steps before it");
+        engine.write_checkpoint(context.results.temporary_path("stop_state.h5"));
+        context.results.commit_file("stop_state.h5");
+      }
     context.results.set_steps(steps_done);
     context.results.set_particle_count(system.size());
 

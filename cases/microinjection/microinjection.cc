@@ -15,20 +15,15 @@
 #include "cases/analysis/histogram_metrics.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
-#include "cases/common/plotting.h"
-#include "cases/common/progress.h"
+#include "cases/common/plateau_criterion.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/whole_cell_case.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/pipette.h"
-#include "particles/builders/whole_cell.h"
-#include "particles/core/region.h"
-#include "particles/core/units.h"
-#include "particles/engine.h"
-#include "particles/forces/langevin_thermostat.h"
-#include "particles/forces/pair_dpd.h"
 #include "particles/forces/suction_force.h"
-#include "particles/membrane/membrane_observables.h"
+#include "particles/membrane/membrane_penetration.h"
 #include "particles/membrane/membrane_rupture.h"
+#include "particles/plugins/rigid_body_force_sampler.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
@@ -74,29 +69,61 @@ namespace cellmech
     run(RunContext &context) override;
 
   private:
-    WholeCellParameters    cell;
-    bool                   holding_enabled = true;
-    PipetteGeometry        holding, injection;
-    double                 holding_gap = 0.3, injection_gap = 0.5;
-    double                 pressure_kPa = 1.0, suction_reach = 1.0;
-    double                 speed = 0.1, max_travel = 8;
-    CellAssemblyParameters assembly;
-    unsigned int           relax_steps = 1000, asp_min = 1000, asp_max = 10000, asp_check = 500,
-                 asp_checks      = 3;
-    double       asp_tolerance   = 0.05;
-    unsigned int sample_interval = 100, penetration_interval = 10;
-    bool         stop_at_penetration = true;
-    double       penetration_depth   = 0.5;
+    /// What one run carries from phase to phase.
+    struct Run : WholeCellRun
+    {
+      using WholeCellRun::WholeCellRun;
+      std::vector<std::uint32_t>   injection_ids, membrane_ids, strain_ids;
+      double                       aspirated_length = 0;
+      std::vector<Eigen::Vector3d> reference; ///< strain reference: the aspirated state
+      MembranePenetration::Finding penetration;
+      bool                         ruptured = false;
+      double                       t0       = 0; ///< start of the injection
+    };
+
+    // The phases of a run, in order.
+    void
+    set_up(Run &run) const;
+    void
+    assemble(Run &run) const;
+    void
+    relax(Run &run) const;
+    void
+    aspirate(Run &run) const;
+    void
+    inject(Run &run) const;
+    void
+    analyse(Run &run) const;
+
+    /// The deepest membrane particle in the holding pipette's bore, along its axis.
+    double
+    aspirated_length(const Run &run) const;
+
+    WholeCellScene                    scene;
+    bool                              holding_enabled = true;
+    PipetteGeometry                   holding, injection;
+    double                            holding_gap = 0.3, injection_gap = 0.5;
+    double                            pressure_kPa = 1.0, suction_reach = 1.0;
+    double                            speed = 0.1, max_travel = 8;
+    particles::CellAssemblyParameters assembly;
+    unsigned int                      relax_steps = 1000;
+    PlateauCriterion                  aspiration{1000, 10000, 500, 3};
+    double                            asp_tolerance   = 0.05;
+    unsigned int                      sample_interval = 100, penetration_interval = 10;
+    bool                              stop_at_penetration = true;
+    double                            penetration_depth   = 0.5;
     // Strain analysis.
     double                strain_radius = 1.5, section_half = 1.0, high_strain = 0.1;
     unsigned int          samples = 0, bins = 40;
     double                hist_lower = -0.5, hist_upper = 0.5;
     std::string           reference_histogram;
-    Engine::Parameters    engine;
-    PairDpd::Parameters   pair;
-    particles::Units      units;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
+
+  const PlateauCriterion::Names aspiration_entries{"Aspiration min steps",
+                                                   "Aspiration max steps",
+                                                   "Check interval",
+                                                   "Consecutive checks"};
 
   void
   Microinjection::declare_parameters(dealii::ParameterHandler &prm) const
@@ -104,7 +131,10 @@ namespace cellmech
     using dealii::Patterns::Bool;
     using dealii::Patterns::Double;
     using dealii::Patterns::Integer;
-    WholeCellParameters::declare_parameters(prm);
+    WholeCellScene::declare_parameters(
+        prm,
+        {{"holding", "30/65/0.5", "100/65/0.5", "100/65/0.5"},
+         {"injection", "100/65/0.25", "100/65/0.25", "100/65/0.25"}});
     auto pipette = [&](const char *name,
                        const char *radius,
                        const char *wall,
@@ -185,13 +215,7 @@ namespace cellmech
                       "[steps] Free relaxation before suction, after the cell's assembly (the "
                       "network's contraction and the membrane links).");
     CellAssemblyParameters::declare_parameters(prm);
-    prm.declare_entry("Aspiration min steps", "1000", Integer(0), "[steps]");
-    prm.declare_entry("Aspiration max steps",
-                      "10000",
-                      Integer(0),
-                      "[steps] Stop waiting for the aspirated length to settle (reported).");
-    prm.declare_entry("Check interval", "500", Integer(1), "[steps] Between plateau checks.");
-    prm.declare_entry("Consecutive checks", "3", Integer(1), "[count] Checks in a row that pass.");
+    aspiration.declare_parameters(prm, aspiration_entries);
     prm.declare_entry("Length tolerance",
                       "0.05",
                       Double(0.0),
@@ -224,30 +248,15 @@ namespace cellmech
         "CSV 'lower,upper,count' (docs/analysis.md) of a measured or simulated strain "
         "histogram to compare with; empty: none.");
     prm.leave_subsection();
-
-    Engine::Parameters::declare_parameters(prm);
-    prm.enter_subsection("Integrator");
-    prm.set("Time step", "5e-4");
-    prm.leave_subsection();
-    PairDpd::Parameters::declare_parameters(prm);
-    prm.enter_subsection("Pair DPD");
-    prm.set("Interactions",
-            "membrane-membrane: 100/45/0.5; membrane-actin: 100/45/0.5; membrane-acp: 100/45/0.5; "
-            "membrane-holding: 30/65/0.5; membrane-injection: 100/65/0.25; "
-            "actin-actin: 100/65/0.25; actin-acp: 100/65/0.25; actin-holding: 100/65/0.5; "
-            "actin-injection: 100/65/0.25; acp-acp: 100/65/0.25; acp-holding: 100/65/0.5; "
-            "acp-injection: 100/65/0.25; holding-holding: none; holding-injection: none; "
-            "injection-injection: none");
-    prm.leave_subsection();
-    particles::Units::declare_parameters(prm);
   }
 
   void
   Microinjection::parse_parameters(dealii::ParameterHandler &prm)
   {
-    cell.parse_parameters(prm);
-    cell.stop_at_rupture = true;
-    auto pipette         = [&](const char *name, PipetteGeometry &g, double &gap) {
+    scene.tool_species = {"holding", "injection"};
+    scene.parse_parameters(prm);
+    scene.cell.rupture.stop = true;
+    auto pipette            = [&](const char *name, PipetteGeometry &g, double &gap) {
       prm.enter_subsection(name);
       g.inner_radius   = prm.get_double("Inner radius");
       g.wall_thickness = prm.get_double("Wall thickness");
@@ -276,10 +285,7 @@ namespace cellmech
     prm.enter_subsection("Relaxation");
     relax_steps = prm.get_integer("Steps");
     assembly.parse_parameters(prm);
-    asp_min       = prm.get_integer("Aspiration min steps");
-    asp_max       = prm.get_integer("Aspiration max steps");
-    asp_check     = prm.get_integer("Check interval");
-    asp_checks    = prm.get_integer("Consecutive checks");
+    aspiration.parse_parameters(prm, "Relaxation", aspiration_entries);
     asp_tolerance = prm.get_double("Length tolerance");
     prm.leave_subsection();
     prm.enter_subsection("Strain");
@@ -292,45 +298,42 @@ namespace cellmech
     high_strain         = prm.get_double("High strain threshold");
     reference_histogram = prm.get("Reference histogram");
     prm.leave_subsection();
-    engine.parse_parameters(prm);
-    pair.parse_parameters(prm);
-    units.parse_parameters(prm);
-    cell.kBT = pair.kBT;
 
     if (pressure_kPa > 0 && !holding_enabled)
       throw InputError("Suction/Pressure: suction needs the holding pipette (Holding "
                        "pipette/Enabled is false); set the pressure to 0");
     if (!(hist_upper > hist_lower))
       throw InputError("Strain/Histogram upper: must exceed Strain/Histogram lower");
-    if (asp_max < asp_min)
-      throw InputError("Relaxation/Aspiration max steps: below Relaxation/Aspiration min steps");
     if (!reference_histogram.empty() && !std::filesystem::is_regular_file(reference_histogram))
       throw InputError("Strain/Reference histogram: no such file '" + reference_histogram + "'");
     {
       holding.validate("Holding pipette/");
       injection.validate("Injection pipette/");
-      const PairDpd check(pair, whole_cell_species({"holding", "injection"}));
+      const PairDpd check(scene.pair, scene.species());
     }
-    if (holding_enabled && !(holding.inner_radius < cell.radius))
+    if (holding_enabled && !(holding.inner_radius < scene.cell.radius))
       throw InputError("Holding pipette/Inner radius: must be smaller than Cell/Radius");
 
     // Layout on the y axis: holding pipette below (-y), injection pipette above (+y).
     const double margin = 2.0;
-    const double half_x = cell.radius + std::max(holding.outer_radius(), 1.0) + margin;
-    const double y0     = margin + holding.length + holding_gap + cell.radius;
-    cell.centre         = Eigen::Vector3d(half_x, y0, half_x);
+    const double half_x = scene.cell.radius + std::max(holding.outer_radius(), 1.0) + margin;
+    const double y0     = margin + holding.length + holding_gap + scene.cell.radius;
+    scene.cell.centre   = Eigen::Vector3d(half_x, y0, half_x);
     holding.axis        = -Eigen::Vector3d::UnitY();
-    holding.mouth       = cell.centre - (cell.radius + holding_gap) * Eigen::Vector3d::UnitY();
-    injection.axis      = Eigen::Vector3d::UnitY();
-    injection.mouth     = cell.centre + (cell.radius + injection_gap) * Eigen::Vector3d::UnitY();
-    box_lengths         = {
-                {2 * half_x, y0 + cell.radius + injection_gap + injection.length + margin, 2 * half_x}};
+    holding.mouth =
+        scene.cell.centre - (scene.cell.radius + holding_gap) * Eigen::Vector3d::UnitY();
+    injection.axis = Eigen::Vector3d::UnitY();
+    injection.mouth =
+        scene.cell.centre + (scene.cell.radius + injection_gap) * Eigen::Vector3d::UnitY();
+    box_lengths = {{2 * half_x,
+                    y0 + scene.cell.radius + injection_gap + injection.length + margin,
+                    2 * half_x}};
     // Bad geometry: a pipette overlapping the cell at the start.
     const double cutoff = 0.5;
     if (holding_enabled &&
-        !(min_distance(pipette_points(holding), cell.centre) > cell.radius + 0.25))
+        !(min_distance(pipette_points(holding), scene.cell.centre) > scene.cell.radius + 0.25))
       throw InputError("Holding pipette/Gap: the holding pipette overlaps the cell at the start");
-    if (!(min_distance(pipette_points(injection), cell.centre) > cell.radius + 0.25))
+    if (!(min_distance(pipette_points(injection), scene.cell.centre) > scene.cell.radius + 0.25))
       throw InputError(
           "Injection pipette/Gap: the injection pipette overlaps the cell at the start");
     (void)cutoff;
@@ -339,350 +342,350 @@ namespace cellmech
   void
   Microinjection::run(RunContext &context)
   {
-    const SpeciesTable         species = whole_cell_species({"holding", "injection"});
-    ParticleSystem             system(species);
-    WholeCell                  wc = build_whole_cell(system, cell);
+    Run run(context, scene);
+    run_reporting_instability([&] {
+      set_up(run);
+      assemble(run);
+      relax(run);
+      aspirate(run);
+      inject(run);
+      analyse(run);
+    });
+    run.finish(std::filesystem::path(CELLMECH_SOURCE_DIR) /
+               "cases/microinjection/plot_microinjection.py");
+  }
+
+  double
+  Microinjection::aspirated_length(const Run &run) const
+  {
+    const ParticleSystem &system = run.system();
+    double                best   = 0;
+    for (const auto id : run.membrane_ids)
+      {
+        const auto            i = system.index(id);
+        const Eigen::Vector3d d =
+            Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) - holding.mouth;
+        const double a = d.dot(holding.axis);
+        if (a > 0 && (d - a * holding.axis).norm() < holding.inner_radius)
+          best = std::max(best, a);
+      }
+    return best;
+  }
+
+  void
+  Microinjection::set_up(Run &run) const
+  {
     std::vector<std::uint32_t> holding_ids;
     if (holding_enabled)
-      holding_ids = add_particles(system, species.index("holding"), pipette_points(holding));
-    const auto injection_ids =
-        add_particles(system, species.index("injection"), pipette_points(injection));
-    const auto membrane_ids = wc.membrane_ids();
-    auto       strain_ids   = wc.cytoskeleton_ids();
-    if (strain_ids.empty())
-      strain_ids = membrane_ids;
-
-    Engine eng(system, Box(box_lengths, {{false, false, false}}), engine);
-    eng.set_timer(&context.timer);
-    eng.set_failure_state_path(context.results.directory() / "last_good_state.h5");
-    eng.add_force_term(std::make_unique<PairDpd>(pair, system.species_table()));
-    install(wc, eng, cell);
-    LangevinThermostat *relaxation_damping =
-        add_relaxation_damping(eng, species, assembly.friction, pair.kBT);
-    // Suction: dP pi R_p^2 along the pipette axis, shared by the membrane particles in the bore or
-    // within Reach of the mouth; switched on after the free relaxation.
-    const double f_suction = units.from_pressure_Pa(pressure_kPa * 1e3) * M_PI *
-                             holding.inner_radius * holding.inner_radius;
-    context.results.set_result("suction_force_total", f_suction);
-    context.results.set_result("suction_force_total_nN", units.force_nN(f_suction));
-    SuctionForce *suction_term = nullptr;
+      holding_ids = run.add_tool("holding", pipette_points(holding));
+    run.injection_ids = run.add_tool("injection", pipette_points(injection));
+    run.membrane_ids  = run.cell().membrane_ids();
+    run.strain_ids    = run.cell().cytoskeleton_ids();
+    if (run.strain_ids.empty())
+      run.strain_ids = run.membrane_ids;
+    Engine         &eng    = run.start_engine(box_lengths, assembly);
+    ParticleSystem &system = run.system();
     if (holding_enabled)
       eng.add_rigid_body(RigidBody(
           "holding pipette", holding_ids, system, PrescribedMotion::fixed(), holding.mouth));
-    eng.add_rigid_body(RigidBody(
-        "injection pipette", injection_ids, system, PrescribedMotion::fixed(), injection.mouth));
-    const bool suction = holding_enabled && f_suction > 0;
-    context.results.set_particle_count(system.size());
+    eng.add_rigid_body(RigidBody("injection pipette",
+                                 run.injection_ids,
+                                 system,
+                                 PrescribedMotion::fixed(),
+                                 injection.mouth));
+    run.context().results.set_particle_count(system.size());
+  }
 
-    auto aspirated_length = [&]() {
-      double best = 0;
-      for (const auto id : membrane_ids)
+  void
+  Microinjection::assemble(Run &run) const
+  {
+    // The network contracts, then the links form.
+    Engine    &eng = run.engine();
+    WholeCell &wc  = run.cell();
+    auto      *cell_assembly =
+        eng.attach(std::make_unique<CellAssembly>(wc, scene.cell, assembly.shrink_rate, true));
+    eng.setup();
+    const unsigned long long max_assembly = 200000;
+    const auto               phase        = run.run_phase("assembly", max_assembly);
+    eng.remove_plugin(cell_assembly);
+    if (wc.rupture->count() > 0)
+      throw RunFailure("a membrane bond broke while the network contracted: " +
+                       wc.rupture->describe_first());
+    if (!wc.linked)
+      throw RunFailure("Relaxation/Rest length shrink rate: the network had not contracted "
+                       "after " +
+                       std::to_string(max_assembly) + " steps");
+    run.context().results.set_result("assembly_steps", static_cast<double>(phase.steps));
+    run.context().results.set_result("membrane_links", static_cast<double>(wc.links.size()));
+  }
+
+  void
+  Microinjection::relax(Run &run) const
+  {
+    run.run_phase("relaxation", relax_steps);
+    if (run.cell().rupture->count() > 0)
+      throw RunFailure("a membrane bond broke during the free relaxation: " +
+                       run.cell().rupture->describe_first());
+    run.end_relaxation();
+  }
+
+  void
+  Microinjection::aspirate(Run &run) const
+  {
+    // Suction: dP pi R_p^2 along the pipette axis, shared by the membrane particles in the bore or
+    // within Reach of the mouth; it joins the engine now, after the free relaxation.
+    Engine      &eng       = run.engine();
+    auto        &results   = run.context().results;
+    const double f_suction = scene.units.from_pressure_Pa(pressure_kPa * 1e3) * M_PI *
+                             holding.inner_radius * holding.inner_radius;
+    results.set_result("suction_force_total", f_suction);
+    results.set_result("suction_force_total_nN", scene.units.force_nN(f_suction));
+    const bool    suction      = holding_enabled && f_suction > 0;
+    SuctionForce *suction_term = nullptr;
+    if (suction)
+      {
+        std::vector<bool> mask(run.species().size(), false);
+        mask[run.species().index("membrane")] = true;
+        auto term                             = std::make_unique<SuctionForce>(mask,
+                                                   holding.mouth,
+                                                   holding.axis,
+                                                   holding.inner_radius,
+                                                   holding.length,
+                                                   suction_reach,
+                                                   f_suction);
+        suction_term                          = term.get();
+        eng.add_force_term(std::move(term));
+      }
+    CsvTable asp_csv = results.open_csv(
+        "aspiration.csv", {"step", "time", "aspirated_length_um", "particles_pulled"});
+    // The aspirated length fluctuates by about +-0.1 from step to step (the deepest particle of a
+    // thermal membrane): a check compares its means over 10 samples an interval.
+    double       last    = aspirated_length(run);
+    double       sum_L   = 0;
+    unsigned int n_L     = 0;
+    const auto   start   = run.system().step;
+    bool         plateau = !suction;
+    if (suction)
+      {
+        PlateauWatch::Hooks hooks;
+        hooks.sample_every = std::max(1u, aspiration.check_interval / 10);
+        hooks.sample       = [&](PluginContext &) {
+          sum_L += aspirated_length(run);
+          ++n_L;
+        };
+        hooks.check = [&](PluginContext &ctx) {
+          const double L = n_L > 0 ? sum_L / n_L : aspirated_length(run);
+          sum_L          = 0;
+          n_L            = 0;
+          asp_csv.add_row(
+              {static_cast<double>(ctx.step - start),
+               ctx.time,
+               scene.units.length_um(L),
+               suction_term ? static_cast<double>(suction_term->particles_pulled()) : 0.0});
+          const bool ok = std::abs(L - last) < asp_tolerance;
+          last          = L;
+          return ok;
+        };
+        auto      *watch = eng.attach(std::make_unique<PlateauWatch>(aspiration, hooks));
+        const auto phase = run.run_phase("aspiration", aspiration.max_steps);
+        plateau          = watch->reached();
+        results.set_result("aspiration_steps", static_cast<double>(phase.steps));
+        eng.remove_plugin(watch);
+      }
+    else
+      results.set_result("aspiration_steps", 0.0);
+    asp_csv.close();
+    results.set_result("aspiration_plateau", plateau ? 1.0 : 0.0);
+    results.set_result("aspirated_length_um", scene.units.length_um(last));
+    run.aspirated_length = last;
+    run.save_state("aspirated_state.h5");
+    if (run.cell().rupture->count() > 0)
+      throw RunFailure("a membrane bond broke during the aspiration (lower Suction/Pressure): " +
+                       run.cell().rupture->describe_first());
+    run.reference = positions(run.system(), run.strain_ids);
+  }
+
+  void
+  Microinjection::inject(Run &run) const
+  {
+    // The injection pipette moves towards the cell centre (-y) until a membrane bond breaks or
+    // its mouth is inside the membrane.
+    Engine               &eng     = run.engine();
+    const ParticleSystem &system  = run.system();
+    WholeCell            &wc      = run.cell();
+    auto                 &results = run.context().results;
+    eng.set_body_motion("injection pipette",
+                        PrescribedMotion::constant_velocity(-speed * Eigen::Vector3d::UnitY()),
+                        injection.mouth);
+    // The mouth's particles (its first layer): one of them inside the membrane is a puncture.
+    std::vector<std::uint32_t> mouth_ids;
+    for (const auto id : run.injection_ids)
+      {
+        const auto            i = system.index(id);
+        const Eigen::Vector3d d =
+            Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) - injection.mouth;
+        if (d.dot(injection.axis) < 0.5 * injection.spacing)
+          mouth_ids.push_back(id);
+      }
+    auto behind_mouth = [this, mouth_ids](const ParticleSystem &s) {
+      std::vector<Eigen::Vector3d> points;
+      for (const auto id : mouth_ids)
         {
-          const auto            i = system.index(id);
-          const Eigen::Vector3d d =
-              Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) - holding.mouth;
-          const double a = d.dot(holding.axis);
-          if (a > 0 && (d - a * holding.axis).norm() < holding.inner_radius)
-            best = std::max(best, a);
+          const auto i = s.index(id);
+          points.push_back(Eigen::Vector3d(s.x[i], s.y[i], s.z[i]) +
+                           penetration_depth * injection.axis);
         }
-      return best;
+      return points;
     };
-
-    unsigned long long steps = 0;
-    try
+    auto penetration =
+        std::make_unique<MembranePenetration>(wc.mesh, behind_mouth, penetration_interval, true);
+    if (penetration->check(system, eng.box()).inside)
+      throw RunFailure("Injection pipette/Gap: the injection pipette's mouth is inside the "
+                       "membrane before the injection (the aspirated cell reached it)");
+    MembranePenetration *watch = nullptr;
+    if (stop_at_penetration)
+      watch = eng.attach(std::move(penetration));
+    run.t0 = system.time;
+    const auto max_steps =
+        static_cast<unsigned long long>(std::ceil(max_travel / speed / eng.time_step()));
+    CsvTable inj_csv = results.open_csv(
+        "injection.csv", {"time_s", "travel_um", "depth_um", "force_nN", "max_bond_stretch"});
+    double max_force = 0, max_stretch = 0;
+    // The cell pushes back along +y, against the motion: that is the injection force.
+    auto sample = [&](PluginContext &ctx, const std::vector<Eigen::Vector3d> &mean) {
+      const double travel  = speed * (system.time - run.t0);
+      const double stretch = wc.rupture->max_stretch(system, ctx.box, system.time);
+      max_force            = std::max(max_force, mean[0].y());
+      max_stretch          = std::max(max_stretch, stretch);
+      inj_csv.add_row({scene.units.time_seconds(system.time - run.t0),
+                       scene.units.length_um(travel),
+                       scene.units.length_um(travel - injection_gap),
+                       scene.units.force_nN(mean[0].y()),
+                       stretch});
+    };
+    auto      *sampler = eng.attach(std::make_unique<RigidBodyForceSampler>(
+        std::vector<std::string>{"injection pipette"}, sample_interval, sample));
+    const auto phase   = run.run_phase("injection", max_steps);
+    inj_csv.close();
+    eng.remove_plugin(sampler);
+    if (watch)
       {
-        eng.setup();
-        // Assembly (the network contracts, then the links form), then the free relaxation.
-        const unsigned long long max_assembly   = 200000;
-        unsigned long long       assembly_steps = 0;
-        context.progress.begin_phase("assembly", 0);
-        while (!assembly_step(wc, system, cell, assembly.shrink_rate))
-          {
-            eng.step();
-            context.progress.update(++assembly_steps, system.time);
-            if (assembly_steps >= max_assembly || wc.rupture->count() > 0)
-              break;
-          }
-        context.progress.end_phase();
-        steps += assembly_steps;
-        if (wc.rupture->count() > 0)
-          throw RunFailure("a membrane bond broke while the network contracted: " +
-                           wc.rupture->describe_first());
-        if (!wc.linked)
-          throw RunFailure("Relaxation/Rest length shrink rate: the network had not contracted "
-                           "after " +
-                           std::to_string(max_assembly) + " steps");
-        context.results.set_result("assembly_steps", static_cast<double>(assembly_steps));
-        context.results.set_result("membrane_links", static_cast<double>(wc.links.size()));
-        context.progress.begin_phase("relaxation", relax_steps);
-        for (unsigned int s = 1; s <= relax_steps; ++s)
-          {
-            eng.step();
-            context.progress.update(s, system.time);
-          }
-        context.progress.end_phase();
-        steps += relax_steps;
-        if (relaxation_damping)
-          relaxation_damping->set_friction(0);
-
-        // Aspiration: the field joins the engine now (setup() again computes the forces of
-        // the current state with it).
-        if (suction)
-          {
-            std::vector<bool> mask(species.size(), false);
-            mask[species.index("membrane")] = true;
-            auto term                       = std::make_unique<SuctionForce>(mask,
-                                                       holding.mouth,
-                                                       holding.axis,
-                                                       holding.inner_radius,
-                                                       holding.length,
-                                                       suction_reach,
-                                                       f_suction);
-            suction_term                    = term.get();
-            eng.add_force_term(std::move(term));
-            eng.setup();
-          }
-        CsvTable asp_csv = context.results.open_csv(
-            "aspiration.csv", {"step", "time", "aspirated_length_um", "particles_pulled"});
-        double       last   = aspirated_length();
-        unsigned int passed = 0, s = 0;
-        bool         plateau = !suction;
-        // The aspirated length fluctuates by about +-0.1 from step to step (the deepest particle
-        // of a thermal membrane): the check compares its means over 10 samples an interval.
-        const unsigned int every = std::max(1u, asp_check / 10);
-        context.progress.begin_phase("aspiration", asp_max);
-        while (suction && s < asp_max)
-          {
-            double       sum_L = 0;
-            unsigned int n_L   = 0;
-            for (unsigned int k = 0; k < asp_check && s < asp_max; ++k, ++s)
-              {
-                eng.step();
-                context.progress.update(s + 1, system.time);
-                if ((k + 1) % every == 0)
-                  {
-                    sum_L += aspirated_length();
-                    ++n_L;
-                  }
-              }
-            const double L = n_L > 0 ? sum_L / n_L : aspirated_length();
-            asp_csv.add_row(
-                {static_cast<double>(s),
-                 system.time,
-                 units.length_um(L),
-                 suction_term ? static_cast<double>(suction_term->particles_pulled()) : 0.0});
-            passed = std::abs(L - last) < asp_tolerance ? passed + 1 : 0;
-            last   = L;
-            if (passed >= asp_checks && s >= asp_min)
-              {
-                plateau = true;
-                break;
-              }
-          }
-        context.progress.end_phase();
-        asp_csv.close();
-        steps += s;
-        context.results.set_result("aspiration_steps", static_cast<double>(s));
-        context.results.set_result("aspiration_plateau", plateau ? 1.0 : 0.0);
-        context.results.set_result("aspirated_length_um", units.length_um(last));
-        eng.write_checkpoint(context.results.temporary_path("aspirated_state.h5"));
-        context.results.commit_file("aspirated_state.h5");
-        if (wc.rupture->count() > 0)
-          throw RunFailure(
-              "a membrane bond broke during the aspiration (lower Suction/Pressure): " +
-              wc.rupture->describe_first());
-        const auto reference = positions(system, strain_ids);
-
-        // Injection towards the cell centre (-y).
-        eng.set_body_motion("injection pipette",
-                            PrescribedMotion::constant_velocity(-speed * Eigen::Vector3d::UnitY()),
-                            injection.mouth);
-        // The mouth's particles (its first layer): one of them inside the membrane is a puncture.
-        std::vector<std::uint32_t> mouth_ids;
-        for (const auto id : injection_ids)
-          {
-            const auto            i = system.index(id);
-            const Eigen::Vector3d d =
-                Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) - injection.mouth;
-            if (d.dot(injection.axis) < 0.5 * injection.spacing)
-              mouth_ids.push_back(id);
-          }
-        struct Penetration
-        {
-          bool            found   = false;
-          double          winding = 0;
-          Eigen::Vector3d where   = Eigen::Vector3d::Zero();
-        };
-        auto mouth_inside_membrane = [&]() {
-          std::vector<Eigen::Vector3d> points;
-          for (const auto id : mouth_ids)
-            {
-              const auto i = system.index(id);
-              points.push_back(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]) +
-                               penetration_depth * injection.axis);
-            }
-          const auto  w = membrane_winding_numbers(wc.mesh, system, eng.box(), points);
-          Penetration p;
-          for (std::size_t q = 0; q < w.size(); ++q)
-            if (w[q] > p.winding)
-              p.winding = w[q], p.where = points[q];
-          p.found = p.winding > 0.5;
-          return p;
-        };
-        if (mouth_inside_membrane().found)
-          throw RunFailure("Injection pipette/Gap: the injection pipette's mouth is inside the "
-                           "membrane before the injection (the aspirated cell reached it)");
-        Penetration  penetration;
-        const double t0 = system.time;
-        const auto   max_steps =
-            static_cast<unsigned long long>(std::ceil(max_travel / speed / eng.time_step()));
-        CsvTable inj_csv = context.results.open_csv(
-            "injection.csv", {"time_s", "travel_um", "depth_um", "force_nN", "max_bond_stretch"});
-        context.progress.begin_phase("injection", max_steps);
-        unsigned long long k         = 0;
-        double             sum       = 0;
-        bool               rupture   = false;
-        double             max_force = 0, max_stretch = 0;
-        for (k = 1; k <= max_steps; ++k)
-          {
-            eng.step();
-            // The cell pushes back along +y, against the motion: that is the injection force.
-            sum += eng.rigid_body("injection pipette").force().y();
-            if (eng.stop_requested())
-              {
-                rupture = true;
-                break;
-              }
-            if (stop_at_penetration && k % penetration_interval == 0)
-              {
-                penetration = mouth_inside_membrane();
-                if (penetration.found)
-                  break;
-              }
-            if (k % sample_interval == 0)
-              {
-                const double travel  = speed * (system.time - t0);
-                const double stretch = wc.rupture->max_stretch(system, eng.box(), system.time);
-                max_force            = std::max(max_force, sum / sample_interval);
-                max_stretch          = std::max(max_stretch, stretch);
-                inj_csv.add_row({units.time_seconds(system.time - t0),
-                                 units.length_um(travel),
-                                 units.length_um(travel - injection_gap),
-                                 units.force_nN(sum / sample_interval),
-                                 stretch});
-                sum = 0;
-              }
-            context.progress.update(k, system.time);
-          }
-        context.progress.end_phase();
-        inj_csv.close();
-        steps += std::min(k, max_steps);
-        const double travel = speed * (system.time - t0);
-        context.results.set_result("ruptured", rupture || penetration.found ? 1.0 : 0.0);
-        context.results.set_result("rupture_by_bond", rupture ? 1.0 : 0.0);
-        context.results.set_result("rupture_by_penetration", penetration.found ? 1.0 : 0.0);
-        context.results.set_result("mouth_particles", static_cast<double>(mouth_ids.size()));
-        context.results.set_result("max_injection_force_nN", units.force_nN(max_force));
-        context.results.set_result("max_bond_stretch_sampled", max_stretch);
-        context.results.set_result("rupture_depth_um", units.length_um(travel - injection_gap));
-        context.results.set_result("rupture_time_s", units.time_seconds(system.time - t0));
-        context.results.set_result("injection_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);
-        eng.write_checkpoint(context.results.temporary_path("rupture_state.h5"));
-        context.results.commit_file("rupture_state.h5");
-
-        // Strain at rupture against the aspirated state.
-        const auto                       current = positions(system, strain_ids);
-        std::vector<analysis::Vector<3>> ref3(reference.begin(), reference.end()),
-            cur3(current.begin(), current.end());
-        const auto chosen = analysis::sample_indices(
-            strain_ids.size(), samples == 0 ? strain_ids.size() : samples, engine.seed);
-        analysis::StrainOptions opt;
-        opt.radius              = strain_radius;
-        const auto      strains = analysis::local_strains<3>(ref3, cur3, chosen, opt);
-        Eigen::Vector3d centre  = Eigen::Vector3d::Zero();
-        for (const auto &p : reference)
-          centre += p / static_cast<double>(reference.size());
-        std::vector<Eigen::Vector3d> sampled_ref;
-        for (const auto &ls : strains.strains)
-          sampled_ref.push_back(reference[ls.particle]);
-        const auto section = analysis::plane_section(
-            sampled_ref, centre, Eigen::Vector3d::UnitZ(), section_half, -Eigen::Vector3d::UnitY());
-        std::vector<double> section_strain;
-        CsvTable            map_csv = context.results.open_csv("strain_section.csv",
-                                                    {"u_um", "v_um", "strain", "x", "y", "z"});
-        for (std::size_t q = 0; q < section.indices.size(); ++q)
-          {
-            const auto  &ls = strains.strains[section.indices[q]];
-            const double e  = analysis::normal_strain<3>(ls.E, analysis::Vector<3>::UnitY());
-            section_strain.push_back(e);
-            const auto &x = current[ls.particle];
-            map_csv.add_row({units.length_um(section.coordinates[q].x()),
-                             units.length_um(section.coordinates[q].y()),
-                             e,
-                             x.x(),
-                             x.y(),
-                             x.z()});
-          }
-        map_csv.close();
-        if (section_strain.empty())
-          throw RunFailure("strain: no sampled particle in the section (raise Strain/Section half "
-                           "thickness or Strain/Samples)");
-        const auto hist = analysis::make_histogram(
-            section_strain, analysis::uniform_edges(hist_lower, hist_upper, bins));
-        {
-          std::ofstream out(context.results.temporary_path("strain_histogram.csv"));
-          analysis::write_histogram_csv(out, hist);
-        }
-        context.results.commit_file("strain_histogram.csv");
-        const auto sum_s = analysis::summarize_samples(section_strain, high_strain);
-        context.results.set_result("strain_samples", static_cast<double>(sum_s.count));
-        context.results.set_result("strain_mean", sum_s.mean);
-        context.results.set_result("strain_p05", sum_s.p05);
-        context.results.set_result("strain_p95", sum_s.p95);
-        context.results.set_result("high_strain_fraction", sum_s.fraction_above);
-        context.results.set_result(
-            "strain_skipped",
-            static_cast<double>(strains.skipped_too_few_neighbours + strains.skipped_degenerate));
-        if (!reference_histogram.empty())
-          {
-            const auto ref = analysis::read_histogram_csv(reference_histogram);
-            const auto c   = analysis::compare_histograms(hist, ref, true);
-            context.results.set_result("js_divergence", c.js_divergence);
-            context.results.set_result("jaccard", c.jaccard);
-            context.results.set_result("bhattacharyya_distance", c.bhattacharyya_distance);
-          }
-        std::ostringstream line;
-        if (rupture)
-          line << "membrane ruptured (" << wc.rupture->describe_first() << ")";
-        else if (penetration.found)
-          line << "membrane punctured: the pipette wall " << penetration_depth
-               << " behind its mouth, at (" << penetration.where.x() << ", "
-               << penetration.where.y() << ", " << penetration.where.z()
-               << ") is inside the membrane (winding number " << penetration.winding
-               << "), no bond over the threshold (largest "
-               << wc.rupture->max_stretch(system, eng.box(), system.time) << " l0), step "
-               << system.step << ", t = " << system.time << ";";
-        else
-          line << "NO rupture within Injection pipette/Max travel";
-        line << " at depth " << units.length_um(travel - injection_gap) << " um after "
-             << units.time_seconds(system.time - t0) << " s; aspirated length "
-             << units.length_um(last) << " um";
-        context.results.add_headline(line.str());
-        std::ostringstream line2;
-        line2 << "strain along the injection axis (section, " << sum_s.count << " particles): mean "
-              << sum_s.mean << ", p05 " << sum_s.p05 << ", p95 " << sum_s.p95 << ", |E| > "
-              << high_strain << ": " << sum_s.fraction_above;
-        context.results.add_headline(line2.str());
+        run.penetration = watch->last_finding();
+        eng.remove_plugin(watch);
       }
-    catch (const InstabilityError &e)
+    run.ruptured = wc.rupture->count() > 0;
+    if (phase.stop_reason)
+      results.set_stop_reason(*phase.stop_reason);
+    const double travel = speed * (system.time - run.t0);
+    const bool   ended  = run.ruptured || run.penetration.inside;
+    results.set_result("ruptured", ended ? 1.0 : 0.0);
+    results.set_result("rupture_by_bond", run.ruptured ? 1.0 : 0.0);
+    results.set_result("rupture_by_penetration", run.penetration.inside ? 1.0 : 0.0);
+    results.set_result("mouth_particles", static_cast<double>(mouth_ids.size()));
+    results.set_result("max_injection_force_nN", scene.units.force_nN(max_force));
+    results.set_result("max_bond_stretch_sampled", max_stretch);
+    results.set_result("rupture_depth_um", scene.units.length_um(travel - injection_gap));
+    results.set_result("rupture_time_s", scene.units.time_seconds(system.time - run.t0));
+    results.set_result("injection_speed_um_per_s", scene.units.velocity_m_per_s(speed) * 1e6);
+    run.save_state("rupture_state.h5");
+  }
+
+  void
+  Microinjection::analyse(Run &run) const
+  {
+    // Strain at rupture against the aspirated state.
+    const ParticleSystem            &system      = run.system();
+    const WholeCell                 &wc          = run.cell();
+    auto                            &results     = run.context().results;
+    const auto                      &units       = scene.units;
+    const auto                      &reference   = run.reference;
+    const auto                      &strain_ids  = run.strain_ids;
+    const auto                      &penetration = run.penetration;
+    const bool                       rupture     = run.ruptured;
+    const double                     travel      = speed * (system.time - run.t0);
+    const double                     last        = run.aspirated_length;
+    const double                     t0          = run.t0;
+    const auto                       current     = positions(system, strain_ids);
+    std::vector<analysis::Vector<3>> ref3(reference.begin(), reference.end()),
+        cur3(current.begin(), current.end());
+    const auto chosen = analysis::sample_indices(
+        strain_ids.size(), samples == 0 ? strain_ids.size() : samples, scene.engine.seed);
+    analysis::StrainOptions opt;
+    opt.radius              = strain_radius;
+    const auto      strains = analysis::local_strains<3>(ref3, cur3, chosen, opt);
+    Eigen::Vector3d centre  = Eigen::Vector3d::Zero();
+    for (const auto &p : reference)
+      centre += p / static_cast<double>(reference.size());
+    std::vector<Eigen::Vector3d> sampled_ref;
+    for (const auto &ls : strains.strains)
+      sampled_ref.push_back(reference[ls.particle]);
+    const auto section = analysis::plane_section(
+        sampled_ref, centre, Eigen::Vector3d::UnitZ(), section_half, -Eigen::Vector3d::UnitY());
+    std::vector<double> section_strain;
+    CsvTable            map_csv =
+        results.open_csv("strain_section.csv", {"u_um", "v_um", "strain", "x", "y", "z"});
+    for (std::size_t q = 0; q < section.indices.size(); ++q)
       {
-        throw RunFailure(e.what());
+        const auto  &ls = strains.strains[section.indices[q]];
+        const double e  = analysis::normal_strain<3>(ls.E, analysis::Vector<3>::UnitY());
+        section_strain.push_back(e);
+        const auto &x = current[ls.particle];
+        map_csv.add_row({units.length_um(section.coordinates[q].x()),
+                         units.length_um(section.coordinates[q].y()),
+                         e,
+                         x.x(),
+                         x.y(),
+                         x.z()});
       }
-    context.results.set_steps(steps);
-    draw_plots(std::filesystem::path(CELLMECH_SOURCE_DIR) /
-                   "cases/microinjection/plot_microinjection.py",
-               context.results.directory(),
-               context.quiet);
+    map_csv.close();
+    if (section_strain.empty())
+      throw RunFailure("strain: no sampled particle in the section (raise Strain/Section half "
+                       "thickness or Strain/Samples)");
+    const auto hist = analysis::make_histogram(
+        section_strain, analysis::uniform_edges(hist_lower, hist_upper, bins));
+    {
+      std::ofstream out(results.temporary_path("strain_histogram.csv"));
+      analysis::write_histogram_csv(out, hist);
+    }
+    results.commit_file("strain_histogram.csv");
+    const auto sum_s = analysis::summarize_samples(section_strain, high_strain);
+    results.set_result("strain_samples", static_cast<double>(sum_s.count));
+    results.set_result("strain_mean", sum_s.mean);
+    results.set_result("strain_p05", sum_s.p05);
+    results.set_result("strain_p95", sum_s.p95);
+    results.set_result("high_strain_fraction", sum_s.fraction_above);
+    results.set_result(
+        "strain_skipped",
+        static_cast<double>(strains.skipped_too_few_neighbours + strains.skipped_degenerate));
+    if (!reference_histogram.empty())
+      {
+        const auto ref = analysis::read_histogram_csv(reference_histogram);
+        const auto c   = analysis::compare_histograms(hist, ref, true);
+        results.set_result("js_divergence", c.js_divergence);
+        results.set_result("jaccard", c.jaccard);
+        results.set_result("bhattacharyya_distance", c.bhattacharyya_distance);
+      }
+    std::ostringstream line;
+    if (rupture)
+      line << "membrane ruptured (" << wc.rupture->describe_first() << ")";
+    else if (penetration.inside)
+      line << "membrane punctured: the pipette wall " << penetration_depth
+           << " behind its mouth, at (" << penetration.where.x() << ", " << penetration.where.y()
+           << ", " << penetration.where.z() << ") is inside the membrane (winding number "
+           << penetration.winding << "), no bond over the threshold (largest "
+           << wc.rupture->max_stretch(system, run.engine().box(), system.time) << " l0), step "
+           << system.step << ", t = " << system.time << ";";
+    else
+      line << "NO rupture within Injection pipette/Max travel";
+    line << " at depth " << units.length_um(travel - injection_gap) << " um after "
+         << units.time_seconds(system.time - t0) << " s; aspirated length " << units.length_um(last)
+         << " um";
+    results.add_headline(line.str());
+    std::ostringstream line2;
+    line2 << "strain along the injection axis (section, " << sum_s.count << " particles): mean "
+          << sum_s.mean << ", p05 " << sum_s.p05 << ", p95 " << sum_s.p95 << ", |E| > "
+          << high_strain << ": " << sum_s.fraction_above;
+    results.add_headline(line2.str());
   }
 
   CELLMECH_REGISTER_EXPERIMENT(Microinjection,

@@ -36,39 +36,17 @@ namespace cellmech::particles
     prm.leave_subsection();
 
     prm.enter_subsection("Membrane");
-    prm.declare_entry("Shear modulus",
-                      "100",
-                      Double(0.0),
-                      "[energy/length^2] mu0 of the WLC-POW network (eq 6; Figure 4: 5-300).");
-    prm.declare_entry("x0",
-                      "0.45",
-                      Double(0.0, 1.0),
-                      "[-] l0 / l_max of every edge (used when Maximum length is 0).");
+    MembraneWlcPow::Parameters::declare_parameters(prm);
     prm.declare_entry("Maximum length",
                       "0",
                       Double(0.0),
                       "[length] l_max of the WLC bonds at the mean rest length l0 (Figure 4D: "
                       "0.6-1.2); sets x0 = l0 / l_max. 0: use x0.");
-    prm.declare_entry("Exponent", "2", Double(0.0), "[-] Exponent m of the POW repulsion.");
-    prm.declare_entry("Bending stiffness",
-                      "65",
-                      Double(0.0),
-                      "[energy] Kantor dihedral constant k_bending (eq 8; Figure 4: 65, 100).");
-    prm.declare_entry("k_a", "7500", Double(0.0), "[energy/length^2] Global area constant.");
-    prm.declare_entry("k_d", "300", Double(0.0), "[energy/length^2] Local area constant.");
-    prm.declare_entry("k_v", "7500", Double(0.0), "[energy/length^3] Volume constant.");
-    prm.declare_entry("Membrane viscosity",
-                      "5",
-                      Double(0.0),
-                      "[energy time/length^2] eta_m of the viscous bonds.");
-    prm.declare_entry("Gamma ratio",
-                      "0.333333333333333",
-                      Double(1.0 / 3.0 - 1e-12),
-                      "[-] gamma_C / gamma_T of the viscous bonds.");
-    prm.declare_entry("Rupture threshold",
-                      "2",
-                      Double(1.0),
-                      "[l0] A membrane bond longer than this many rest lengths breaks (paper: 2).");
+    MembraneBendingKantor::Parameters::declare_parameters(prm);
+    MembraneArea::Parameters::declare_parameters(prm);
+    MembraneVolume::Parameters::declare_parameters(prm);
+    MembraneViscousBonds::Parameters::declare_parameters(prm);
+    MembraneRupture::Parameters::declare_parameters(prm);
     prm.leave_subsection();
 
     prm.enter_subsection("Cytoskeleton");
@@ -125,17 +103,13 @@ namespace cellmech::particles
     vertices = static_cast<unsigned int>(prm.get_integer("Membrane vertices"));
     prm.leave_subsection();
     prm.enter_subsection("Membrane");
-    mu0               = prm.get_double("Shear modulus");
-    x0                = prm.get_double("x0");
-    max_length        = prm.get_double("Maximum length");
-    exponent          = prm.get_double("Exponent");
-    kb                = prm.get_double("Bending stiffness");
-    ka                = prm.get_double("k_a");
-    kd                = prm.get_double("k_d");
-    kv                = prm.get_double("k_v");
-    eta_m             = prm.get_double("Membrane viscosity");
-    gamma_ratio       = prm.get_double("Gamma ratio");
-    rupture_threshold = prm.get_double("Rupture threshold");
+    wlc.parse_parameters(prm);
+    max_length = prm.get_double("Maximum length");
+    bending.parse_parameters(prm);
+    area.parse_parameters(prm);
+    volume.parse_parameters(prm);
+    viscous.parse_parameters(prm);
+    rupture.parse_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Cytoskeleton");
     cytoskeleton = prm.get_bool("Enabled");
@@ -155,7 +129,7 @@ namespace cellmech::particles
     prm.leave_subsection();
     prm.leave_subsection();
 
-    if (!(x0 > 0 && x0 < 1))
+    if (!(wlc.x0 > 0 && wlc.x0 < 1))
       throw ParameterError("Membrane/x0", "must lie strictly between 0 and 1");
     if (!(radius > margin + 1.0))
       throw ParameterError("Cell/Radius", "must exceed Cytoskeleton/Membrane margin by 1");
@@ -166,7 +140,7 @@ namespace cellmech::particles
       throw ParameterError("Membrane/Maximum length",
                            "must exceed the mean rest length l0 = " + std::to_string(l0) +
                                " by 5 % (use more Cell/Membrane vertices for a shorter l_max)");
-    if (!(rupture_threshold * (max_length > 0 ? l0 / max_length : x0) < 1.0))
+    if (!(rupture.threshold * (max_length > 0 ? l0 / max_length : wlc.x0) < 1.0))
       throw ParameterError("Membrane/Rupture threshold",
                            "must be below l_max / l0 (the WLC bond diverges at l_max)");
     acp_binding.rest_length  = network.acp_rest_length;
@@ -268,49 +242,37 @@ namespace cellmech::particles
     ParticleSystem &system = engine.system();
     const Box      &box    = engine.box();
 
-    MembraneWlcPow::Parameters wp;
-    wp.kBT         = p.kBT;
-    wp.mu0         = p.mu0;
-    wp.x0          = p.max_length > 0 ? cell.mean_edge_length / p.max_length : p.x0;
-    wp.m           = p.exponent;
+    MembraneWlcPow::Parameters wp = p.wlc;
+    wp.kBT                        = p.kBT;
+    if (p.max_length > 0)
+      wp.x0 = cell.mean_edge_length / p.max_length;
     wp.stress_free = true;
     auto wlc       = std::make_unique<MembraneWlcPow>(cell.mesh, system, box, wp);
     cell.wlc       = wlc.get();
     engine.add_force_term(std::move(wlc));
 
-    MembraneBendingKantor::Parameters bp;
-    bp.kb          = p.kb;
-    bp.stress_free = true;
+    MembraneBendingKantor::Parameters bp = p.bending;
+    bp.stress_free                       = true;
     engine.add_force_term(std::make_unique<MembraneBendingKantor>(cell.mesh, system, box, bp));
 
-    MembraneArea::Parameters ap;
-    ap.ka     = p.ka;
-    ap.kd     = p.kd;
-    auto area = std::make_unique<MembraneArea>(cell.mesh, system, box, ap);
+    auto area = std::make_unique<MembraneArea>(cell.mesh, system, box, p.area);
     cell.area = area.get();
     engine.add_force_term(std::move(area));
 
-    MembraneVolume::Parameters vp;
-    vp.kv       = p.kv;
-    auto volume = std::make_unique<MembraneVolume>(cell.mesh, system, box, vp);
+    auto volume = std::make_unique<MembraneVolume>(cell.mesh, system, box, p.volume);
     cell.volume = volume.get();
     engine.add_force_term(std::move(volume));
 
-    if (p.eta_m > 0)
+    if (p.viscous.eta_m > 0)
       {
-        MembraneViscousBonds::Parameters vb;
-        vb.kBT       = p.kBT;
-        vb.eta_m     = p.eta_m;
-        vb.ratio     = p.gamma_ratio;
+        MembraneViscousBonds::Parameters vb = p.viscous;
+        vb.kBT                              = p.kBT;
         auto viscous = std::make_unique<MembraneViscousBonds>(cell.mesh, system, vb);
         cell.viscous = viscous.get();
         engine.add_force_term(std::move(viscous));
       }
 
-    MembraneRupture::Parameters rp;
-    rp.threshold = p.rupture_threshold;
-    rp.stop      = p.stop_at_rupture;
-    auto rupture = std::make_unique<MembraneRupture>(*cell.wlc, cell.viscous, rp);
+    auto rupture = std::make_unique<MembraneRupture>(*cell.wlc, cell.viscous, p.rupture);
     cell.rupture = rupture.get();
     engine.add_plugin(std::move(rupture));
 
@@ -359,26 +321,49 @@ namespace cellmech::particles
       }
   }
 
-  bool
-  assembly_step(WholeCell                 &cell,
-                const ParticleSystem      &system,
-                const WholeCellParameters &p,
-                double                     shrink_rate)
+  CellAssembly::CellAssembly(WholeCell                 &cell,
+                             const WholeCellParameters &parameters,
+                             const double               shrink_rate,
+                             const bool                 stop_when_assembled)
+      : cell(cell)
+      , parameters(parameters)
+      , shrink_rate(shrink_rate)
+      , stop_when_assembled(stop_when_assembled)
   {
-    if (!cell.network)
-      return true;
-    // Without a shrink the as-built rest lengths stay: there is no contraction to wait for.
-    const std::size_t above =
-        shrink_rate > 0
-            ? cell.acp_bonds->shrink_rest_lengths(p.network.acp_rest_length, shrink_rate)
-            : 0;
-    if (above == 0 && !cell.linked)
+  }
+
+  void
+  CellAssembly::end_of_step(PluginContext &context)
+  {
+    if (done)
+      return;
+    if (cell.network)
       {
-        cell.links = link_to_membrane(system, *cell.network, cell.mesh.particle_id, p.link_reach);
-        add_links_at_current_length(cell, system);
-        cell.linked = true;
+        // Without a shrink the as-built rest lengths stay: there is no contraction to wait for.
+        const std::size_t above = shrink_rate > 0
+                                      ? cell.acp_bonds->shrink_rest_lengths(
+                                            parameters.network.acp_rest_length, shrink_rate)
+                                      : 0;
+        if (above > 0)
+          return;
+        if (!cell.linked)
+          {
+            cell.links = link_to_membrane(
+                context.system, *cell.network, cell.mesh.particle_id, parameters.link_reach);
+            add_links_at_current_length(cell, context.system);
+            cell.linked = true;
+          }
       }
-    return above == 0 && cell.linked;
+    done      = true;
+    done_step = context.step;
+  }
+
+  std::optional<std::string>
+  CellAssembly::stop_request() const
+  {
+    if (stop_when_assembled && done)
+      return "cell assembled";
+    return std::nullopt;
   }
 
   void

@@ -12,7 +12,14 @@
 
 #include "particles/core/particle_system.h"
 #include "particles/cytoskeleton/network_generator.h"
+#include "particles/membrane/membrane_area.h"
+#include "particles/membrane/membrane_bending_kantor.h"
 #include "particles/membrane/membrane_mesh.h"
+#include "particles/membrane/membrane_rupture.h"
+#include "particles/membrane/membrane_viscous_bonds.h"
+#include "particles/membrane/membrane_volume.h"
+#include "particles/membrane/membrane_wlc_pow.h"
+#include "particles/plugins/engine_plugin.h"
 
 #include <Eigen/Core>
 
@@ -30,11 +37,6 @@ namespace dealii
 namespace cellmech::particles
 {
   class Engine;
-  class MembraneWlcPow;
-  class MembraneViscousBonds;
-  class MembraneRupture;
-  class MembraneVolume;
-  class MembraneArea;
   class LangevinThermostat;
 
   struct WholeCellParameters
@@ -44,17 +46,14 @@ namespace cellmech::particles
     Eigen::Vector3d centre   = Eigen::Vector3d::Zero(); ///< set by the case, not a scene entry
     double          kBT      = 1.0;                     ///< set by the case from Pair DPD/kBT
 
-    // Membrane (eq 6, 8; Table 1).
-    double mu0        = 100;
-    double x0         = 0.45;
-    double max_length = 0; ///< l_max at the mean rest length; 0: from x0
-    double exponent   = 2;
-    double kb         = 65;
-    double ka = 7.5e3, kd = 300, kv = 7.5e3;
-    double eta_m             = 5;
-    double gamma_ratio       = 1.0 / 3.0;
-    double rupture_threshold = 2.0;
-    bool   stop_at_rupture   = false;
+    // Membrane (eq 6, 8; Table 1): each term's own parameters, declared by the term.
+    MembraneWlcPow::Parameters        wlc{1.0, 100, 0.45, 2};
+    double                            max_length = 0; ///< l_max at the mean rest length; 0: x0
+    MembraneBendingKantor::Parameters bending{65};
+    MembraneArea::Parameters          area;
+    MembraneVolume::Parameters        volume;
+    MembraneViscousBonds::Parameters  viscous{1.0, 5, 1.0 / 3.0};
+    MembraneRupture::Parameters       rupture; ///< `stop` is the case's choice
 
     // Cytoskeleton.
     bool                              cytoskeleton = true;
@@ -79,7 +78,7 @@ namespace cellmech::particles
 
   /// How a case relaxes the cell it built (entries of the case's `Relaxation` subsection): the
   /// as-built ACP bonds shrink at `shrink_rate` until the network has contracted (then the
-  /// membrane is linked to it, see assembly_step), under a Langevin friction that damps the
+  /// membrane is linked to it, see CellAssembly), under a Langevin friction that damps the
   /// energy this releases (LangevinThermostat; the case switches it off after the relaxation).
   struct CellAssemblyParameters
   {
@@ -99,7 +98,7 @@ namespace cellmech::particles
     std::optional<cytoskeleton::Network> network;
     /// (membrane id, bead id): as built, or as made after the contraction (then empty before it).
     std::vector<std::array<std::uint32_t, 2>> links;
-    bool   linked           = false; ///< the links exist (set by install() and assembly_step())
+    bool   linked           = false; ///< the links exist (set by install() and CellAssembly)
     double mean_edge_length = 0;
 
     // Set by install(); owned by the engine.
@@ -139,16 +138,56 @@ namespace cellmech::particles
   void
   install(WholeCell &cell, Engine &engine, const WholeCellParameters &parameters);
 
-  /// One step of the cell's assembly, called before each step of a relaxation: the as-built ACP
-  /// bonds shrink by `shrink_rate` towards the ACP rest length; once none is above it, the
+  /// The cell's assembly as a plugin: at setup and after every step until it is done, the as-built
+  /// ACP bonds shrink by `shrink_rate` towards the ACP rest length; once none is above it, the
   /// membrane is linked to the network at the current positions (force-free) if the scene
-  /// deferred the links (`Cytoskeleton/Link after contraction`). Returns true once the cell is
-  /// contracted and linked (always for a bare membrane).
-  bool
-  assembly_step(WholeCell                 &cell,
-                const ParticleSystem      &system,
-                const WholeCellParameters &parameters,
-                double                     shrink_rate);
+  /// deferred the links (`Cytoskeleton/Link after contraction`). Done at once for a bare membrane
+  /// or without a shrink. With `stop_when_assembled` it ends Engine::run when done (a phase that
+  /// waits for the assembly); the plugin stays inert afterwards.
+  class CellAssembly : public EnginePlugin
+  {
+  public:
+    CellAssembly(WholeCell                 &cell,
+                 const WholeCellParameters &parameters,
+                 double                     shrink_rate,
+                 bool                       stop_when_assembled);
+
+    std::string
+    name() const override
+    {
+      return "cell assembly";
+    }
+    void
+    setup(PluginContext &context) override
+    {
+      end_of_step(context);
+    }
+    void
+    end_of_step(PluginContext &context) override;
+    std::optional<std::string>
+    stop_request() const override;
+
+    bool
+    assembled() const
+    {
+      return done;
+    }
+    /// The engine step after which the assembly was done (the step count at setup when it was
+    /// done at once).
+    std::uint64_t
+    assembled_at_step() const
+    {
+      return done_step;
+    }
+
+  private:
+    WholeCell                 &cell;
+    const WholeCellParameters &parameters;
+    double                     shrink_rate;
+    bool                       stop_when_assembled;
+    bool                       done      = false;
+    std::uint64_t              done_step = 0;
+  };
 
   /// Species mask of the cell's own species (membrane, actin, acp) in `species`.
   std::vector<bool>

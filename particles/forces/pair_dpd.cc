@@ -6,6 +6,7 @@
 #include "particles/forces/pair_dpd_kernel.h"
 
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/utilities.h>
 
 #include <omp.h>
 
@@ -17,21 +18,11 @@ namespace cellmech::particles
 {
   namespace
   {
-    std::string
-    trim(const std::string &s)
-    {
-      const auto b = s.find_first_not_of(" \t");
-      if (b == std::string::npos)
-        return "";
-      const auto e = s.find_last_not_of(" \t");
-      return s.substr(b, e - b + 1);
-    }
-
     /// "a/gamma/rc" or "none".
     DpdCoefficients
     parse_coefficients(const std::string &text, const std::string &context)
     {
-      const std::string t = trim(text);
+      const std::string t = dealii::Utilities::trim(text);
       if (t == "none")
         return {};
       DpdCoefficients    c;
@@ -77,7 +68,7 @@ namespace cellmech::particles
     prm.enter_subsection("Pair DPD");
     kBT                 = prm.get_double("kBT");
     interactions        = prm.get("Interactions");
-    default_interaction = trim(prm.get("Default interaction"));
+    default_interaction = dealii::Utilities::trim(prm.get("Default interaction"));
     prm.leave_subsection();
   }
 
@@ -91,7 +82,7 @@ namespace cellmech::particles
     std::string       entry;
     while (std::getline(entries, entry, ';'))
       {
-        entry = trim(entry);
+        entry = dealii::Utilities::trim(entry);
         if (entry.empty())
           continue;
         const auto colon = entry.find(':');
@@ -99,8 +90,9 @@ namespace cellmech::particles
         if (colon == std::string::npos || dash == std::string::npos || dash > colon)
           throw ParameterError("Pair DPD/Interactions",
                                "entry '" + entry + "' is not of the form 'A-B: a/gamma/rc'");
-        const std::string name_a = trim(entry.substr(0, dash));
-        const std::string name_b = trim(entry.substr(dash + 1, colon - dash - 1));
+        const std::string name_a = dealii::Utilities::trim(entry.substr(0, dash));
+        const std::string name_b =
+            dealii::Utilities::trim(entry.substr(dash + 1, colon - dash - 1));
         for (const auto &nm : {name_a, name_b})
           if (!species.contains(nm))
             throw ParameterError("Pair DPD/Interactions",

@@ -5,6 +5,7 @@ target_sources(cellmech_particles PRIVATE
   membrane_bending_kantor.cc
   membrane_mesh.cc
   membrane_observables.cc
+  membrane_penetration.cc
   membrane_rupture.cc
   membrane_viscous_bonds.cc
   membrane_volume.cc

@@ -1,9 +1,30 @@
 #include "particles/membrane/membrane_area.h"
 
 #include "particles/membrane/membrane_geometry.h"
+#include <deal.II/base/parameter_handler.h>
 
 namespace cellmech::particles
 {
+  void
+  MembraneArea::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("k_a",
+                      "7500",
+                      dealii::Patterns::Double(0.0),
+                      "[energy/length^2] Global area constant (Table 1).");
+    prm.declare_entry("k_d",
+                      "300",
+                      dealii::Patterns::Double(0.0),
+                      "[energy/length^2] Local area constant (Table 1).");
+  }
+
+  void
+  MembraneArea::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    ka = prm.get_double("k_a");
+    kd = prm.get_double("k_d");
+  }
+
   MembraneArea::MembraneArea(const MembraneMesh   &mesh,
                              const ParticleSystem &system,
                              const Box            &box,

@@ -10,6 +10,11 @@
 
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneArea : public ForceTerm
@@ -20,6 +25,13 @@ namespace cellmech::particles
       double ka          = 7.5e3; ///< global (Table 1)
       double kd          = 300;   ///< local (Table 1)
       double target_area = 0;     ///< A0; 0: the initial area, each triangle its own
+
+      /// Declares k_a, k_d in the current subsection (the scene's `Membrane`), with
+      /// Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     MembraneArea(const MembraneMesh   &mesh,

@@ -3,9 +3,26 @@
 #include "particles/membrane/membrane_geometry.h"
 
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 
 namespace cellmech::particles
 {
+  void
+  MembraneBendingJuelicher::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("Bending rigidity",
+                      "56.29",
+                      dealii::Patterns::Double(0.0),
+                      "[energy] Juelicher bending rigidity kappa (default sqrt(3)/2 x 65: the "
+                      "Kantor k_bending of 65 under k_b = 2 kappa / sqrt 3).");
+  }
+
+  void
+  MembraneBendingJuelicher::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    kappa = prm.get_double("Bending rigidity");
+  }
+
   MembraneBendingJuelicher::MembraneBendingJuelicher(const MembraneMesh   &mesh,
                                                      const ParticleSystem &system,
                                                      const Parameters     &parameters)

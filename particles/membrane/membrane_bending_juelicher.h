@@ -12,6 +12,11 @@
 
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneBendingJuelicher : public ForceTerm
@@ -21,6 +26,13 @@ namespace cellmech::particles
     {
       double kappa = 1;
       double H0    = 0;
+
+      /// Declares Bending rigidity in the current subsection (the scene's `Membrane`), with
+      /// Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     MembraneBendingJuelicher(const MembraneMesh   &mesh,

@@ -3,9 +3,25 @@
 #include "particles/membrane/membrane_geometry.h"
 
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 
 namespace cellmech::particles
 {
+  void
+  MembraneBendingKantor::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("Bending stiffness",
+                      "65",
+                      dealii::Patterns::Double(0.0),
+                      "[energy] Kantor dihedral constant k_bending (eq 8; Figure 4: 65, 100).");
+  }
+
+  void
+  MembraneBendingKantor::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    kb = prm.get_double("Bending stiffness");
+  }
+
   MembraneBendingKantor::MembraneBendingKantor(const MembraneMesh   &mesh,
                                                const ParticleSystem &system,
                                                const Box            &box,

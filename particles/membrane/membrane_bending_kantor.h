@@ -15,6 +15,11 @@
 
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneBendingKantor : public ForceTerm
@@ -25,6 +30,13 @@ namespace cellmech::particles
       double kb          = 1;
       double theta0      = 0;
       bool   stress_free = false; ///< each dihedral's initial angle is its theta0
+
+      /// Declares Bending stiffness in the current subsection (the scene's `Membrane`), with
+      /// Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     /// k_b of a continuum bending rigidity kappa.

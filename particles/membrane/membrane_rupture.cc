@@ -2,11 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 #include <sstream>
 #include <stdexcept>
 
 namespace cellmech::particles
 {
+  void
+  MembraneRupture::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("Rupture threshold",
+                      "2",
+                      dealii::Patterns::Double(1.0),
+                      "[l0] A membrane bond longer than this many rest lengths breaks (paper: 2).");
+  }
+
+  void
+  MembraneRupture::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    threshold = prm.get_double("Rupture threshold");
+  }
+
   MembraneRupture::MembraneRupture(MembraneWlcPow       &wlc_term,
                                    MembraneViscousBonds *viscous_term,
                                    const Parameters     &parameters)

@@ -16,6 +16,11 @@
 #include <string>
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneRupture : public EnginePlugin
@@ -25,6 +30,13 @@ namespace cellmech::particles
     {
       double threshold = 2.0; ///< in units of the bond's rest length l0
       bool   stop      = false;
+
+      /// Declares Rupture threshold (whether a break stops the run is the case's choice) in the
+      /// current subsection (the scene's `Membrane`), with Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     struct Event
@@ -76,6 +88,13 @@ namespace cellmech::particles
     /// The largest l / l0 over the intact bonds now (the run stops at the threshold).
     double
     max_stretch(const ParticleSystem &system, const Box &box, double time) const;
+    /// Whether a break ends the run from now on (Parameters::stop at construction): a case can
+    /// arm it for one phase (a relaxation that must not break the membrane) only.
+    void
+    set_stop(bool stop)
+    {
+      prm.stop = stop;
+    }
     /// With `stop`, the first break ends the run (Engine::run, Engine::stop_requested).
     std::optional<std::string>
     stop_request() const override

@@ -6,10 +6,33 @@
 #include <Random123/philox.h>
 
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 #include <stdexcept>
 
 namespace cellmech::particles
 {
+  void
+  MembraneViscousBonds::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry(
+        "Membrane viscosity",
+        "5",
+        dealii::Patterns::Double(0.0),
+        "[energy time/length^2] eta_m = sqrt(3) (gamma_T + gamma_C / 4) of the viscous bonds.");
+    prm.declare_entry(
+        "Gamma ratio",
+        "0.333333333333333",
+        dealii::Patterns::Double(1.0 / 3.0 - 1e-12),
+        "[-] gamma_C / gamma_T of the viscous bonds (at least 1/3 for a real random force).");
+  }
+
+  void
+  MembraneViscousBonds::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    eta_m = prm.get_double("Membrane viscosity");
+    ratio = prm.get_double("Gamma ratio");
+  }
+
   MembraneViscousBonds::MembraneViscousBonds(const MembraneMesh   &mesh,
                                              const ParticleSystem &system,
                                              const Parameters     &p)

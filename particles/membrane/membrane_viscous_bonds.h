@@ -16,6 +16,11 @@
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneViscousBonds : public ForceTerm
@@ -26,6 +31,13 @@ namespace cellmech::particles
       double kBT   = 1;
       double eta_m = 1;         ///< membrane viscosity
       double ratio = 1.0 / 3.0; ///< gamma_C / gamma_T, at least 1/3
+
+      /// Declares Membrane viscosity, Gamma ratio (kBT comes from Pair DPD) in the current
+      /// subsection (the scene's `Membrane`), with Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     MembraneViscousBonds(const MembraneMesh   &mesh,

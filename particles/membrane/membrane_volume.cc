@@ -1,9 +1,25 @@
 #include "particles/membrane/membrane_volume.h"
 
 #include "particles/membrane/membrane_geometry.h"
+#include <deal.II/base/parameter_handler.h>
 
 namespace cellmech::particles
 {
+  void
+  MembraneVolume::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("k_v",
+                      "7500",
+                      dealii::Patterns::Double(0.0),
+                      "[energy/length^3] Volume constant (Table 1).");
+  }
+
+  void
+  MembraneVolume::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    kv = prm.get_double("k_v");
+  }
+
   namespace
   {
     /// r_i - r_o from unwrapped positions (box crossings counted): the membrane may be larger

@@ -8,6 +8,11 @@
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneVolume : public ForceTerm
@@ -17,6 +22,13 @@ namespace cellmech::particles
     {
       double kv            = 7.5e3; ///< Table 1
       double target_volume = 0;     ///< V0; 0: the initial volume
+
+      /// Declares k_v in the current subsection (the scene's `Membrane`), with
+      /// Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     MembraneVolume(const MembraneMesh   &mesh,

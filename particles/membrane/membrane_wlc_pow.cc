@@ -4,11 +4,34 @@
 #include "particles/membrane/membrane_geometry.h"
 
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 #include <sstream>
 #include <stdexcept>
 
 namespace cellmech::particles
 {
+  void
+  MembraneWlcPow::Parameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry("Shear modulus",
+                      "100",
+                      dealii::Patterns::Double(0.0),
+                      "[energy/length^2] mu0 of the WLC-POW network (eq 6; Figure 4: 5-300); p and "
+                      "k_p follow from it and a force-free rest length.");
+    prm.declare_entry(
+        "x0", "0.45", dealii::Patterns::Double(0.0, 1.0), "[-] l0 / l_max of every edge.");
+    prm.declare_entry(
+        "Exponent", "2", dealii::Patterns::Double(0.0), "[-] Exponent m of the POW repulsion.");
+  }
+
+  void
+  MembraneWlcPow::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    mu0 = prm.get_double("Shear modulus");
+    x0  = prm.get_double("x0");
+    m   = prm.get_double("Exponent");
+  }
+
   MembraneWlcPow::BondConstants
   MembraneWlcPow::derive(double kBT, double mu0, double x0, double m, double l0)
   {

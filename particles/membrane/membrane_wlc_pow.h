@@ -18,6 +18,11 @@
 
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace cellmech::particles
 {
   class MembraneWlcPow : public ForceTerm
@@ -37,6 +42,13 @@ namespace cellmech::particles
       /// Each edge's initial length is its rest length; otherwise all edges share rest_length.
       bool   stress_free = true;
       double rest_length = 0; ///< used when !stress_free; 0: the mean initial edge length
+
+      /// Declares Shear modulus, x0, Exponent (kBT comes from Pair DPD) in the current subsection
+      /// (the scene's `Membrane`), with Table 1 values as defaults.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     /// p and k_p of a bond with rest length l0 (see the header comment).

@@ -5,8 +5,8 @@
 // engine calls every plugin, in the order they were added, at these points of a step:
 //
 //   drift + predict -> place bodies -> wrap -> list check
-//     -> before_forces -> force terms -> after_forces -> final kick -> end_of_step
-//     -> stop_request (polled; a reason ends Engine::run)
+//     -> before_forces -> force terms -> after_forces -> final kick
+//     -> end_of_step, then stop_request, plugin by plugin (a reason ends Engine::run)
 //
 // before_forces and after_forces run at every force evaluation (each step, Engine::setup and
 // Engine::observe_now), so that the forces of a state do not depend on why they were computed:
@@ -18,6 +18,7 @@
 #include "particles/core/engine_component.h"
 #include "particles/core/force_buffer.h"
 #include "particles/core/neighbour_list.h"
+#include "particles/core/observables.h"
 #include "particles/core/particle_system.h"
 #include "particles/io/hdf5_file.h"
 
@@ -27,6 +28,8 @@
 
 namespace cellmech::particles
 {
+  class Engine;
+
   struct PluginContext
   {
     ParticleSystem      &system;
@@ -36,6 +39,15 @@ namespace cellmech::particles
     double               time_step;
     std::uint64_t        step;
     std::uint32_t        seed;
+    /// The engine, to read what it owns (rigid bodies and their loads, terms); a plugin never
+    /// steps it. Null for a plugin driven outside an engine (a unit test).
+    const Engine *engine = nullptr;
+    /// At end_of_step (and setup): this step's observables when a plugin asked for them
+    /// (EnginePlugin::wants_observables), else null.
+    const Observables *observables = nullptr;
+    /// At end_of_step: an earlier plugin requested a stop at this step (samplers skip the step,
+    /// as the caller of a hand-written loop would have).
+    bool stopping = false;
   };
 
   class EnginePlugin : public EngineComponent
@@ -47,7 +59,8 @@ namespace cellmech::particles
       return "kinetics";
     }
 
-    /// Once in Engine::setup(), after the first force evaluation.
+    /// Once in Engine::setup(), after the first force evaluation (with its observables when a
+    /// plugin wants them for the set-up's step).
     virtual void
     setup(PluginContext &)
     {
@@ -74,8 +87,18 @@ namespace cellmech::particles
     {
     }
 
+    /// Whether end_of_step of `step` (the step being completed) needs the observables (energy
+    /// per term, virial, kinetic parts); the engine then takes them from that step's force
+    /// evaluation, as LAMMPS computes energies only on thermo steps.
+    virtual bool
+    wants_observables(std::uint64_t /*step*/) const
+    {
+      return false;
+    }
+
     /// A reason to end the run now (a ruptured membrane, a criterion met), or none. Polled after
-    /// end_of_step; Engine::run stops at the first step for which a plugin gives one.
+    /// the plugin's end_of_step (and at the start of Engine::run); Engine::run stops at the first
+    /// step for which a plugin gives one.
     virtual std::optional<std::string>
     stop_request() const
     {

@@ -7,6 +7,8 @@
 #include "fluid_fixture.h"
 
 #include "particles/forces/external_particle_forces.h"
+#include "particles/plugins/rigid_body_force_sampler.h"
+#include "particles/plugins/step_callback.h"
 
 #include <gtest/gtest.h>
 
@@ -189,9 +191,100 @@ TEST(EnginePlugins, StopRequestEndsTheRunWithItsReasonAndSavesTheState)
   restored.engine->read_checkpoint(file);
   EXPECT_EQ(restored.system.step, 7u);
   EXPECT_TRUE(by_id(restored.system, restored.system.x) == by_id(fluid.system, fluid.system.x));
-  // A further run does not start while the stop stands; setup() clears it.
+  // A further run polls the requests first: one that still holds ends it at once.
   EXPECT_EQ(fluid.engine->run(10).steps, 0u);
+  EXPECT_TRUE(fluid.engine->stop_requested().has_value());
   fs::remove(file);
+}
+
+TEST(EnginePlugins, ObservablesOnTheStepsAPluginAsksForAreThoseOfThatStep)
+{
+  // One run hands the observables to a plugin every 3 steps; a twin run passes its own to
+  // Engine::step on the same steps. Same energies and virials, same trajectory as a run that
+  // never observes.
+  Fluid with_plugin(4.0, 3.0, 25.0, 4.5, 0.01, 5), by_hand(4.0, 3.0, 25.0, 4.5, 0.01, 5),
+      plain(4.0, 3.0, 25.0, 4.5, 0.01, 5);
+  std::vector<double> plugin_energy, plugin_pressure, hand_energy, hand_pressure;
+  with_plugin.engine->add_plugin(
+      std::make_unique<StepCallback>("sampler", 3, [&](PluginContext &c, unsigned long long steps) {
+        EXPECT_EQ(c.observables != nullptr, steps % 3 == 0);
+        if (c.observables)
+          {
+            plugin_energy.push_back(c.observables->total.potential.energy);
+            plugin_pressure.push_back(c.observables->total.potential.conservative[0]);
+          }
+      }));
+  with_plugin.engine->setup();
+  by_hand.engine->setup();
+  plain.engine->setup();
+  with_plugin.engine->run(12);
+  for (int s = 1; s <= 12; ++s)
+    {
+      Observables obs;
+      by_hand.engine->step(s % 3 == 0 ? &obs : nullptr);
+      if (s % 3 == 0)
+        {
+          hand_energy.push_back(obs.total.potential.energy);
+          hand_pressure.push_back(obs.total.potential.conservative[0]);
+        }
+      plain.engine->step();
+    }
+  ASSERT_EQ(plugin_energy.size(), 4u);
+  EXPECT_TRUE(plugin_energy == hand_energy);
+  EXPECT_TRUE(plugin_pressure == hand_pressure);
+  EXPECT_TRUE(by_id(with_plugin.system, with_plugin.system.x) ==
+              by_id(plain.system, plain.system.x));
+  EXPECT_TRUE(by_id(with_plugin.system, with_plugin.system.vx) ==
+              by_id(plain.system, plain.system.vx));
+}
+
+TEST(EnginePlugins, ForceTermAddedMidRunJoinsAsASecondSetupWouldHave)
+{
+  // Adding a term after setup() prepares the engine again (forces of the current state with the
+  // term); the trajectory equals the old protocol: add the term, call setup() again.
+  Fluid joined(4.0, 3.0, 25.0, 4.5, 0.01, 9), reset(4.0, 3.0, 25.0, 4.5, 0.01, 9);
+  joined.engine->setup();
+  reset.engine->setup();
+  joined.engine->run(5);
+  reset.engine->run(5);
+  joined.engine->add_force_term(std::make_unique<ConstantForce>(3));
+  reset.engine->add_force_term(std::make_unique<ConstantForce>(3));
+  reset.engine->setup();
+  EXPECT_TRUE(by_id(joined.system, joined.system.force.fx) ==
+              by_id(reset.system, reset.system.force.fx));
+  joined.engine->run(10);
+  reset.engine->run(10);
+  EXPECT_TRUE(by_id(joined.system, joined.system.x) == by_id(reset.system, reset.system.x));
+  EXPECT_TRUE(by_id(joined.system, joined.system.vx) == by_id(reset.system, reset.system.vx));
+}
+
+TEST(EnginePlugins, RigidBodyForceSamplerAveragesTheLoadAndSkipsAStoppedStep)
+{
+  // Particle 0 is a frozen body loaded by a constant force 1.5 along x; a stopper ends the run at
+  // step 7, before the sampler in the plugin order: samples at steps 2, 4, 6 only.
+  TwoParticles t;
+  t.engine->add_force_term(std::make_unique<ConstantForce>(0));
+  t.engine->add_rigid_body(
+      RigidBody("wall", {0}, t.system, PrescribedMotion::fixed(), Eigen::Vector3d(1.0, 1.0, 1.0)));
+  t.engine->add_plugin(std::make_unique<StopAtStep>(7));
+  std::vector<double>        means;
+  std::vector<std::uint64_t> at;
+  auto                      *sampler = t.engine->attach(std::make_unique<RigidBodyForceSampler>(
+      std::vector<std::string>{"wall"},
+      2,
+      [&](PluginContext &c, const std::vector<Eigen::Vector3d> &mean) {
+        means.push_back(mean[0].x());
+        at.push_back(c.step);
+      }));
+  t.engine->setup();
+  const auto r = t.engine->run(20);
+  EXPECT_EQ(r.steps, 7u);
+  EXPECT_EQ(at, (std::vector<std::uint64_t>{2, 4, 6}));
+  for (const double m : means)
+    EXPECT_EQ(m, 1.5);
+  t.engine->remove_plugin(sampler);
+  EXPECT_EQ(t.engine->plugins().size(), 1u);
+  EXPECT_THROW(t.engine->remove_plugin(sampler), std::invalid_argument);
 }
 
 namespace

@@ -1,6 +1,7 @@
 cellmech_add_gtest(cases_common_tests
   SOURCES
     test_json_summary.cc
+    test_plateau_criterion.cc
     test_progress.cc
     test_result_sink.cc
     test_scene.cc

@@ -76,6 +76,7 @@ namespace
     cellmech::ResultSink results(folder);
     results.set_steps(1200);
     results.set_particle_count(4096);
+    results.set_stop_reason("membrane rupture: membrane ruptured: bond 3-4");
     results.set_result("young_modulus_kPa", 1.25);
     results.set_result("fit", "converged");
     results.set_result("bad_fit_kPa", std::nan(""));
@@ -111,6 +112,8 @@ namespace
     EXPECT_EQ(summary.get<unsigned int>("threads"), 2u);
     EXPECT_EQ(summary.get<std::string>("simd_target"), "avx2");
     EXPECT_EQ(summary.get<unsigned long long>("n_particles"), 4096u);
+    EXPECT_EQ(summary.get<std::string>("stop_reason"),
+              "membrane rupture: membrane ruptured: bond 3-4");
     EXPECT_EQ(summary.get<double>("timers.forces"), 8.0);
     EXPECT_EQ(summary.get<double>("results.young_modulus_kPa"), 1.25);
     EXPECT_EQ(summary.get<std::string>("results.fit"), "converged");
@@ -129,6 +132,7 @@ namespace
                                                "threads",
                                                "simd_target",
                                                "n_particles",
+                                               "stop_reason",
                                                "timers",
                                                "results"};
     EXPECT_EQ(keys, expected);

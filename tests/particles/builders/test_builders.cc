@@ -262,18 +262,18 @@ TEST(WholeCell, DeferredLinksFormForceFreeOnceTheNetworkHasContracted)
   install(cell, engine, p);
   EXPECT_FALSE(cell.linked);
   EXPECT_EQ(cell.link_bonds->bonds().size(), 0u);
-  engine.setup();
   double longest = 0;
   for (std::size_t k = 0; k < cell.acp_bonds->bonds().size(); ++k)
     longest = std::max(longest, cell.acp_bonds->rest_length(k));
-  const double rate  = 1e-3;
-  int          steps = 0;
-  while (!assembly_step(cell, system, p, rate) && steps < 5000)
-    {
-      EXPECT_FALSE(cell.linked);
-      engine.step();
-      ++steps;
-    }
+  const double rate     = 1e-3;
+  auto        *assembly = engine.attach(std::make_unique<CellAssembly>(cell, p, rate, true));
+  engine.setup();
+  EXPECT_FALSE(cell.linked);
+  const auto run   = engine.run(5000);
+  const int  steps = static_cast<int>(run.steps);
+  EXPECT_EQ(run.stop_reason.value_or(""), "cell assembly: cell assembled");
+  EXPECT_TRUE(assembly->assembled());
+  EXPECT_EQ(assembly->assembled_at_step(), system.step);
   ASSERT_TRUE(cell.linked);
   // The call that brought the longest ACP bond to the rest length (it shrinks `rate` per call)
   // made the links.
@@ -292,8 +292,11 @@ TEST(WholeCell, DeferredLinksFormForceFreeOnceTheNetworkHasContracted)
       EXPECT_DOUBLE_EQ(cell.link_bonds->rest_length(k), r); // force-free when made
       EXPECT_LT(r, p.link_reach);
     }
-  // Without a shrink the cell is assembled at once.
-  EXPECT_TRUE(assembly_step(cell, system, p, 0.0));
+  // Without a shrink the cell is assembled at once, at set-up.
+  auto *at_once = engine.attach(std::make_unique<CellAssembly>(cell, p, 0.0, false));
+  engine.setup();
+  EXPECT_TRUE(at_once->assembled());
+  EXPECT_EQ(at_once->assembled_at_step(), system.step);
 }
 
 TEST(WholeCell, ParametersCheckLmaxAgainstTheRestLength)

@@ -1,0 +1,150 @@
+#pragma once
+// What the whole-cell cases (indentation, microinjection) share: the scene blocks of the cell and
+// its engine with the Table 2 interaction table, and one run's set-up, phases and saved states.
+// A case adds its tools (probe, substrate, pipettes) and its loading protocol; the engine's call
+// points do the rest (CellAssembly, PlateauWatch, RigidBodyForceSampler, MembranePenetration).
+
+#include "cases/common/experiment.h"
+#include "particles/builders/whole_cell.h"
+#include "particles/core/units.h"
+#include "particles/engine.h"
+#include "particles/forces/pair_dpd.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cellmech
+{
+  /// The DPD coefficients "a/gamma/cutoff" of one tool species with each of the cell's species.
+  struct ToolInteractions
+  {
+    std::string tool;
+    std::string with_membrane, with_actin, with_acp;
+  };
+
+  /// The `Pair DPD/Interactions` default of a whole-cell scene: Table 2 among the cell's species,
+  /// the given rows for the tools, and no interaction between tools (they are frozen).
+  std::string
+  table2_interactions(const std::vector<ToolInteractions> &tools);
+
+  /// The parameters every whole-cell scene has: the cell's blocks (`Cell`, `Membrane`,
+  /// `Cytoskeleton`), `Integrator` (time step 5e-4 by default), `Pair DPD` and `Units`.
+  struct WholeCellScene
+  {
+    particles::WholeCellParameters cell;
+    particles::Engine::Parameters  engine;
+    particles::PairDpd::Parameters pair;
+    particles::Units               units;
+    std::vector<std::string>       tool_species;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm, const std::vector<ToolInteractions> &tools);
+    /// Reads the blocks; `tool_species` is set by the case (the tools of its scene).
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+    particles::SpeciesTable
+    species() const
+    {
+      return particles::whole_cell_species(tool_species);
+    }
+  };
+
+  /// One run of a whole-cell case: the system with the cell built, the engine once the tools are
+  /// in, the phases run with progress reports, the states saved into the output folder. A case
+  /// derives its own run state from it (what its phases hand on: tool ids, sampled curves).
+  class WholeCellRun
+  {
+  public:
+    WholeCellRun(RunContext &context, const WholeCellScene &scene);
+    WholeCellRun(const WholeCellRun &) = delete;
+    WholeCellRun &
+    operator=(const WholeCellRun &) = delete;
+
+    RunContext &
+    context() const
+    {
+      return run_context;
+    }
+
+    /// Frozen particles of a tool species at these points (before start_engine).
+    std::vector<std::uint32_t>
+    add_tool(const std::string &species, const std::vector<Eigen::Vector3d> &points);
+
+    /// The engine in a closed box: DPD pairs, the cell's terms and plugins (install), the
+    /// relaxation's Langevin damping; the last good state goes to last_good_state.h5 on failure.
+    particles::Engine &
+    start_engine(const std::array<double, 3>             &box_lengths,
+                 const particles::CellAssemblyParameters &assembly);
+
+    /// Up to `max_steps` steps as the progress phase `name` (fewer when a plugin stops the run);
+    /// counts the steps of the run.
+    particles::Engine::RunResult
+    run_phase(const std::string &name, unsigned long long max_steps);
+
+    /// The relaxation is over: its damping goes (the case's protocol runs without it).
+    void
+    end_relaxation();
+
+    /// The current state, checkpointed to `file_name` in the output folder (written completely
+    /// or not at all).
+    void
+    save_state(const std::string &file_name) const;
+
+    /// Steps, plots: after the analysis.
+    void
+    finish(const std::filesystem::path &plot_script);
+
+    particles::ParticleSystem &
+    system()
+    {
+      return particle_system;
+    }
+    const particles::ParticleSystem &
+    system() const
+    {
+      return particle_system;
+    }
+    particles::WholeCell &
+    cell()
+    {
+      return whole_cell;
+    }
+    particles::Engine &
+    engine()
+    {
+      return *particle_engine;
+    }
+    const particles::SpeciesTable &
+    species() const
+    {
+      return species_table;
+    }
+    unsigned long long
+    steps() const
+    {
+      return steps_done;
+    }
+
+  private:
+    RunContext                        &run_context;
+    const WholeCellScene              &scene;
+    particles::SpeciesTable            species_table;
+    particles::ParticleSystem          particle_system;
+    particles::WholeCell               whole_cell;
+    std::unique_ptr<particles::Engine> particle_engine;
+    particles::LangevinThermostat     *relaxation_damping = nullptr;
+    unsigned long long                 steps_done         = 0;
+  };
+
+  /// Runs `protocol`; a numerical instability inside it (particles::InstabilityError, the last
+  /// good state already saved) becomes a RunFailure with its message.
+  void
+  run_reporting_instability(const std::function<void()> &protocol);
+} // namespace cellmech
