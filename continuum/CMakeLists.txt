@@ -1,10 +1,23 @@
-# The finite-element viscoelastic cytoplasm (issue 7): small-strain generalized Maxwell solid on a
-# parallel::distributed::Triangulation, IDA time integration, Trilinos AMG. The implementation is
-# one large translation unit on purpose: deal.II headers dominate the compile time.
+# The finite-element viscoelastic cytoplasm (issue 7): generalized Maxwell solid on a
+# parallel::distributed::Triangulation, IDA time integration, Trilinos AMG. One translation unit
+# per concern (see docs/architecture.md, section Continuum): a change to the contacts, the
+# transfer operators or the time integration recompiles that file alone, and the files compile in
+# parallel. The price is that every file parses the deal.II headers of solid_state.h.
 add_library(cellmech_continuum
+  assembly.cc
+  checkpoint.cc
+  constitutive_law.cc
+  contacts/cone_indenter.cc
+  contacts/contact_boundary.cc
+  contacts/pipette.cc
+  linear_solver.cc
   material.cc
   mpi_environment.cc
   parameters.cc
+  postprocessing.cc
+  system_setup.cc
+  time_integration.cc
+  transfer_operators.cc
   viscoelastic_solid.cc
 )
 target_include_directories(cellmech_continuum PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,6 @@
 // Scene parameters of the continuum (section `Continuum`), declared ASPECT style: default,
 // pattern, "[unit] doc string".
-#include "continuum/viscoelastic_solid.h"
+#include "continuum/parameters.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/patterns.h>
@@ -170,19 +170,19 @@ namespace cellmech::continuum
     prm.enter_subsection("Continuum");
     {
       prm.enter_subsection("Geometry");
-      geometry     = prm.get("Shape");
-      block_min    = parse_vec3("Block min", prm.get("Block min"));
-      block_max    = parse_vec3("Block max", prm.get("Block max"));
-      const Vec3 s = parse_vec3("Block subdivisions", prm.get("Block subdivisions"));
+      geometry.shape     = prm.get("Shape");
+      geometry.block_min = parse_vec3("Block min", prm.get("Block min"));
+      geometry.block_max = parse_vec3("Block max", prm.get("Block max"));
+      const Vec3 s       = parse_vec3("Block subdivisions", prm.get("Block subdivisions"));
       for (unsigned int d = 0; d < 3; ++d)
-        subdivisions[d] = static_cast<unsigned int>(s[d]);
-      ball_center         = parse_vec3("Ball center", prm.get("Ball center"));
-      ball_radius         = prm.get_double("Ball radius");
-      flattening_fraction = prm.get_double("Flattening fraction");
-      global_refinements  = prm.get_integer("Global refinements");
-      refinement_center   = parse_vec3("Refinement center", prm.get("Refinement center"));
-      refinement_radius   = prm.get_double("Refinement radius");
-      local_refinements   = prm.get_integer("Local refinements");
+        geometry.subdivisions[d] = static_cast<unsigned int>(s[d]);
+      geometry.ball_center         = parse_vec3("Ball center", prm.get("Ball center"));
+      geometry.ball_radius         = prm.get_double("Ball radius");
+      geometry.flattening_fraction = prm.get_double("Flattening fraction");
+      geometry.global_refinements  = prm.get_integer("Global refinements");
+      geometry.refinement_center   = parse_vec3("Refinement center", prm.get("Refinement center"));
+      geometry.refinement_radius   = prm.get_double("Refinement radius");
+      geometry.local_refinements   = prm.get_integer("Local refinements");
       prm.leave_subsection();
 
       prm.enter_subsection("Material");
@@ -201,29 +201,29 @@ namespace cellmech::continuum
       prm.leave_subsection();
 
       prm.enter_subsection("Discretization");
-      degree             = prm.get_integer("Polynomial degree");
-      reduced_volumetric = prm.get("Volumetric integration") == "reduced";
-      face_quadrature    = prm.get_integer("Face quadrature points");
-      finite_strain      = prm.get("Strain") == "finite";
+      discretization.degree             = prm.get_integer("Polynomial degree");
+      discretization.reduced_volumetric = prm.get("Volumetric integration") == "reduced";
+      discretization.face_quadrature    = prm.get_integer("Face quadrature points");
+      discretization.finite_strain      = prm.get("Strain") == "finite";
       prm.leave_subsection();
 
       prm.enter_subsection("Linear solver");
-      linear_solver             = prm.get("Solver");
-      linear_tolerance          = prm.get_double("Tolerance");
-      max_linear_iterations     = prm.get_integer("Maximum iterations");
-      amg_coarse_size           = prm.get_integer("AMG coarse size");
-      amg_aggregation_threshold = prm.get_double("AMG aggregation threshold");
-      amg_smoother_sweeps       = prm.get_integer("AMG smoother sweeps");
-      amg_w_cycle               = prm.get_bool("AMG W cycle");
+      linear_solver.solver                    = prm.get("Solver");
+      linear_solver.tolerance                 = prm.get_double("Tolerance");
+      linear_solver.max_iterations            = prm.get_integer("Maximum iterations");
+      linear_solver.amg_coarse_size           = prm.get_integer("AMG coarse size");
+      linear_solver.amg_aggregation_threshold = prm.get_double("AMG aggregation threshold");
+      linear_solver.amg_smoother_sweeps       = prm.get_integer("AMG smoother sweeps");
+      linear_solver.amg_w_cycle               = prm.get_bool("AMG W cycle");
       prm.leave_subsection();
 
       prm.enter_subsection("Time integration");
-      relative_tolerance       = prm.get_double("Relative tolerance");
-      absolute_tolerance       = prm.get_double("Absolute tolerance");
-      initial_step             = prm.get_double("Initial step");
-      minimum_step             = prm.get_double("Minimum step");
-      maximum_order            = prm.get_integer("Maximum order");
-      max_nonlinear_iterations = prm.get_integer("Maximum nonlinear iterations");
+      time_integration.relative_tolerance       = prm.get_double("Relative tolerance");
+      time_integration.absolute_tolerance       = prm.get_double("Absolute tolerance");
+      time_integration.initial_step             = prm.get_double("Initial step");
+      time_integration.minimum_step             = prm.get_double("Minimum step");
+      time_integration.maximum_order            = prm.get_integer("Maximum order");
+      time_integration.max_nonlinear_iterations = prm.get_integer("Maximum nonlinear iterations");
       prm.leave_subsection();
     }
     prm.leave_subsection();
@@ -233,32 +233,33 @@ namespace cellmech::continuum
   void
   Parameters::validate() const
   {
-    material.validate(reduced_volumetric);
-    if (geometry != "block" && geometry != "ball")
-      throw ContinuumInputError("Shape", "must be block or ball, got \"" + geometry + "\"");
-    if (geometry == "block")
+    material.validate(discretization.reduced_volumetric);
+    if (geometry.shape != "block" && geometry.shape != "ball")
+      throw ContinuumInputError("Shape", "must be block or ball, got \"" + geometry.shape + "\"");
+    if (geometry.shape == "block")
       for (unsigned int d = 0; d < 3; ++d)
-        if (!(block_max[d] > block_min[d]))
+        if (!(geometry.block_max[d] > geometry.block_min[d]))
           throw ContinuumInputError("Block max", "must exceed Block min in every direction");
-    if (geometry == "ball" && !(ball_radius > 0))
+    if (geometry.shape == "ball" && !(geometry.ball_radius > 0))
       throw ContinuumInputError("Ball radius", "must be positive");
-    if (degree < 1 || degree > 3)
+    if (discretization.degree < 1 || discretization.degree > 3)
       throw ContinuumInputError("Polynomial degree", "must be 1, 2 or 3");
-    if (finite_strain && reduced_volumetric)
+    if (discretization.finite_strain && discretization.reduced_volumetric)
       throw ContinuumInputError(
           "Strain",
           "finite strain needs Volumetric integration = full (no locking-free "
           "finite-strain element yet)");
-    if (linear_solver != "cg-amg" && linear_solver != "gmres-amg" && linear_solver != "direct")
+    if (linear_solver.solver != "cg-amg" && linear_solver.solver != "gmres-amg" &&
+        linear_solver.solver != "direct")
       throw ContinuumInputError("Solver", "must be cg-amg, gmres-amg or direct");
-    if (!(relative_tolerance > 0) || !(absolute_tolerance > 0))
+    if (!(time_integration.relative_tolerance > 0) || !(time_integration.absolute_tolerance > 0))
       throw ContinuumInputError("Relative tolerance", "IDA tolerances must be positive");
   }
   double
-  Parameters::finest_cell_size() const
+  GeometryParameters::finest_cell_size() const
   {
     const double coarse =
-        geometry == "ball" ? ball_radius : (block_max[0] - block_min[0]) / subdivisions[0];
+        shape == "ball" ? ball_radius : (block_max[0] - block_min[0]) / subdivisions[0];
     return coarse / std::pow(2.0, global_refinements + local_refinements);
   }
   void

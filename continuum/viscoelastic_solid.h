@@ -16,149 +16,23 @@
 //
 // The class is the coupling interface as well (advance_to, apply_point_forces, evaluate); it
 // knows nothing about particles. The header is light (pimpl) so that cases compile quickly.
+#include "continuum/contacts/obstacles.h"
 #include "continuum/material.h"
+#include "continuum/parameters.h"
 
 #include <array>
 #include <functional>
-#include <limits>
 #include <memory>
 #include <mpi.h>
 #include <string>
 #include <vector>
 
-namespace dealii
-{
-  class ParameterHandler;
-}
-
 namespace cellmech::continuum
 {
-  using Vec3 = std::array<double, 3>;
-
-  struct Parameters
-  {
-    // Geometry
-    std::string                 geometry = "block"; ///< block | ball
-    Vec3                        block_min{0, 0, 0}, block_max{1, 1, 1};
-    std::array<unsigned int, 3> subdivisions{1, 1, 1};
-    Vec3                        ball_center{0, 0, 0};
-    double                      ball_radius = 1.0;
-    double flattening_fraction      = 0.0; ///< contact patch radius / R of a cell resting on a dish
-    unsigned int global_refinements = 0;
-    Vec3         refinement_center{0, 0, 0};
-    double       refinement_radius = 0.0;
-    unsigned int local_refinements = 0;
-    /// Edge of the finest cells, those around the refinement centre (contact penalties scale
-    /// with it).
-    double
-    finest_cell_size() const;
-    // Discretization
-    unsigned int degree             = 1;
-    bool         reduced_volumetric = false; ///< selective reduced integration (locking-free)
-    unsigned int face_quadrature    = 0; ///< Gauss points per direction on loaded faces; 0: p + 1
-    /// Total Lagrangian finite strain: S = G_inf (I - C^-1) + lambda ln J C^-1 (lambda = K -
-    /// 2 G_inf / 3) + sum_k 2 G_k (dev E - q_k), dq_k/dt = (dev E - q_k) / tau_k, E = (C - I)/2.
-    bool     finite_strain = false;
-    Material material;
-    // Linear solver
-    std::string  linear_solver             = "cg-amg"; ///< cg-amg | gmres-amg | direct
-    double       linear_tolerance          = 1e-10;    ///< relative residual
-    unsigned int max_linear_iterations     = 2000;
-    unsigned int amg_coarse_size           = 2000; ///< ML "coarse: max size" (direct solve below)
-    double       amg_aggregation_threshold = 1e-4;
-    unsigned int amg_smoother_sweeps       = 2; ///< Chebyshev degree
-    bool         amg_w_cycle               = false;
-    // Time integration (IDA)
-    double       relative_tolerance       = 1e-6;
-    double       absolute_tolerance       = 1e-10; ///< on the viscous strains (dimensionless)
-    double       initial_step             = 1e-4;
-    double       minimum_step             = 1e-12;
-    unsigned int maximum_order            = 5;
-    unsigned int max_nonlinear_iterations = 10;
-
-    static void
-    declare_parameters(dealii::ParameterHandler &prm);
-    /// Reads the `Continuum` section; throws ContinuumInputError on bad values.
-    void
-    parse_parameters(dealii::ParameterHandler &prm);
-    void
-    validate() const;
-  };
-
   using VectorField   = std::function<Vec3(const Vec3 &x, double t)>;
   using TractionField = std::function<Vec3(const Vec3 &x, const Vec3 &normal, double t)>;
 
-  /// Rigid cone pressed along -z with its apex at `apex(t)`; frictionless penalty contact with
-  /// the boundary faces listed in `boundary_ids`.
-  ///
-  /// `linearized` (default): the small-strain (Signorini) contact of Sneddon's theory, a vertical
-  /// gap between the surface height z + u_z and the cone flank at the point's reference radius,
-  /// force along -z. Otherwise the gap is the normal distance of the displaced point x + u to the
-  /// flank: radial displacements move surface points under deeper parts of the cone, a
-  /// finite-deformation effect outside Sneddon's theory (Hay et al. 1999) that made the 70-degree
-  /// indentation of docs/continuum.md 4 % stiffer.
-  /// Declares `Contact gap` (linearized | deformed) in the current subsection: the gap
-  /// convention of the cone and pipette contacts (ConeIndenter::linearized, Pipette::linearized).
-  void
-  declare_contact_gap_parameter(dealii::ParameterHandler &prm);
-  /// Whether the `Contact gap` of the current subsection is `linearized`.
-  bool
-  contact_gap_is_linearized(const dealii::ParameterHandler &prm);
-
-  struct ConeIndenter
-  {
-    std::function<Vec3(double t)> apex;
-    double                        half_angle = 0.0; ///< rad
-    double                        penalty    = 0.0; ///< [pressure / length]
-    std::vector<unsigned int>     boundary_ids;
-    bool                          linearized = true;
-  };
-
-  /// Holding pipette along +z (axis through `axis_point`), mouth at z = mouth_z, inner radius
-  /// R_p, wall thickness w. Suction pressure acts on the surface inside the mouth (decided in the
-  /// reference configuration). Frictionless penalty contact with the pipette depends on `lip`:
-  ///  - `flat`: the rim only, the plane z = mouth_z on the annulus R_p < r < R_p + w, along -z
-  ///    (no inner-wall contact).
-  ///  - `rounded`: the wall's cross-section in the (r, z) half-plane is a capsule, the segment
-  ///    from (R_p + w/2, mouth_z + w/2) to (R_p + w/2, mouth_z + wall_length) with radius w/2 (a
-  ///    fire-polished lip); its lowest point touches z = mouth_z and its inner side is r = R_p.
-  ///    One smooth normal covers the rim and the inner wall (rounded_lip_gap).
-  /// With `linearized` (default, small strain) the radial position is the reference radius (flat)
-  /// or the reference radius plus the radial displacement along the reference radial direction
-  /// (rounded); otherwise the displaced point's radius and radial direction.
-  struct Pipette
-  {
-    enum class Lip
-    {
-      flat,
-      rounded
-    };
-    Vec3                            axis_point{0, 0, 0};
-    double                          mouth_z        = 0.0;
-    double                          inner_radius   = 0.0;
-    double                          wall_thickness = 0.0;
-    std::function<double(double t)> suction_pressure; ///< Delta P(t) >= 0 pulls into the pipette
-    double                          penalty = 0.0;
-    std::vector<unsigned int>       boundary_ids;
-    bool                            linearized = true;
-    Lip                             lip        = Lip::flat;
-    /// Height of the capsule segment's top above the mouth (rounded lip), >= w/2.
-    double wall_length = std::numeric_limits<double>::infinity();
-  };
-
-  /// Rounded lip in the (r, z) half-plane: gap g = |p - q| - w/2 of the point p = (r, z) with q
-  /// the closest point of the capsule segment, and the unit normal (p - q)/|p - q| (components
-  /// along the radial direction and z) that pushes the body out of the wall; g < 0 is
-  /// penetration. `on_wall`: q lies above the lip's lowest circle centre (inner wall contact).
-  struct LipGap
-  {
-    double gap      = 0;
-    double normal_r = 0;
-    double normal_z = 0;
-    bool   on_wall  = false;
-  };
-  LipGap
-  rounded_lip_gap(const Pipette &pipette, double r, double z);
+  class ContactBoundary;
 
   /// Pipette contact measured on the current state (the penalty tractions integrated).
   struct PipetteContact
@@ -181,6 +55,15 @@ namespace cellmech::continuum
     unsigned int              jacobian_setups = 0;
     unsigned int              residuals       = 0;
     unsigned int              time_steps      = 0;
+    /// AMG hierarchies built or direct factorisations computed; a Newton matrix that equals the
+    /// previous one (same alpha, same stiffness, no contact, small strain) reuses its
+    /// preconditioner.
+    unsigned int preconditioner_setups = 0;
+    /// IDA integrators created: one per advance_to call; advance_window keeps one across
+    /// windows and re-initialises it only after a load change.
+    unsigned int integrator_setups  = 0;
+    unsigned int integrator_reinits = 0; ///< of those kept by advance_window
+    unsigned int equilibrations     = 0; ///< consistent initialisations (elastic jumps)
   };
 
   class ViscoelasticSolid
@@ -200,10 +83,30 @@ namespace cellmech::continuum
     add_traction(unsigned int boundary_id, TractionField traction);
     void
     set_body_force(VectorField force);
+    /// Adds the cone as the contact named "indenter" (replacing an earlier one).
     void
     set_indenter(const ConeIndenter &indenter);
+    /// Adds the pipette as the contact named "pipette" (replacing an earlier one).
     void
     set_pipette(const Pipette &pipette);
+    /// Any obstacle behind the ContactBoundary interface (continuum/contacts/contact_boundary.h);
+    /// one with the name of an existing contact replaces it. Contacts act in the order added.
+    void
+    add_contact(std::shared_ptr<ContactBoundary> contact);
+    /// Switches a contact on or off (a disabled one exerts nothing); throws for an unknown name.
+    /// Counts as a load change for advance_window.
+    void
+    set_contact_enabled(const std::string &name, bool enabled);
+    /// Restricts a contact to the surface points whose reference position satisfies `region`
+    /// (empty: everywhere on its boundaries). Counts as a load change for advance_window.
+    void
+    set_contact_region(const std::string &name, std::function<bool(const Vec3 &)> region);
+    /// Per-cell material weight w (the coupling's 1 - alpha(x)): the stiffness and the stress of
+    /// each cell are scaled by w(cell centre) (branch strains evolve as before). Without it w = 1
+    /// and every result is as before. May be called before or after setup(); afterwards the
+    /// stiffness is reassembled and the next advance re-establishes equilibrium.
+    void
+    set_material_weight(std::function<double(const Vec3 &)> weight);
 
     /// make_grid + setup_system + consistent initial state at t = 0.
     void
@@ -217,6 +120,15 @@ namespace cellmech::continuum
     advance_to(double                             t,
                double                             output_interval = 0.0,
                const std::function<void(double)> &observer        = {});
+    /// Integrate over one coupling window [time(), time() + dt]. One IDA integrator serves
+    /// consecutive windows: while the loads are unchanged it continues its BDF history, step
+    /// and order across the window end (the same integration as one advance_to over all
+    /// windows, up to IDA's interpolation at the window ends). After a load change (point
+    /// forces, contact switches, material weight, interpolate_displacement) the state is first
+    /// re-equilibrated (elastic jump) and IDA re-initialised in place (IDAReInit); time-dependent
+    /// Dirichlet values, tractions and obstacles are part of the residual and need nothing.
+    void
+    advance_window(double dt);
     /// Point forces applied through the shape functions, sum_p N_i(x_p) F_p; they replace any
     /// earlier point forces and stay until replaced. Every rank passes the same list.
     void
@@ -224,6 +136,22 @@ namespace cellmech::continuum
     /// u and du/dt at points (same list on every rank; result on every rank).
     PointValues
     evaluate(const std::vector<Vec3> &points) const;
+    /// Point searches done by apply_point_forces and evaluate: the point -> (cell, reference
+    /// point) map is kept and searched again only when the points change (a point that stays in
+    /// its cell is re-mapped in that cell without a search).
+    unsigned long
+    point_searches() const;
+
+    // --- checkpoint ---
+    /// Time, y = (u, q), y' and the point loads to an HDF5 file (one rank only: throws
+    /// std::runtime_error on several ranks). The solid reading it must have been set up with the
+    /// same parameters, boundary conditions and contacts.
+    void
+    write_checkpoint(const std::string &path) const;
+    /// Restores what write_checkpoint stored; the next advance starts from a consistent state
+    /// with a fresh integrator (the BDF history is not stored).
+    void
+    read_checkpoint(const std::string &path);
 
     // --- measurements ---
     double

@@ -102,13 +102,14 @@ namespace cellmech
       prm.leave_subsection();
       if (!(radius > 0))
         throw InputError("Aspiration/Pipette radius: must be positive");
-      if (solid.geometry == "ball" && !(radius < solid.ball_radius))
+      if (solid.geometry.shape == "ball" && !(radius < solid.geometry.ball_radius))
         throw InputError("Aspiration/Pipette radius: R_p = " + std::to_string(radius) +
                          " um is not smaller than the cell radius " +
-                         std::to_string(solid.ball_radius) + " um");
-      if (solid.geometry == "block" &&
-          !(2 * (radius + wall) < std::min(solid.block_max[0] - solid.block_min[0],
-                                           solid.block_max[1] - solid.block_min[1])))
+                         std::to_string(solid.geometry.ball_radius) + " um");
+      if (solid.geometry.shape == "block" &&
+          !(2 * (radius + wall) <
+            std::min(solid.geometry.block_max[0] - solid.geometry.block_min[0],
+                     solid.geometry.block_max[1] - solid.geometry.block_min[1])))
         throw InputError("Aspiration/Pipette radius: the pipette (R_p + wall) does not fit on the "
                          "block's top face");
       if (!(wall > 0))
@@ -126,25 +127,27 @@ namespace cellmech
     run(RunContext &context) override
     {
       continuum::ensure_mpi_initialized();
-      const bool   ball = solid.geometry == "ball";
-      const double cx =
-          ball ? solid.ball_center[0] : 0.5 * (solid.block_min[0] + solid.block_max[0]);
-      const double cy =
-          ball ? solid.ball_center[1] : 0.5 * (solid.block_min[1] + solid.block_max[1]);
+      const bool   ball = solid.geometry.shape == "ball";
+      const double cx   = ball ? solid.geometry.ball_center[0]
+                               : 0.5 * (solid.geometry.block_min[0] + solid.geometry.block_max[0]);
+      const double cy   = ball ? solid.geometry.ball_center[1]
+                               : 0.5 * (solid.geometry.block_min[1] + solid.geometry.block_max[1]);
       // The rim sits where the undeformed surface crosses r = R_p.
       const double mouth_z =
-          ball ? solid.ball_center[2] +
-                     std::sqrt(solid.ball_radius * solid.ball_radius - radius * radius)
-               : solid.block_max[2];
-      const double top_z  = ball ? solid.ball_center[2] + solid.ball_radius : solid.block_max[2];
-      const double h_tip  = solid.finest_cell_size();
+          ball ? solid.geometry.ball_center[2] +
+                     std::sqrt(solid.geometry.ball_radius * solid.geometry.ball_radius -
+                               radius * radius)
+               : solid.geometry.block_max[2];
+      const double top_z  = ball ? solid.geometry.ball_center[2] + solid.geometry.ball_radius
+                                 : solid.geometry.block_max[2];
+      const double h_tip  = solid.geometry.finest_cell_size();
       const double E_long = solid.material.long_term_young_modulus();
       const double E_inst = solid.material.instantaneous_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
       if (ball)
         {
-          if (!(solid.flattening_fraction > 0))
+          if (!(solid.geometry.flattening_fraction > 0))
             throw InputError("Continuum/Geometry/Flattening fraction: a ball needs a flat contact "
                              "patch (> 0) to rest on");
           body.add_dirichlet(1, {true, true, true}, [](const continuum::Vec3 &, double) {

@@ -90,13 +90,16 @@ namespace cellmech
     {
       continuum::ensure_mpi_initialized();
       // Surface and tip: top face of the block (z = max) or top of the ball.
-      const bool   ball  = solid.geometry == "ball";
-      const double top_z = ball ? solid.ball_center[2] + solid.ball_radius : solid.block_max[2];
+      const bool   ball  = solid.geometry.shape == "ball";
+      const double top_z = ball ? solid.geometry.ball_center[2] + solid.geometry.ball_radius
+                                : solid.geometry.block_max[2];
       const continuum::Vec3 tip{
-          ball ? solid.ball_center[0] : 0.5 * (solid.block_min[0] + solid.block_max[0]),
-          ball ? solid.ball_center[1] : 0.5 * (solid.block_min[1] + solid.block_max[1]),
+          ball ? solid.geometry.ball_center[0]
+               : 0.5 * (solid.geometry.block_min[0] + solid.geometry.block_max[0]),
+          ball ? solid.geometry.ball_center[1]
+               : 0.5 * (solid.geometry.block_min[1] + solid.geometry.block_max[1]),
           top_z};
-      const double h_tip  = solid.finest_cell_size();
+      const double h_tip  = solid.geometry.finest_cell_size();
       const double nu     = solid.material.long_term_poisson_ratio();
       const double E_long = solid.material.long_term_young_modulus();
       const double E_inst = solid.material.instantaneous_young_modulus();
@@ -106,7 +109,7 @@ namespace cellmech
       // bottom pole region cannot be held by a face; a flattened ball is required.
       if (ball)
         {
-          if (!(solid.flattening_fraction > 0))
+          if (!(solid.geometry.flattening_fraction > 0))
             throw InputError("Continuum/Geometry/Flattening fraction: a ball needs a flat contact "
                              "patch (> 0) to rest on");
           body.add_dirichlet(1, {true, true, true}, [](const continuum::Vec3 &, double) {

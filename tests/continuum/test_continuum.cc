@@ -48,9 +48,9 @@ namespace
   unit_cube(const unsigned int n, const unsigned int degree)
   {
     Parameters p;
-    p.geometry     = "block";
-    p.subdivisions = {n, n, n};
-    p.degree       = degree;
+    p.geometry.shape        = "block";
+    p.geometry.subdivisions = {n, n, n};
+    p.discretization.degree = degree;
     return p;
   }
 
@@ -128,12 +128,12 @@ namespace
             const bool         divergence_free,
             const std::string &solver = "cg-amg")
   {
-    Parameters p                       = unit_cube(n, degree);
-    p.material.long_term_shear_modulus = 1.0;
-    p.material.poisson_ratio           = nu;
-    p.reduced_volumetric               = reduced;
-    p.linear_solver                    = solver;
-    p.linear_tolerance                 = 1e-12;
+    Parameters p                        = unit_cube(n, degree);
+    p.material.long_term_shear_modulus  = 1.0;
+    p.material.poisson_ratio            = nu;
+    p.discretization.reduced_volumetric = reduced;
+    p.linear_solver.solver              = solver;
+    p.linear_solver.tolerance           = 1e-12;
     const double mu = 1.0, lambda = 2 * mu * nu / (1 - 2 * nu);
     // The test of locking needs the locking element too: validate() refuses it, so construct the
     // material past the check through the bulk modulus.
@@ -193,14 +193,14 @@ namespace
   Parameters
   sls_block(const double rtol)
   {
-    Parameters p                       = unit_cube(1, 1);
-    p.material.long_term_shear_modulus = 1.0;
-    p.material.poisson_ratio           = 0.3;
-    p.material.branches                = {{2.0, 1.0}};
-    p.linear_solver                    = "direct";
-    p.relative_tolerance               = rtol;
-    p.absolute_tolerance               = 1e-3 * rtol;
-    p.initial_step                     = 1e-5;
+    Parameters p                          = unit_cube(1, 1);
+    p.material.long_term_shear_modulus    = 1.0;
+    p.material.poisson_ratio              = 0.3;
+    p.material.branches                   = {{2.0, 1.0}};
+    p.linear_solver.solver                = "direct";
+    p.time_integration.relative_tolerance = rtol;
+    p.time_integration.absolute_tolerance = 1e-3 * rtol;
+    p.time_integration.initial_step       = 1e-5;
     return p;
   }
 
@@ -216,10 +216,10 @@ namespace
   double
   creep_error(const double rtol, const bool finite_strain = false, const double sigma0 = 0.1)
   {
-    Parameters p    = sls_block(rtol);
-    p.finite_strain = finite_strain;
+    Parameters p                   = sls_block(rtol);
+    p.discretization.finite_strain = finite_strain;
     // The absolute tolerance is on the viscous strains, which scale with the load.
-    p.absolute_tolerance *= sigma0 / 0.1;
+    p.time_integration.absolute_tolerance *= sigma0 / 0.1;
     const Material   &m  = p.material;
     const double      G0 = m.long_term_shear_modulus, G1 = m.branches[0].shear_modulus;
     const double      tau_c = m.branches[0].relaxation_time * (G0 + G1) / G0;
@@ -290,15 +290,15 @@ TEST(ContinuumViscoelasticity, OscillatoryShearRecoversComplexModulus)
 {
   // Homogeneous simple shear u = gamma(t) z e_x imposed on the whole boundary of one cell; the
   // shear stress is the reaction on the top face. Fitted with the rheology cases' sinusoid fit.
-  Parameters p                       = unit_cube(1, 1);
-  p.material.long_term_shear_modulus = 1.0;
-  p.material.poisson_ratio           = 0.3;
-  p.material.branches                = {{1.0, 1.0}, {2.0, 0.1}};
-  p.linear_solver                    = "direct";
-  p.relative_tolerance               = 1e-7;
-  p.absolute_tolerance               = 1e-10;
-  const double gamma0                = 0.01;
-  double       worst                 = 0;
+  Parameters p                          = unit_cube(1, 1);
+  p.material.long_term_shear_modulus    = 1.0;
+  p.material.poisson_ratio              = 0.3;
+  p.material.branches                   = {{1.0, 1.0}, {2.0, 0.1}};
+  p.linear_solver.solver                = "direct";
+  p.time_integration.relative_tolerance = 1e-7;
+  p.time_integration.absolute_tolerance = 1e-10;
+  const double gamma0                   = 0.01;
+  double       worst                    = 0;
   for (const double omega : {0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0})
     {
       ViscoelasticSolid solid(p, MPI_COMM_WORLD);
@@ -334,18 +334,18 @@ TEST(ContinuumSolver, AmgIterationsBoundedUnderRefinement)
   std::vector<unsigned int> its;
   for (unsigned int level = 0; level < 4; ++level)
     {
-      Parameters p         = unit_cube(4, 1);
-      p.block_max          = {2, 1, 1};
-      p.subdivisions       = {4, 2, 2};
-      p.global_refinements = level;
+      Parameters p                  = unit_cube(4, 1);
+      p.geometry.block_max          = {2, 1, 1};
+      p.geometry.subdivisions       = {4, 2, 2};
+      p.geometry.global_refinements = level;
       // A small coarse level keeps the hierarchy several levels deep on every mesh, so the counts
       // show the asymptotic behaviour rather than the switch from a direct solve to AMG.
-      p.amg_coarse_size                  = 50;
-      p.amg_smoother_sweeps              = 3;
-      p.amg_w_cycle                      = true;
-      p.material.long_term_shear_modulus = 1.0;
-      p.material.poisson_ratio           = 0.3;
-      p.linear_tolerance                 = 1e-8;
+      p.linear_solver.amg_coarse_size     = 50;
+      p.linear_solver.amg_smoother_sweeps = 3;
+      p.linear_solver.amg_w_cycle         = true;
+      p.material.long_term_shear_modulus  = 1.0;
+      p.material.poisson_ratio            = 0.3;
+      p.linear_solver.tolerance           = 1e-8;
       ViscoelasticSolid solid(p, MPI_COMM_WORLD);
       solid.add_dirichlet(0, {true, true, true}, [](const Vec3 &, double) {
         return Vec3{0, 0, 0};
@@ -370,10 +370,10 @@ namespace
   refined_block()
   {
     Parameters p                       = unit_cube(2, 2);
-    p.global_refinements               = 1;
-    p.refinement_center                = {0.3, 0.6, 0.7};
-    p.refinement_radius                = 0.2;
-    p.local_refinements                = 1;
+    p.geometry.global_refinements      = 1;
+    p.geometry.refinement_center       = {0.3, 0.6, 0.7};
+    p.geometry.refinement_radius       = 0.2;
+    p.geometry.local_refinements       = 1;
     p.material.long_term_shear_modulus = 1.0;
     p.material.branches                = {{0.5, 0.2}};
     return p;
@@ -450,11 +450,11 @@ namespace
   std::vector<Vec3>
   coupled_like_run(MPI_Comm comm, double &seconds)
   {
-    const auto start     = std::chrono::steady_clock::now();
-    Parameters p         = refined_block();
-    p.degree             = 1;
-    p.global_refinements = 2;
-    p.linear_tolerance   = 1e-10;
+    const auto start              = std::chrono::steady_clock::now();
+    Parameters p                  = refined_block();
+    p.discretization.degree       = 1;
+    p.geometry.global_refinements = 2;
+    p.linear_solver.tolerance     = 1e-10;
     ViscoelasticSolid solid(p, comm);
     solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
     solid.setup();
@@ -511,23 +511,23 @@ namespace
   half_space(const double half_width, const unsigned int local_refinements)
   {
     Parameters p;
-    p.geometry           = "block";
-    p.block_min          = {-half_width, -half_width, -half_width};
-    p.block_max          = {half_width, half_width, 0};
-    p.subdivisions       = {4, 4, 2};
-    p.global_refinements = 1;
-    p.refinement_center  = {0, 0, 0};
-    p.refinement_radius  = 2.5;
-    p.local_refinements  = local_refinements;
-    p.linear_tolerance   = 1e-8;
+    p.geometry.shape              = "block";
+    p.geometry.block_min          = {-half_width, -half_width, -half_width};
+    p.geometry.block_max          = {half_width, half_width, 0};
+    p.geometry.subdivisions       = {4, 4, 2};
+    p.geometry.global_refinements = 1;
+    p.geometry.refinement_center  = {0, 0, 0};
+    p.geometry.refinement_radius  = 2.5;
+    p.geometry.local_refinements  = local_refinements;
+    p.linear_solver.tolerance     = 1e-8;
     return p;
   }
 
   double
   tip_cell_size(const Parameters &p)
   {
-    return (p.block_max[0] - p.block_min[0]) / p.subdivisions[0] /
-           std::pow(2.0, p.global_refinements + p.local_refinements);
+    return (p.geometry.block_max[0] - p.geometry.block_min[0]) / p.geometry.subdivisions[0] /
+           std::pow(2.0, p.geometry.global_refinements + p.geometry.local_refinements);
   }
 } // namespace
 
@@ -542,7 +542,7 @@ TEST(ContinuumContact, ConeIndentationMatchesSneddon)
   const double E                     = 1.0;
   p.material.long_term_shear_modulus = E / (2 * (1 + nu));
   p.material.poisson_ratio           = nu;
-  p.face_quadrature                  = 6;
+  p.discretization.face_quadrature   = 6;
   ViscoelasticSolid solid(p, MPI_COMM_WORLD);
   solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
   ConeIndenter cone;
@@ -583,12 +583,12 @@ namespace
   AspirationRun
   aspirate(const Pipette::Lip lip, const std::vector<double> &dp, const double wall)
   {
-    Parameters   p                     = half_space(40, 5);
-    const double nu                    = 0.49;
-    const double E                     = 1.0;
-    p.material.long_term_shear_modulus = E / (2 * (1 + nu));
-    p.material.poisson_ratio           = nu;
-    p.reduced_volumetric               = true;
+    Parameters   p                      = half_space(40, 5);
+    const double nu                     = 0.49;
+    const double E                      = 1.0;
+    p.material.long_term_shear_modulus  = E / (2 * (1 + nu));
+    p.material.poisson_ratio            = nu;
+    p.discretization.reduced_volumetric = true;
     ViscoelasticSolid solid(p, MPI_COMM_WORLD);
     solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
     Pipette pipette;
@@ -778,11 +778,11 @@ TEST(ContinuumFiniteStrain, NewtonMatrixMatchesFiniteDifferences)
     for (const bool finite : {true, false})
       {
         Parameters p                       = unit_cube(degree == 1 ? 2 : 1, degree);
-        p.finite_strain                    = finite;
+        p.discretization.finite_strain     = finite;
         p.material.long_term_shear_modulus = 1.0;
         p.material.poisson_ratio           = 0.3;
         p.material.branches                = {{0.5, 0.2}, {0.3, 2.0}};
-        p.linear_solver                    = "direct";
+        p.linear_solver.solver             = "direct";
         ViscoelasticSolid solid(p, MPI_COMM_WORLD);
         solid.add_dirichlet(0, {true, true, true}, [](const Vec3 &, double) {
           return Vec3{0, 0, 0};
@@ -809,9 +809,9 @@ TEST(ContinuumFiniteStrain, SmallLoadLimitEqualsSmallStrain)
   for (const bool finite : {false, true})
     {
       Parameters p                       = unit_cube(2, 2);
-      p.block_max                        = {2, 1, 1};
-      p.subdivisions                     = {4, 2, 2};
-      p.finite_strain                    = finite;
+      p.geometry.block_max               = {2, 1, 1};
+      p.geometry.subdivisions            = {4, 2, 2};
+      p.discretization.finite_strain     = finite;
       p.material.long_term_shear_modulus = 1.0;
       p.material.poisson_ratio           = 0.3;
       ViscoelasticSolid solid(p, MPI_COMM_WORLD);
@@ -844,10 +844,10 @@ TEST(ContinuumFiniteStrain, UniaxialStretchMatchesNeoHooke)
 {
   const double G = 1.0, nu = 0.3, stretch = 1.6;
   Parameters   p                     = unit_cube(1, 1);
-  p.finite_strain                    = true;
+  p.discretization.finite_strain     = true;
   p.material.long_term_shear_modulus = G;
   p.material.poisson_ratio           = nu;
-  p.linear_solver                    = "direct";
+  p.linear_solver.solver             = "direct";
   const double      K                = p.material.bulk();
   const double      lam              = K - 2.0 / 3.0 * G;
   ViscoelasticSolid solid(p, MPI_COMM_WORLD);
@@ -926,19 +926,19 @@ TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)
   p                        = unit_cube(1, 1);
   p.material.poisson_ratio = 0.5;
   refused(p, "Poisson ratio");
-  Parameters finite         = unit_cube(1, 1);
-  finite.finite_strain      = true;
-  finite.reduced_volumetric = true;
+  Parameters finite                        = unit_cube(1, 1);
+  finite.discretization.finite_strain      = true;
+  finite.discretization.reduced_volumetric = true;
   refused(finite, "Strain");
   p.material.poisson_ratio = 0.49;
   refused(p, "Poisson ratio");
-  p.reduced_volumetric = true;
+  p.discretization.reduced_volumetric = true;
   EXPECT_NO_THROW(ViscoelasticSolid(p, MPI_COMM_WORLD));
   p.material.poisson_ratio = 0.5;
   refused(p, "Poisson ratio");
 
-  Parameters ball = unit_cube(1, 1);
-  ball.geometry   = "ball";
+  Parameters ball     = unit_cube(1, 1);
+  ball.geometry.shape = "ball";
   ViscoelasticSolid solid(ball, MPI_COMM_WORLD);
   Pipette           pipette;
   pipette.inner_radius     = 1.2;

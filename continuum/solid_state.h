@@ -1,0 +1,279 @@
+#pragma once
+// Private to the continuum library: the state shared by the translation units that implement
+// ViscoelasticSolid (system_setup.cc, assembly.cc, time_integration.cc, transfer_operators.cc,
+// postprocessing.cc, checkpoint.cc, viscoelastic_solid.cc). Each of them defines the Impl members
+// of its concern; this header only declares them.
+#include "continuum/constitutive_law.h"
+#include "continuum/contacts/contact_boundary.h"
+#include "continuum/linear_solver.h"
+#include "continuum/time_integration.h"
+#include "continuum/transfer_operators.h"
+#include "continuum/viscoelastic_solid.h"
+
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values_extractors.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_parallel_block_vector.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <Epetra_MultiVector.h>
+
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+
+namespace dealii
+{
+  template <int dim, int spacedim>
+  class FEFaceValues;
+}
+
+namespace cellmech::continuum
+{
+  constexpr int dim = 3;
+  using BlockVector = dealii::TrilinosWrappers::MPI::BlockVector;
+  using MPIVector   = dealii::TrilinosWrappers::MPI::Vector;
+  using SymTensor   = dealii::SymmetricTensor<2, dim>;
+
+  inline dealii::Point<dim>
+  to_point(const Vec3 &v)
+  {
+    return dealii::Point<dim>(v[0], v[1], v[2]);
+  }
+  inline Vec3
+  to_vec(const dealii::Tensor<1, dim> &t)
+  {
+    return {t[0], t[1], t[2]};
+  }
+  inline dealii::Tensor<1, dim>
+  to_tensor(const Vec3 &v)
+  {
+    dealii::Tensor<1, dim> t;
+    for (unsigned int d = 0; d < dim; ++d)
+      t[d] = v[d];
+    return t;
+  }
+
+  /// A VectorField as a deal.II Function (time through set_time).
+  class FieldFunction : public dealii::Function<dim>
+  {
+  public:
+    explicit FieldFunction(VectorField f)
+        : dealii::Function<dim>(dim)
+        , field(std::move(f))
+    {
+    }
+    double
+    value(const dealii::Point<dim> &p, const unsigned int component) const override
+    {
+      return field({p[0], p[1], p[2]}, this->get_time())[component];
+    }
+    void
+    vector_value(const dealii::Point<dim> &p, dealii::Vector<double> &values) const override
+    {
+      const Vec3 v = field({p[0], p[1], p[2]}, this->get_time());
+      for (unsigned int d = 0; d < dim; ++d)
+        values[d] = v[d];
+    }
+
+  private:
+    VectorField field;
+  };
+
+  // Internal variables of one quadrature point live in the IDA state vector (block 1); the
+  // history only records where.
+  struct QPointHistory
+  {
+    dealii::types::global_dof_index first = 0;
+  };
+
+  struct Dirichlet
+  {
+    unsigned int        boundary_id;
+    std::array<bool, 3> components;
+    VectorField         value;
+  };
+
+  struct ViscoelasticSolid::Impl
+  {
+    Impl(const Parameters &p, MPI_Comm c);
+    ~Impl();
+
+    Parameters                                        prm;
+    MPI_Comm                                          comm;
+    dealii::parallel::distributed::Triangulation<dim> tria;
+    dealii::FESystem<dim>                             fe;
+    dealii::DoFHandler<dim>                           dof_handler;
+    dealii::MappingQ<dim>                             mapping;
+    dealii::QGauss<dim>                               quadrature, vol_quadrature;
+    dealii::QGauss<dim - 1>                           face_quadrature;
+    const dealii::FEValuesExtractors::Vector          disp{0};
+    ConstitutiveLaw                                   law;
+    unsigned int                                      n_branches;
+    double                                            kappa;
+    dealii::IndexSet                                  owned, relevant, q_owned;
+    std::vector<dealii::IndexSet>                     partitioning;
+    dealii::AffineConstraints<double>                 hanging, homogeneous, constraints_t;
+    double constraints_time = std::numeric_limits<double>::quiet_NaN();
+    std::vector<dealii::types::global_dof_index> owned_constrained;
+    std::vector<unsigned char>                   owned_component;
+    dealii::TrilinosWrappers::SparseMatrix       K_vol, K_dev, system_matrix;
+    std::unique_ptr<Epetra_MultiVector>          null_space;
+    LinearSolver                                 linear_solver;
+    double                                       alpha = 0;
+    /// What system_matrix and its preconditioner were last built for: alpha and the stiffness
+    /// version (bumped when K_vol, K_dev are reassembled). NaN: nothing reusable.
+    double            matrix_alpha      = std::numeric_limits<double>::quiet_NaN();
+    unsigned long     matrix_version    = 0;
+    unsigned long     stiffness_version = 0;
+    BlockVector       y, ydot;
+    MPIVector         point_load;
+    mutable MPIVector ghost_a, ghost_b;
+    MPIVector         u_lin; ///< ghosted: where the finite-strain tangent was taken
+    BlockVector       y_lin; ///< the same state with its branch strains
+    dealii::CellDataStorage<dealii::Triangulation<dim>::cell_iterator, QPointHistory> history;
+    dealii::types::global_dof_index                                                   n_q_total = 0;
+    double                                                                            t_now     = 0;
+    std::vector<Dirichlet>                                                            dirichlet;
+    std::map<unsigned int, TractionField>                                             tractions;
+    VectorField                                                                       body_force;
+    std::vector<std::shared_ptr<ContactBoundary>>                                     contacts;
+    std::function<double(const Vec3 &)> weight_function;
+    std::vector<double>                 cell_weight; ///< by active cell index; empty: all 1
+    mutable PointMap                    point_map;
+    /// Set by anything that changes the equilibrium other than time: the next window starts
+    /// from a re-equilibrated state with a re-initialised integrator.
+    bool                              loads_changed = true;
+    std::unique_ptr<WindowIntegrator> window;
+    /// Off only to check that skipping a rebuild leaves the results unchanged.
+    bool                                   reuse_preconditioner = true;
+    SolverStatistics                       stats;
+    mutable std::vector<dealii::XDMFEntry> xdmf_entries;
+    mutable unsigned int                   output_counter = 0;
+    std::exception_ptr                     callback_error;
+
+    // system_setup.cc
+    void
+    make_grid();
+    void
+    flatten_bottom();
+    void
+    build_constraints(dealii::AffineConstraints<double> &c,
+                      bool                               homogeneous_values,
+                      double                             t) const;
+    void
+    update_constraints(double t);
+    void
+    setup_system();
+    void
+    assemble_system();
+    void
+    build_null_space();
+    void
+    apply_material_weight();
+    template <typename CellIterator>
+    double
+    weight(const CellIterator &cell) const
+    {
+      return cell_weight.empty() ? 1.0 : cell_weight[cell->active_cell_index()];
+    }
+
+    // assembly.cc
+    /// The branch strains q_k of quadrature point q in the state yy (`hist`: the cell's
+    /// history, const or not).
+    template <typename History>
+    std::vector<SymTensor>
+    branch_strains(const BlockVector &yy, const History &hist, const unsigned int q) const
+    {
+      std::vector<SymTensor> qs(n_branches);
+      for (unsigned int k = 0; k < n_branches; ++k)
+        for (unsigned int c = 0; c < 6; ++c)
+          qs[k].access_raw_entry(c) = yy.block(1)[hist[q]->first + 6 * k + c];
+      return qs;
+    }
+    std::vector<SymTensor>
+    branch_strains(const dealii::Triangulation<dim>::cell_iterator &cell, unsigned int q) const;
+    bool
+    has_contact() const;
+    bool
+    face_has_loads(unsigned int boundary_id) const;
+    void
+    face_loads(const dealii::FEFaceValues<dim, dim>      &ffv,
+               const std::vector<dealii::Tensor<1, dim>> &u_face,
+               unsigned int                               boundary_id,
+               double                                     t,
+               dealii::Vector<double>                    *local,
+               dealii::FullMatrix<double>                *matrix,
+               std::vector<ContactTally>                 *tallies) const;
+    void
+    residual(double                     t,
+             const BlockVector         &yy,
+             const BlockVector         &yp,
+             BlockVector               &res,
+             bool                       internal_only,
+             std::vector<ContactTally> *tallies = nullptr);
+    void
+    assemble_contact_matrix(double t, const MPIVector &u);
+    void
+    assemble_finite_tangent(const BlockVector &yy, double g_alg);
+    void
+    setup_jacobian(double t, const BlockVector &yy, double a);
+    void
+    solve_jacobian(const BlockVector &b, BlockVector &x);
+    double
+    jacobian_consistency_error(double a, double h, unsigned int seed);
+
+    // time_integration.cc
+    void
+    equilibrate(double t);
+    void
+    update_rates();
+    void
+    advance_to(double t_end, double interval, const std::function<void(double)> &observer);
+    void
+    advance_window(double dt);
+    template <typename F>
+    int
+    guarded(F &&f)
+    {
+      try
+        {
+          f();
+          return 0;
+        }
+      catch (...)
+        {
+          callback_error = std::current_exception();
+          return -1;
+        }
+    }
+
+    // transfer_operators.cc
+    void
+    apply_point_forces(const std::vector<Vec3> &points, const std::vector<Vec3> &forces);
+    PointValues
+    evaluate(const std::vector<Vec3> &points) const;
+
+    // postprocessing.cc
+    std::vector<ContactTally>
+    contact_tallies() const;
+    const ContactBoundary *
+    find_contact(const std::string &name) const;
+
+    // checkpoint.cc
+    void
+    write_checkpoint(const std::string &path) const;
+    void
+    read_checkpoint(const std::string &path);
+  };
+} // namespace cellmech::continuum

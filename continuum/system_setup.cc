@@ -1,0 +1,335 @@
+// Mesh, degrees of freedom, constraints and the constant parts of the stiffness.
+#include "continuum/solid_state.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <cmath>
+
+namespace cellmech::continuum
+{
+  using namespace dealii;
+
+  ViscoelasticSolid::Impl::Impl(const Parameters &p, MPI_Comm c)
+      : prm(p)
+      , comm(c)
+      , tria(c)
+      , fe(FE_Q<dim>(p.discretization.degree), dim)
+      , dof_handler(tria)
+      , mapping(1)
+      , quadrature(p.discretization.degree + 1)
+      , vol_quadrature(p.discretization.reduced_volumetric ? p.discretization.degree
+                                                           : p.discretization.degree + 1)
+      , face_quadrature(p.discretization.face_quadrature > 0 ? p.discretization.face_quadrature
+                                                             : p.discretization.degree + 1)
+      , law(p.material, p.discretization.finite_strain)
+      , n_branches(static_cast<unsigned int>(p.material.branches.size()))
+      , kappa(p.material.bulk())
+      , linear_solver(p.linear_solver, p.discretization.degree)
+  {
+  }
+
+  ViscoelasticSolid::Impl::~Impl() = default;
+
+  // ---------------------------------------------------------------- make_grid
+  void
+  ViscoelasticSolid::Impl::make_grid()
+  {
+    if (prm.geometry.shape == "block")
+      {
+        GridGenerator::subdivided_hyper_rectangle(
+            tria,
+            std::vector<unsigned int>(prm.geometry.subdivisions.begin(),
+                                      prm.geometry.subdivisions.end()),
+            to_point(prm.geometry.block_min),
+            to_point(prm.geometry.block_max),
+            true);
+        tria.refine_global(prm.geometry.global_refinements);
+      }
+    else
+      {
+        GridGenerator::hyper_ball(
+            tria, to_point(prm.geometry.ball_center), prm.geometry.ball_radius);
+        tria.refine_global(prm.geometry.global_refinements);
+      }
+    for (unsigned int r = 0; r < prm.geometry.local_refinements; ++r)
+      {
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned() &&
+              cell->center().distance(to_point(prm.geometry.refinement_center)) <
+                  prm.geometry.refinement_radius + 0.5 * cell->diameter())
+            cell->set_refine_flag();
+        tria.execute_coarsening_and_refinement();
+      }
+    if (prm.geometry.shape == "ball" && prm.geometry.flattening_fraction > 0)
+      flatten_bottom();
+  }
+
+  // A cell resting on a dish: vertices below the contact plane are moved onto it. Done after
+  // all refinement so that the spherical manifold cannot pull them back; the geometry is then
+  // described by the vertices alone (MappingQ1 everywhere).
+  void
+  ViscoelasticSolid::Impl::flatten_bottom()
+  {
+    const double a       = prm.geometry.flattening_fraction * prm.geometry.ball_radius;
+    const double plane_z = prm.geometry.ball_center[2] -
+                           std::sqrt(prm.geometry.ball_radius * prm.geometry.ball_radius - a * a);
+    std::vector<bool> moved(tria.n_vertices(), false);
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        if (!moved[cell->vertex_index(v)])
+          {
+            moved[cell->vertex_index(v)] = true;
+            Point<dim> &x                = cell->vertex(v);
+            if (x[2] < plane_z)
+              x[2] = plane_z;
+          }
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const auto &face : cell->face_iterators())
+        if (face->at_boundary() &&
+            std::abs(face->center()[2] - plane_z) < 1e-10 * prm.geometry.ball_radius)
+          {
+            bool flat = true;
+            for (const unsigned int v : face->vertex_indices())
+              flat =
+                  flat && std::abs(face->vertex(v)[2] - plane_z) < 1e-10 * prm.geometry.ball_radius;
+            if (flat)
+              face->set_boundary_id(1);
+          }
+    tria.reset_all_manifolds();
+  }
+
+  // ---------------------------------------------------------------- setup_system
+  void
+  ViscoelasticSolid::Impl::build_constraints(AffineConstraints<double> &c,
+                                             const bool                 homogeneous_values,
+                                             const double               t) const
+  {
+    c.clear();
+    c.reinit(relevant);
+    DoFTools::make_hanging_node_constraints(dof_handler, c);
+    for (const auto &bc : dirichlet)
+      {
+        const ComponentMask mask(std::vector<bool>(bc.components.begin(), bc.components.end()));
+        if (homogeneous_values)
+          VectorTools::interpolate_boundary_values(
+              mapping, dof_handler, bc.boundary_id, Functions::ZeroFunction<dim>(dim), c, mask);
+        else
+          {
+            FieldFunction f(bc.value);
+            f.set_time(t);
+            VectorTools::interpolate_boundary_values(
+                mapping, dof_handler, bc.boundary_id, f, c, mask);
+          }
+      }
+    c.close();
+  }
+
+  void
+  ViscoelasticSolid::Impl::update_constraints(const double t)
+  {
+    if (t == constraints_time)
+      return;
+    build_constraints(constraints_t, false, t);
+    constraints_time = t;
+  }
+
+  void
+  ViscoelasticSolid::Impl::setup_system()
+  {
+    dof_handler.distribute_dofs(fe);
+    owned    = dof_handler.locally_owned_dofs();
+    relevant = DoFTools::extract_locally_relevant_dofs(dof_handler);
+
+    hanging.clear();
+    hanging.reinit(relevant);
+    DoFTools::make_hanging_node_constraints(dof_handler, hanging);
+    hanging.close();
+    build_constraints(homogeneous, true, 0.0);
+    constraints_time = std::numeric_limits<double>::quiet_NaN();
+    owned_constrained.clear();
+    for (const auto i : owned)
+      if (homogeneous.is_constrained(i))
+        owned_constrained.push_back(i);
+
+    DynamicSparsityPattern dsp(relevant);
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, homogeneous, false);
+    SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
+    K_vol.reinit(owned, owned, dsp, comm);
+    K_dev.reinit(owned, owned, dsp, comm);
+    system_matrix.reinit(owned, owned, dsp, comm);
+
+    // Internal variables: 6 components of q_k per branch per quadrature point, numbered
+    // contiguously per rank after the ranks before it.
+    unsigned long n_owned_cells = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        ++n_owned_cells;
+    const unsigned long n_per_qp = 6ul * n_branches;
+    const unsigned long n_local  = n_owned_cells * quadrature.size() * n_per_qp;
+    unsigned long       offset   = 0;
+    MPI_Exscan(&n_local, &offset, 1, MPI_UNSIGNED_LONG, MPI_SUM, comm);
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      offset = 0;
+    n_q_total = Utilities::MPI::sum(n_local, comm);
+    q_owned   = IndexSet(n_q_total);
+    q_owned.add_range(offset, offset + n_local);
+    q_owned.compress();
+    partitioning = {owned, q_owned};
+
+    history.clear();
+    types::global_dof_index next = offset;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          history.initialize(cell, quadrature.size());
+          for (auto &h : history.get_data(cell))
+            {
+              h->first = next;
+              next += n_per_qp;
+            }
+        }
+
+    y.reinit(partitioning, comm);
+    y_lin.reinit(partitioning, comm);
+    ydot.reinit(partitioning, comm);
+    point_load.reinit(owned, comm);
+    ghost_a.reinit(owned, relevant, comm);
+    ghost_b.reinit(owned, relevant, comm);
+    u_lin.reinit(owned, relevant, comm);
+
+    owned_component.assign(owned.n_elements(), 0);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            if (owned.is_element(dofs[i]))
+              owned_component[owned.index_within_set(dofs[i])] =
+                  static_cast<unsigned char>(fe.system_to_component_index(i).first);
+        }
+
+    point_map.reset(tria, mapping, comm);
+    apply_material_weight();
+    assemble_system();
+    build_null_space();
+  }
+
+  // ---------------------------------------------------------------- assemble_system
+  // The two constant parts of the stiffness: volumetric (K) and deviatoric per unit shear
+  // modulus. Every Newton matrix is K_vol + G_alg(alpha) K_dev (+ contact), so nothing is
+  // reassembled when IDA changes its step.
+  void
+  ViscoelasticSolid::Impl::assemble_system()
+  {
+    K_vol = 0;
+    K_dev = 0;
+    FEValues<dim>      fv(mapping, fe, quadrature, update_gradients | update_JxW_values);
+    FEValues<dim>      fvv(mapping, fe, vol_quadrature, update_gradients | update_JxW_values);
+    const unsigned int n = fe.n_dofs_per_cell();
+    FullMatrix<double> kv(n, n), kd(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<SymmetricTensor<2, dim>> deps(n);
+    std::vector<double>                  div(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          kv = 0;
+          kd = 0;
+          // The material weight scales both parts; 2 w and w kappa are exact for w = 1.
+          const double two_w = 2.0 * weight(cell), kw = weight(cell) * kappa;
+          fv.reinit(cell);
+          fvv.reinit(cell);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+              for (unsigned int i = 0; i < n; ++i)
+                deps[i] = deviator(fv[disp].symmetric_gradient(i, q));
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j <= i; ++j)
+                  kd(i, j) += two_w * (deps[i] * deps[j]) * fv.JxW(q);
+            }
+          for (unsigned int q = 0; q < vol_quadrature.size(); ++q)
+            {
+              for (unsigned int i = 0; i < n; ++i)
+                div[i] = fvv[disp].divergence(i, q);
+              for (unsigned int i = 0; i < n; ++i)
+                for (unsigned int j = 0; j <= i; ++j)
+                  kv(i, j) += kw * div[i] * div[j] * fvv.JxW(q);
+            }
+          for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int j = i + 1; j < n; ++j)
+              {
+                kd(i, j) = kd(j, i);
+                kv(i, j) = kv(j, i);
+              }
+          cell->get_dof_indices(dofs);
+          homogeneous.distribute_local_to_global(kv, dofs, K_vol);
+          homogeneous.distribute_local_to_global(kd, dofs, K_dev);
+        }
+    K_vol.compress(VectorOperation::add);
+    K_dev.compress(VectorOperation::add);
+    ++stiffness_version;
+  }
+
+  // Six rigid-body modes (three translations, three rotations) as the AMG near-null space;
+  // with only the translations ML coarsens elasticity poorly and the iteration counts grow.
+  void
+  ViscoelasticSolid::Impl::build_null_space()
+  {
+    const Epetra_Map &map = K_vol.trilinos_matrix().DomainMap();
+    null_space            = std::make_unique<Epetra_MultiVector>(map, 6, true);
+    Quadrature<dim>                      support(fe.get_unit_support_points());
+    FEValues<dim>                        fv(mapping, fe, support, update_quadrature_points);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fv.reinit(cell);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            {
+              const int lid = map.LID(static_cast<int>(dofs[i]));
+              if (lid < 0)
+                continue;
+              const unsigned int c  = fe.system_to_component_index(i).first;
+              const Point<dim>  &x  = fv.quadrature_point(i);
+              (*null_space)[c][lid] = 1.0;
+              // rotation about z: (-y, x, 0); about x: (0, -z, y); about y: (z, 0, -x)
+              (*null_space)[3][lid] = (c == 0) ? -x[1] : (c == 1) ? x[0] : 0.0;
+              (*null_space)[4][lid] = (c == 1) ? -x[2] : (c == 2) ? x[1] : 0.0;
+              (*null_space)[5][lid] = (c == 2) ? -x[0] : (c == 0) ? x[2] : 0.0;
+            }
+        }
+  }
+
+  // The weight is a cell property: evaluated at the cell centres, stored by active cell index.
+  void
+  ViscoelasticSolid::Impl::apply_material_weight()
+  {
+    if (!weight_function)
+      {
+        cell_weight.clear();
+        return;
+      }
+    cell_weight.assign(tria.n_active_cells(), 1.0);
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          const Point<dim> c = cell->center();
+          const double     w = weight_function({c[0], c[1], c[2]});
+          // w = 0 would leave dofs without stiffness (a singular Newton matrix): the coupling
+          // keeps a small floor instead.
+          if (!(w > 0))
+            throw std::invalid_argument("continuum: material weight " + std::to_string(w) +
+                                        " at a cell centre; it must be positive");
+          cell_weight[cell->active_cell_index()] = w;
+        }
+  }
+} // namespace cellmech::continuum

@@ -1,0 +1,192 @@
+#include "continuum/transfer_operators.h"
+
+#include "continuum/solid_state.h"
+
+#include <deal.II/base/geometry_info.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/grid/grid_tools.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace cellmech::continuum
+{
+  using namespace dealii;
+
+  void
+  PointMap::reset(const Triangulation<3> &t, const Mapping<3> &m, MPI_Comm c)
+  {
+    tria    = &t;
+    mapping = &m;
+    comm    = c;
+    // One cache for all searches: its vertex-to-cell map and bounding-box tree are the costly
+    // part of a search, and the mesh does not change after setup.
+    cache = std::make_unique<GridTools::Cache<3>>(t, m);
+    points.clear();
+    located.clear();
+    valid = false;
+  }
+
+  const std::vector<LocatedPoint> &
+  PointMap::locate(const std::vector<Vec3> &new_points)
+  {
+    if (valid && new_points == points)
+      return located;
+    if (!(valid && remap(new_points)))
+      search(new_points);
+    points = new_points;
+    valid  = true;
+    return located;
+  }
+
+  // A point that stays inside its owned cell keeps cell and owner: only its reference point is
+  // recomputed. Collective: one rank whose point left its cell makes every rank search again, so
+  // that ownership stays unique.
+  bool
+  PointMap::remap(const std::vector<Vec3> &new_points)
+  {
+    int                   stays = new_points.size() == points.size() ? 1 : 0;
+    std::vector<Point<3>> reference(new_points.size());
+    if (stays)
+      for (std::size_t p = 0; p < new_points.size() && stays; ++p)
+        if (located[p].owned)
+          {
+            try
+              {
+                reference[p] =
+                    mapping->transform_real_to_unit_cell(located[p].cell, to_point(new_points[p]));
+                stays = GeometryInfo<3>::is_inside_unit_cell(reference[p], 1e-10) ? 1 : 0;
+              }
+            catch (const typename Mapping<3>::ExcTransformationFailed &)
+              {
+                stays = 0;
+              }
+          }
+    if (Utilities::MPI::min(stays, comm) == 0)
+      return false;
+    for (std::size_t p = 0; p < new_points.size(); ++p)
+      if (located[p].owned)
+        located[p].reference = GeometryInfo<3>::project_to_unit_cell(reference[p]);
+    return true;
+  }
+
+  // Every point is owned by exactly one rank (the lowest one whose locally owned cell holds it).
+  void
+  PointMap::search(const std::vector<Vec3> &pts)
+  {
+    ++n_searches;
+    located.assign(pts.size(), LocatedPoint());
+    const unsigned int        me = Utilities::MPI::this_mpi_process(comm);
+    std::vector<unsigned int> owner(pts.size(), numbers::invalid_unsigned_int);
+    for (std::size_t p = 0; p < pts.size(); ++p)
+      {
+        const Point<3> x = to_point(pts[p]);
+        try
+          {
+            const auto found =
+                GridTools::find_active_cell_around_point(*cache, x, located[p].cell, {}, 1e-10);
+            if (found.first.state() != IteratorState::valid)
+              continue;
+            if (found.first->is_locally_owned())
+              {
+                located[p].cell      = found.first;
+                located[p].reference = found.second;
+                owner[p]             = me;
+                continue;
+              }
+            // On a face shared with a ghost cell the search may return the ghost: try the
+            // locally owned cells around the vertices of the cell it found.
+            for (const unsigned int v : found.first->vertex_indices())
+              for (const auto &c : cache->get_vertex_to_cell_map()[found.first->vertex_index(v)])
+                if (c->is_locally_owned() && owner[p] == numbers::invalid_unsigned_int)
+                  {
+                    const Point<3> ref = mapping->transform_real_to_unit_cell(c, x);
+                    if (GeometryInfo<3>::is_inside_unit_cell(ref, 1e-10))
+                      {
+                        located[p].cell      = c;
+                        located[p].reference = GeometryInfo<3>::project_to_unit_cell(ref);
+                        owner[p]             = me;
+                      }
+                  }
+          }
+        catch (const std::exception &)
+          {
+            // not in this rank's part of the mesh
+          }
+      }
+    std::vector<unsigned int> global_owner(pts.size());
+    Utilities::MPI::min(owner, comm, global_owner);
+    for (std::size_t p = 0; p < pts.size(); ++p)
+      {
+        if (global_owner[p] == numbers::invalid_unsigned_int)
+          {
+            valid = false;
+            throw std::invalid_argument("continuum: point (" + std::to_string(pts[p][0]) + ", " +
+                                        std::to_string(pts[p][1]) + ", " +
+                                        std::to_string(pts[p][2]) + ") lies outside the mesh");
+          }
+        located[p].owned = (global_owner[p] == me);
+      }
+  }
+
+  // ---------------------------------------------------------------- solid side
+  void
+  ViscoelasticSolid::Impl::apply_point_forces(const std::vector<Vec3> &points,
+                                              const std::vector<Vec3> &forces)
+  {
+    if (points.size() != forces.size())
+      throw std::invalid_argument("continuum: apply_point_forces needs one force per point");
+    const auto                          &located = point_map.locate(points);
+    const unsigned int                   n       = fe.n_dofs_per_cell();
+    Vector<double>                       local(n);
+    std::vector<types::global_dof_index> dofs(n);
+    point_load = 0;
+    for (std::size_t p = 0; p < points.size(); ++p)
+      if (located[p].owned)
+        {
+          const DoFHandler<dim>::active_cell_iterator cell(
+              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+          for (unsigned int i = 0; i < n; ++i)
+            local(i) = fe.shape_value(i, located[p].reference) *
+                       forces[p][fe.system_to_component_index(i).first];
+          cell->get_dof_indices(dofs);
+          hanging.distribute_local_to_global(local, dofs, point_load);
+        }
+    point_load.compress(VectorOperation::add);
+    loads_changed = true;
+  }
+
+  PointValues
+  ViscoelasticSolid::Impl::evaluate(const std::vector<Vec3> &points) const
+  {
+    const auto                          &located = point_map.locate(points);
+    const unsigned int                   n       = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<double>                  values(6 * points.size(), 0.0);
+    ghost_a = y.block(0);
+    ghost_b = ydot.block(0);
+    for (std::size_t p = 0; p < points.size(); ++p)
+      if (located[p].owned)
+        {
+          const DoFHandler<dim>::active_cell_iterator cell(
+              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              const double       phi = fe.shape_value(i, located[p].reference);
+              const unsigned int c   = fe.system_to_component_index(i).first;
+              values[6 * p + c] += phi * ghost_a[dofs[i]];
+              values[6 * p + 3 + c] += phi * ghost_b[dofs[i]];
+            }
+        }
+    std::vector<double> total(values.size());
+    Utilities::MPI::sum(values, comm, total);
+    PointValues out;
+    for (std::size_t p = 0; p < points.size(); ++p)
+      {
+        out.displacement.push_back({total[6 * p], total[6 * p + 1], total[6 * p + 2]});
+        out.velocity.push_back({total[6 * p + 3], total[6 * p + 4], total[6 * p + 5]});
+      }
+    return out;
+  }
+} // namespace cellmech::continuum
