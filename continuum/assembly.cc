@@ -307,22 +307,34 @@ namespace cellmech::continuum
     // its AMG hierarchy.
     const bool constant =
         !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner;
-    if (constant && a == matrix_alpha && matrix_version == stiffness_version)
+    const double g_alg = law.algorithmic_shear_modulus(a);
+    if (constant && a == matrix_alpha && matrix_version == stiffness_version &&
+        (lag_preconditioner || preconditioner_g == g_alg))
       return;
     if (prm.discretization.finite_strain)
-      assemble_finite_tangent(yy, law.algorithmic_shear_modulus(a));
+      assemble_finite_tangent(yy, g_alg);
     else
       {
         system_matrix.copy_from(K_vol);
-        system_matrix.add(law.algorithmic_shear_modulus(a), K_dev);
+        system_matrix.add(g_alg, K_dev);
       }
     if (has_contact())
       assemble_contact_matrix(t, yy.block(0));
     system_matrix.compress(VectorOperation::add);
-    linear_solver.initialize(system_matrix, *null_space);
-    ++stats.preconditioner_setups;
     matrix_alpha   = constant ? a : std::numeric_limits<double>::quiet_NaN();
     matrix_version = stiffness_version;
+    // In windows the step size, hence G_alg, changes at every window end. The hierarchy of a
+    // shear modulus within a factor of two still preconditions CG well (the matrix itself is
+    // updated in place, so the result meets the same tolerance): it is kept. Not in advance_to,
+    // whose results stay those of a preconditioner built for each matrix.
+    if (constant && lag_preconditioner && prm.linear_solver.solver != "direct" &&
+        preconditioner_version == stiffness_version && g_alg < 2.0 * preconditioner_g &&
+        preconditioner_g < 2.0 * g_alg)
+      return;
+    linear_solver.initialize(system_matrix, *null_space);
+    ++stats.preconditioner_setups;
+    preconditioner_g       = constant ? g_alg : std::numeric_limits<double>::quiet_NaN();
+    preconditioner_version = stiffness_version;
   }
 
   // J x = b with J = [[K_inst, -C], [-P/tau, (alpha + 1/tau) I]] (+ contact, + constraint

@@ -133,9 +133,14 @@ namespace cellmech::continuum
     double                                       alpha = 0;
     /// What system_matrix and its preconditioner were last built for: alpha and the stiffness
     /// version (bumped when K_vol, K_dev are reassembled). NaN: nothing reusable.
-    double            matrix_alpha      = std::numeric_limits<double>::quiet_NaN();
-    unsigned long     matrix_version    = 0;
-    unsigned long     stiffness_version = 0;
+    double        matrix_alpha      = std::numeric_limits<double>::quiet_NaN();
+    unsigned long matrix_version    = 0;
+    unsigned long stiffness_version = 0;
+    /// G_alg and stiffness version the AMG hierarchy was built for (NaN: not reusable), and
+    /// whether a hierarchy built for a nearby G_alg may serve (advance_window only).
+    double            preconditioner_g       = std::numeric_limits<double>::quiet_NaN();
+    unsigned long     preconditioner_version = 0;
+    bool              lag_preconditioner     = false;
     BlockVector       y, ydot;
     MPIVector         point_load;
     mutable MPIVector ghost_a, ghost_b;

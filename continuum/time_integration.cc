@@ -360,6 +360,15 @@ namespace cellmech::continuum
       throw std::invalid_argument("continuum: advance_window(" + std::to_string(dt) +
                                   ") needs a positive window");
     const double t_end = t_now + dt;
+    struct Lag
+    {
+      bool &flag;
+      ~Lag()
+      {
+        flag = false;
+      }
+    } lag{lag_preconditioner};
+    lag_preconditioner = true;
     if (n_branches == 0)
       {
         // Elastic: nothing to integrate; equilibrium at the window end, velocity by difference.

@@ -57,12 +57,14 @@ namespace cellmech::continuum
     unsigned int              time_steps      = 0;
     /// AMG hierarchies built or direct factorisations computed; a Newton matrix that equals the
     /// previous one (same alpha, same stiffness, no contact, small strain) reuses its
-    /// preconditioner.
+    /// preconditioner, and in advance_window a hierarchy serves while G_alg stays within a
+    /// factor 2.
     unsigned int preconditioner_setups = 0;
     /// IDA integrators created: one per advance_to call; advance_window keeps one across
     /// windows and re-initialises it only after a load change.
-    unsigned int integrator_setups  = 0;
-    unsigned int integrator_reinits = 0; ///< of those kept by advance_window
+    unsigned int integrator_setups = 0;
+    /// (Re)starts of the window integrator, the first one included.
+    unsigned int integrator_reinits = 0;
     unsigned int equilibrations     = 0; ///< consistent initialisations (elastic jumps)
   };
 

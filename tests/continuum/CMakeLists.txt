@@ -1,7 +1,7 @@
-# Continuum verification (issue 7). One test executable (deal.II compile time dominates); the
-# parallel tests run once more under mpirun -np 2.
+# Continuum verification (issues 7, 16). One test executable (deal.II compile time dominates); the
+# parallel, transfer and coupling-window tests run once more under mpirun -np 2.
 cellmech_add_gtest(test_continuum
-  SOURCES test_continuum.cc mpi_main.cc
+  SOURCES test_continuum.cc test_continuum_coupling.cc mpi_main.cc
   LIBRARIES cellmech_continuum cellmech_analysis
   TIMEOUT 300)
 
@@ -9,7 +9,7 @@ find_program(CELLMECH_MPIEXEC NAMES mpiexec mpirun)
 if(CELLMECH_MPIEXEC)
   add_test(NAME continuum.mpi2
     COMMAND ${CELLMECH_MPIEXEC} -np 2 --oversubscribe $<TARGET_FILE:test_continuum>
-            --gtest_filter=ContinuumParallel.*:ContinuumTransfer.*)
+            --gtest_filter=ContinuumParallel.*:ContinuumTransfer.*:ContinuumCoupling.*)
   set_tests_properties(continuum.mpi2 PROPERTIES
     LABELS unit TIMEOUT 300
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

@@ -1,0 +1,409 @@
+// The coupling calls of the viscoelastic solid (issue 16): the point map kept between transfer
+// calls, fixed windows against one advance_to, the per-cell material weight, contacts switched
+// on and off, and the FE checkpoint. Figures are printed on rank 0 ("[measure] ...").
+#include "continuum/viscoelastic_solid.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+using namespace cellmech::continuum;
+
+namespace
+{
+  bool
+  root()
+  {
+    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  }
+
+  std::string
+  sci(const double x)
+  {
+    std::ostringstream s;
+    s.precision(4);
+    s << std::scientific << x;
+    return s.str();
+  }
+
+  void
+  measure(const std::string &line)
+  {
+    if (root())
+      std::cout << "[measure] " << line << std::endl;
+  }
+
+  Vec3
+  zero(const Vec3 &, double)
+  {
+    return {0, 0, 0};
+  }
+
+  // A locally refined viscoelastic block clamped at the bottom: the coupled runs' set-up.
+  Parameters
+  coupled_block(const unsigned int global_refinements)
+  {
+    Parameters p;
+    p.geometry.subdivisions            = {2, 2, 2};
+    p.geometry.global_refinements      = global_refinements;
+    p.geometry.refinement_center       = {0.3, 0.6, 0.7};
+    p.geometry.refinement_radius       = 0.2;
+    p.geometry.local_refinements       = 1;
+    p.material.long_term_shear_modulus = 1.0;
+    p.material.branches                = {{0.5, 0.2}};
+    p.linear_solver.tolerance          = 1e-10;
+    return p;
+  }
+
+  std::vector<Vec3>
+  random_points(const std::size_t n, const unsigned int seed)
+  {
+    std::mt19937                           gen(seed);
+    std::uniform_real_distribution<double> d(0.05, 0.95);
+    std::vector<Vec3>                      pts(n);
+    for (auto &x : pts)
+      x = {d(gen), d(gen), d(gen)};
+    return pts;
+  }
+
+  double
+  max_abs_diff(const std::vector<Vec3> &a, const std::vector<Vec3> &b, double &norm)
+  {
+    double diff = 0;
+    norm        = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          diff = std::max(diff, std::abs(a[i][d] - b[i][d]));
+          norm = std::max(norm, std::abs(b[i][d]));
+        }
+    return diff;
+  }
+} // namespace
+
+TEST(ContinuumTransfer, PointMapIsSearchedOnlyWhenPointsChange)
+{
+  Parameters p = coupled_block(1);
+  p.material.branches.clear();
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  solid.setup();
+  solid.interpolate_displacement([](const Vec3 &x, double) {
+    return Vec3{std::sin(3 * x[0]) * x[1], std::cos(2 * x[1] + x[2]), x[0] * x[2] * x[2]};
+  });
+  const auto        pts = random_points(30, 5);
+  std::vector<Vec3> forces(pts.size(), Vec3{0.01, 0, -0.02});
+  EXPECT_EQ(solid.point_searches(), 0u);
+  solid.apply_point_forces(pts, forces);
+  EXPECT_EQ(solid.point_searches(), 1u);
+  const auto first = solid.evaluate(pts);
+  for (unsigned int k = 0; k < 3; ++k)
+    {
+      solid.apply_point_forces(pts, forces);
+      const auto again = solid.evaluate(pts);
+      EXPECT_EQ(again.displacement, first.displacement);
+    }
+  const unsigned long same = solid.point_searches();
+  EXPECT_EQ(same, 1u);
+
+  // Points that move a little stay in their cells: re-mapped there, no search; the values are
+  // those a fresh search gives.
+  auto moved = pts;
+  for (auto &x : moved)
+    x[0] += 1e-7;
+  const auto          shifted     = solid.evaluate(moved);
+  const unsigned long after_shift = solid.point_searches();
+  EXPECT_EQ(after_shift, 1u);
+  ViscoelasticSolid fresh(p, MPI_COMM_WORLD);
+  fresh.setup();
+  fresh.interpolate_displacement([](const Vec3 &x, double) {
+    return Vec3{std::sin(3 * x[0]) * x[1], std::cos(2 * x[1] + x[2]), x[0] * x[2] * x[2]};
+  });
+  double     norm = 0;
+  const auto diff = max_abs_diff(shifted.displacement, fresh.evaluate(moved).displacement, norm);
+  EXPECT_LT(diff, 1e-13 * norm);
+
+  // Points elsewhere: one search.
+  const auto other = random_points(30, 6);
+  solid.evaluate(other);
+  const unsigned long after_change = solid.point_searches();
+  EXPECT_EQ(after_change, 2u);
+  solid.apply_point_forces(other, forces);
+  EXPECT_EQ(solid.point_searches(), 2u);
+  measure("point map: searches after 1 + 3 x (apply + evaluate) on the same 30 points " +
+          std::to_string(same) + ", after a 1e-7 shift " + std::to_string(after_shift) +
+          " (re-mapped, |diff| to a fresh search " + sci(diff) + "), after new points " +
+          std::to_string(after_change));
+}
+
+namespace
+{
+  struct WindowRun
+  {
+    std::vector<Vec3> values;
+    SolverStatistics  stats;
+  };
+
+  // Point forces at t = 0, changed once at t = 0.5 * t_end; windows of dt or one advance_to per
+  // load period.
+  WindowRun
+  windowed_run(const bool windows, const unsigned int n_windows, const double dt)
+  {
+    ViscoelasticSolid solid(coupled_block(1), MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, zero);
+    solid.setup();
+    solid.reset_statistics();
+    const auto pts = random_points(10, 3);
+    solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0.01, -0.02, 0.005}));
+    const unsigned int half = n_windows / 2;
+    if (windows)
+      for (unsigned int k = 0; k < half; ++k)
+        solid.advance_window(dt);
+    else
+      solid.advance_to(half * dt);
+    solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0, 0, 0.01}));
+    if (windows)
+      for (unsigned int k = half; k < n_windows; ++k)
+        solid.advance_window(dt);
+    else
+      solid.advance_to(n_windows * dt);
+    WindowRun  run;
+    const auto v = solid.evaluate(pts);
+    run.values   = v.displacement;
+    run.values.insert(run.values.end(), v.velocity.begin(), v.velocity.end());
+    run.stats = solid.statistics();
+    return run;
+  }
+} // namespace
+
+TEST(ContinuumCoupling, FixedWindowsMatchAdvanceTo)
+{
+  const unsigned int n    = 20;
+  const double       dt   = 0.02;
+  const WindowRun    a    = windowed_run(false, n, dt);
+  const WindowRun    w    = windowed_run(true, n, dt);
+  double             norm = 0;
+  const double       diff = max_abs_diff(w.values, a.values, norm);
+  auto               line = [](const std::string &name, const SolverStatistics &s) {
+    return name + ": IDA setups " + std::to_string(s.integrator_setups) + ", restarts " +
+           std::to_string(s.integrator_reinits) + ", equilibrations " +
+           std::to_string(s.equilibrations) + ", steps " + std::to_string(s.time_steps) +
+           ", Newton matrices " + std::to_string(s.jacobian_setups) + ", AMG setups " +
+           std::to_string(s.preconditioner_setups);
+  };
+  measure("windows: " + std::to_string(n) + " x " + sci(dt) + " with one load change vs two " +
+          "advance_to: max |u_w - u_a| / max |u| (u and du/dt at 10 points) = " + sci(diff / norm) +
+          "; " + line("windows", w.stats) + "; " + line("advance_to", a.stats));
+  // Both integrate to rtol = 1e-6 with different step sequences.
+  EXPECT_LT(diff, 1e-4 * norm);
+  EXPECT_EQ(w.stats.integrator_setups, 1u);
+  EXPECT_EQ(w.stats.integrator_reinits, 2u); // the start and the load change
+  EXPECT_EQ(w.stats.equilibrations, 2u);
+  // The Newton matrix changes with IDA's step size only, and a hierarchy serves while G_alg
+  // stays within a factor of two: a few AMG setups for the whole run.
+  EXPECT_LE(w.stats.preconditioner_setups, 3u);
+}
+
+namespace
+{
+  // One Q1 cube on rollers, stretched by eps0 along x: the reaction on the loaded face.
+  double
+  stretched_reaction(const double w, const bool after_setup, const unsigned int n = 2)
+  {
+    Parameters p;
+    p.geometry.subdivisions            = {n, n, n};
+    p.material.long_term_shear_modulus = 1.0;
+    p.material.poisson_ratio           = 0.3;
+    p.linear_solver.solver             = "direct";
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(0, {true, false, false}, zero);
+    solid.add_dirichlet(2, {false, true, false}, zero);
+    solid.add_dirichlet(4, {false, false, true}, zero);
+    solid.add_dirichlet(1, {true, false, false}, [](const Vec3 &, double) {
+      return Vec3{0.01, 0, 0};
+    });
+    auto weight = [w](const Vec3 &) { return w; };
+    if (!after_setup && w > 0)
+      solid.set_material_weight(weight);
+    solid.setup();
+    if (after_setup)
+      {
+        solid.set_material_weight(weight);
+        solid.advance_to(1.0);
+      }
+    return solid.boundary_reaction(1)[0];
+  }
+} // namespace
+
+TEST(ContinuumMaterial, UniformWeightScalesTheReaction)
+{
+  const double plain  = stretched_reaction(-1, false); // no weight set
+  const double one    = stretched_reaction(1.0, false);
+  const double w      = 0.3;
+  const double before = stretched_reaction(w, false), after = stretched_reaction(w, true);
+  measure("material weight 0.3: reaction / (0.3 x reaction without weight) = " +
+          sci(before / (w * plain)) + " (set before setup), " + sci(after / (w * plain)) +
+          " (set after setup and re-equilibrated)");
+  EXPECT_EQ(one, plain); // weight 1 is today's solid, bit for bit
+  EXPECT_NEAR(before, w * plain, 1e-10 * std::abs(plain));
+  EXPECT_NEAR(after, w * plain, 1e-8 * std::abs(plain));
+}
+
+namespace
+{
+  // An elastic block indented by a 70-degree cone 0.1 deep at t = 1.
+  struct Indented
+  {
+    double force = 0, depth = 0;
+  };
+
+  Indented
+  indent(const std::function<void(ViscoelasticSolid &)> &configure)
+  {
+    Parameters p;
+    p.geometry.block_min         = {-2, -2, -2};
+    p.geometry.block_max         = {2, 2, 0};
+    p.geometry.subdivisions      = {4, 4, 2};
+    p.geometry.refinement_radius = 1;
+    p.geometry.local_refinements = 1;
+    p.linear_solver.solver       = "direct";
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, zero);
+    ConeIndenter cone;
+    cone.half_angle   = 70 * M_PI / 180;
+    cone.penalty      = 100;
+    cone.boundary_ids = {5};
+    cone.apex         = [](double t) { return Vec3{0, 0, -0.1 * t}; };
+    solid.set_indenter(cone);
+    configure(solid);
+    solid.setup();
+    solid.advance_to(1.0);
+    return {-solid.indenter_force()[2], -solid.evaluate({{0, 0, 0}}).displacement[0][2]};
+  }
+} // namespace
+
+TEST(ContinuumContact, ContactsCanBeSwitchedAndRestricted)
+{
+  const Indented on = indent([](ViscoelasticSolid &) {});
+  const Indented off =
+      indent([](ViscoelasticSolid &s) { s.set_contact_enabled("indenter", false); });
+  const Indented anywhere = indent([](ViscoelasticSolid &s) {
+    s.set_contact_region("indenter", [](const Vec3 &) { return true; });
+  });
+  const Indented far      = indent([](ViscoelasticSolid &s) {
+    s.set_contact_region("indenter", [](const Vec3 &x) { return x[0] > 1.0; });
+  });
+  measure("contact switches: cone force " + sci(on.force) + ", depth " + sci(on.depth) +
+          "; disabled " + sci(off.force) + "; region x > 1 (away from the tip) " + sci(far.force));
+  EXPECT_GT(on.force, 0);
+  EXPECT_GT(on.depth, 0);
+  EXPECT_EQ(off.force, 0);
+  EXPECT_EQ(off.depth, 0);
+  EXPECT_EQ(anywhere.force, on.force);
+  EXPECT_EQ(far.force, 0);
+
+  // Switched off and on again between windows of one solid.
+  Parameters p;
+  p.geometry.block_min    = {-2, -2, -2};
+  p.geometry.block_max    = {2, 2, 0};
+  p.geometry.subdivisions = {4, 4, 2};
+  p.linear_solver.solver  = "direct";
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  solid.add_dirichlet(4, {true, true, true}, zero);
+  ConeIndenter cone;
+  cone.half_angle   = 70 * M_PI / 180;
+  cone.penalty      = 100;
+  cone.boundary_ids = {5};
+  cone.apex         = [](double) { return Vec3{0, 0, -0.3}; };
+  solid.set_indenter(cone);
+  solid.setup();
+  EXPECT_GT(-solid.indenter_force()[2], 0);
+  solid.set_contact_enabled("indenter", false);
+  solid.advance_window(0.1);
+  EXPECT_EQ(solid.indenter_force()[2], 0);
+  EXPECT_NEAR(solid.evaluate({{0, 0, 0}}).displacement[0][2], 0, 1e-14);
+  solid.set_contact_enabled("indenter", true);
+  solid.advance_window(0.1);
+  EXPECT_GT(-solid.indenter_force()[2], 0);
+  EXPECT_THROW(solid.set_contact_enabled("pipette", false), std::invalid_argument);
+}
+
+namespace
+{
+  std::unique_ptr<ViscoelasticSolid>
+  checkpoint_solid(MPI_Comm comm)
+  {
+    auto solid = std::make_unique<ViscoelasticSolid>(coupled_block(1), comm);
+    solid->add_dirichlet(4, {true, true, true}, zero);
+    solid->add_dirichlet(5, {true, false, false}, [](const Vec3 &, double t) {
+      return Vec3{0.01 * std::sin(t), 0, 0};
+    });
+    solid->setup();
+    return solid;
+  }
+
+  std::vector<Vec3>
+  state_at(ViscoelasticSolid &solid, const std::vector<Vec3> &pts)
+  {
+    auto v = solid.evaluate(pts);
+    v.displacement.insert(v.displacement.end(), v.velocity.begin(), v.velocity.end());
+    return v.displacement;
+  }
+} // namespace
+
+TEST(ContinuumCheckpoint, RestartContinuesTheUninterruptedRun)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "checkpoints are written on one rank (ContinuumParallel covers the refusal)";
+  const auto        pts = random_points(10, 9);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "cellmech_continuum_checkpoint.h5").string();
+  const double t1 = 0.3, t2 = 0.6;
+  for (const bool windows : {false, true})
+    {
+      auto advance = [&](ViscoelasticSolid &s, const double t) {
+        if (windows)
+          while (s.time() < t - 1e-12)
+            s.advance_window(0.05);
+        else
+          s.advance_to(t);
+      };
+      auto uninterrupted = checkpoint_solid(MPI_COMM_WORLD);
+      uninterrupted->apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0, 0.01, 0}));
+      advance(*uninterrupted, t1);
+      uninterrupted->write_checkpoint(path);
+      advance(*uninterrupted, t2);
+
+      auto restarted = checkpoint_solid(MPI_COMM_WORLD);
+      restarted->read_checkpoint(path);
+      EXPECT_EQ(restarted->time(), t1);
+      advance(*restarted, t2);
+      double       norm = 0;
+      const double diff =
+          max_abs_diff(state_at(*restarted, pts), state_at(*uninterrupted, pts), norm);
+      measure(std::string("checkpoint at t1 = 0.3, continued to 0.6 with ") +
+              (windows ? "windows of 0.05" : "advance_to") +
+              ": max |restarted - uninterrupted| / max |u| (u and du/dt at 10 points) = " +
+              sci(diff / norm));
+      if (windows)
+        EXPECT_LT(diff, 1e-4 * norm); // the restart drops IDA's history: rtol-level change
+      else
+        EXPECT_EQ(diff, 0.0); // advance_to starts every call afresh: the same path exactly
+    }
+  std::remove(path.c_str());
+}
+
+TEST(ContinuumParallel, CheckpointOnSeveralRanksIsRefused)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1)
+    GTEST_SKIP() << "one rank: checkpoints work (ContinuumCheckpoint)";
+  auto solid = checkpoint_solid(MPI_COMM_WORLD);
+  EXPECT_THROW(solid->write_checkpoint("unused.h5"), std::runtime_error);
+  EXPECT_THROW(solid->read_checkpoint("unused.h5"), std::runtime_error);
+}
