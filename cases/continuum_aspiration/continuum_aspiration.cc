@@ -2,6 +2,7 @@
 // inside the pipette mouth, frictionless penalty contact with the rim and the inner wall. The
 // aspirated length is compared with Theret et al. 1988, L / R_p = 3 Phi Delta P / (2 pi E).
 // Units: um, nN, s (pressure in kPa = nN/um^2).
+#include "cases/common/continuum_setup.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
@@ -74,14 +75,7 @@ namespace cellmech
     void
     parse_parameters(dealii::ParameterHandler &prm) override
     {
-      try
-        {
-          solid.parse_parameters(prm);
-        }
-      catch (const continuum::ContinuumInputError &e)
-        {
-          throw InputError("Continuum/" + e.parameter() + ": " + e.reason());
-        }
+      continuum_setup::parse_solid(prm, solid);
       prm.enter_subsection("Aspiration");
       radius         = prm.get_double("Pipette radius");
       wall           = prm.get_double("Wall thickness");
@@ -127,37 +121,19 @@ namespace cellmech
     run(RunContext &context) override
     {
       continuum::ensure_mpi_initialized();
-      const bool   ball = solid.geometry.shape == "ball";
-      const double cx   = ball ? solid.geometry.ball_center[0]
-                               : 0.5 * (solid.geometry.block_min[0] + solid.geometry.block_max[0]);
-      const double cy   = ball ? solid.geometry.ball_center[1]
-                               : 0.5 * (solid.geometry.block_min[1] + solid.geometry.block_max[1]);
+      const bool            ball = solid.geometry.shape == "ball";
+      const continuum::Vec3 apex = continuum_setup::top_apex(solid);
+      const double          cx = apex[0], cy = apex[1];
       // The rim sits where the undeformed surface crosses r = R_p.
       const double mouth_z =
           ball ? solid.geometry.ball_center[2] +
                      std::sqrt(solid.geometry.ball_radius * solid.geometry.ball_radius -
                                radius * radius)
                : solid.geometry.block_max[2];
-      const double top_z  = ball ? solid.geometry.ball_center[2] + solid.geometry.ball_radius
-                                 : solid.geometry.block_max[2];
-      const double h_tip  = solid.geometry.finest_cell_size();
       const double E_long = solid.material.long_term_young_modulus();
-      const double E_inst = solid.material.instantaneous_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
-      if (ball)
-        {
-          if (!(solid.geometry.flattening_fraction > 0))
-            throw InputError("Continuum/Geometry/Flattening fraction: a ball needs a flat contact "
-                             "patch (> 0) to rest on");
-          body.add_dirichlet(1, {true, true, true}, [](const continuum::Vec3 &, double) {
-            return continuum::Vec3{0, 0, 0};
-          });
-        }
-      else
-        body.add_dirichlet(4, {true, true, true}, [](const continuum::Vec3 &, double) {
-          return continuum::Vec3{0, 0, 0};
-        });
+      continuum_setup::hold_body(body, solid);
       // Piecewise-constant suction: step i holds pressures[i] on [i, i+1) * step time.
       const double       step_time = hold_time > 0 ? hold_time : 1.0;
       continuum::Pipette pip;
@@ -167,8 +143,8 @@ namespace cellmech
       pip.wall_thickness = wall;
       pip.linearized     = linearized;
       pip.lip     = rounded_lip ? continuum::Pipette::Lip::rounded : continuum::Pipette::Lip::flat;
-      pip.penalty = penalty_factor * E_inst / h_tip;
-      pip.boundary_ids     = {ball ? 0u : 5u};
+      pip.penalty = continuum_setup::contact_penalty(solid, penalty_factor);
+      pip.boundary_ids     = {continuum_setup::loaded_boundary(solid)};
       const auto levels    = pressures;
       pip.suction_pressure = [levels, step_time](double t) {
         const auto i = static_cast<std::size_t>(std::floor(t / step_time));
@@ -180,8 +156,7 @@ namespace cellmech
       CsvTable csv = context.results.open_csv(
           "aspiration.csv",
           {"time_s", "delta_p_kPa", "aspirated_length_um", "theret_length_um", "theret_ratio"});
-      const continuum::Vec3 apex{cx, cy, top_z};
-      double                last_length = 0, last_ratio = 0, worst = 0;
+      double last_length = 0, last_ratio = 0, worst = 0;
       for (std::size_t i = 0; i < pressures.size(); ++i)
         {
           // A new pressure acts from the start of its step; sample once at its end (elastic) or

@@ -2,6 +2,7 @@
 // elastic) block or ball by frictionless penalty contact. The force-depth curve goes through the
 // same Sneddon fit as the particle indentation case. Units: um, nN, s (pressure in kPa).
 #include "cases/analysis/sneddon_fit.h"
+#include "cases/common/continuum_setup.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
@@ -53,14 +54,7 @@ namespace cellmech
     void
     parse_parameters(dealii::ParameterHandler &prm) override
     {
-      try
-        {
-          solid.parse_parameters(prm);
-        }
-      catch (const continuum::ContinuumInputError &e)
-        {
-          throw InputError("Continuum/" + e.parameter() + ": " + e.reason());
-        }
+      continuum_setup::parse_solid(prm, solid);
       prm.enter_subsection("Indentation");
       half_angle     = prm.get_double("Half angle") * M_PI / 180.0;
       max_depth      = prm.get_double("Maximum depth");
@@ -90,41 +84,18 @@ namespace cellmech
     {
       continuum::ensure_mpi_initialized();
       // Surface and tip: top face of the block (z = max) or top of the ball.
-      const bool   ball  = solid.geometry.shape == "ball";
-      const double top_z = ball ? solid.geometry.ball_center[2] + solid.geometry.ball_radius
-                                : solid.geometry.block_max[2];
-      const continuum::Vec3 tip{
-          ball ? solid.geometry.ball_center[0]
-               : 0.5 * (solid.geometry.block_min[0] + solid.geometry.block_max[0]),
-          ball ? solid.geometry.ball_center[1]
-               : 0.5 * (solid.geometry.block_min[1] + solid.geometry.block_max[1]),
-          top_z};
-      const double h_tip  = solid.geometry.finest_cell_size();
-      const double nu     = solid.material.long_term_poisson_ratio();
-      const double E_long = solid.material.long_term_young_modulus();
-      const double E_inst = solid.material.instantaneous_young_modulus();
+      const continuum::Vec3 tip    = continuum_setup::top_apex(solid);
+      const double          nu     = solid.material.long_term_poisson_ratio();
+      const double          E_long = solid.material.long_term_young_modulus();
+      const double          E_inst = solid.material.instantaneous_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
-      // Block: clamped bottom. Ball: flat bottom on a frictionless dish if flattened, else the
-      // bottom pole region cannot be held by a face; a flattened ball is required.
-      if (ball)
-        {
-          if (!(solid.geometry.flattening_fraction > 0))
-            throw InputError("Continuum/Geometry/Flattening fraction: a ball needs a flat contact "
-                             "patch (> 0) to rest on");
-          body.add_dirichlet(1, {true, true, true}, [](const continuum::Vec3 &, double) {
-            return continuum::Vec3{0, 0, 0};
-          });
-        }
-      else
-        body.add_dirichlet(4, {true, true, true}, [](const continuum::Vec3 &, double) {
-          return continuum::Vec3{0, 0, 0};
-        });
+      continuum_setup::hold_body(body, solid);
       continuum::ConeIndenter cone;
       cone.half_angle   = half_angle;
       cone.linearized   = linearized;
-      cone.penalty      = penalty_factor * E_inst / h_tip;
-      cone.boundary_ids = {ball ? 0u : 5u};
+      cone.penalty      = continuum_setup::contact_penalty(solid, penalty_factor);
+      cone.boundary_ids = {continuum_setup::loaded_boundary(solid)};
       cone.apex         = [tip, v = speed](double t) {
         return continuum::Vec3{tip[0], tip[1], tip[2] - v * t};
       };
