@@ -14,8 +14,10 @@
 // tau_k) (see docs/continuum.md). That matrix is SPD and goes to CG + ML AMG with the rigid-body
 // modes.
 //
-// The class is the coupling interface as well (advance_to, apply_point_forces, evaluate); it
-// knows nothing about particles. The header is light (pimpl) so that cases compile quickly.
+// The class is the coupling interface as well (advance_to, advance_window, apply_point_forces,
+// evaluate, set_material_weight, contact switches, checkpoints); it knows nothing about
+// particles. The header is light (pimpl) so that cases compile quickly; the implementation is
+// spread over the files listed in solid_state.h (docs/architecture.md, section Continuum).
 #include "continuum/contacts/obstacles.h"
 #include "continuum/material.h"
 #include "continuum/parameters.h"
