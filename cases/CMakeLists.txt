@@ -44,6 +44,11 @@ endfunction()
 
 add_subdirectory(analysis)
 
+# The support, apex and penalty set-up both continuum cases share.
+add_library(cellmech_continuum_case_setup STATIC common/continuum_setup.cc)
+target_link_libraries(cellmech_continuum_case_setup
+  PUBLIC cellmech_continuum cellmech_cases_common PRIVATE cellmech_warnings)
+
 # Every case folder with a CMakeLists.txt (common/ is the library above).
 file(GLOB case_folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT case_folders)
