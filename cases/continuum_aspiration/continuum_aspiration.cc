@@ -11,6 +11,7 @@
 #include "continuum/viscoelastic_solid.h"
 
 #include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/utilities.h>
 
 #include <cmath>
 #include <sstream>
@@ -21,21 +22,6 @@
 
 namespace cellmech
 {
-  namespace
-  {
-    std::vector<double>
-    parse_list(const std::string &text)
-    {
-      std::vector<double> values;
-      std::stringstream   in(text);
-      std::string         item;
-      while (std::getline(in, item, ','))
-        if (item.find_first_not_of(" \t") != std::string::npos)
-          values.push_back(std::stod(item));
-      return values;
-    }
-  } // namespace
-
   class ContinuumAspirationExperiment : public Experiment
   {
   public:
@@ -49,7 +35,7 @@ namespace cellmech
           "Wall thickness", "1", dealii::Patterns::Double(), "[um] pipette wall (rim width)");
       prm.declare_entry("Suction pressures",
                         "0.05, 0.1, 0.2",
-                        dealii::Patterns::Anything(),
+                        dealii::Patterns::List(dealii::Patterns::Double(), 1),
                         "[kPa] Delta P values, applied in increasing order (one load step each)");
       prm.declare_entry("Hold time",
                         "0",
@@ -85,14 +71,8 @@ namespace cellmech
       rounded_lip    = prm.get("Pipette lip") == "rounded";
       phi            = prm.get_double("Theret Phi");
       write_fields   = prm.get_bool("Write fields");
-      try
-        {
-          pressures = parse_list(prm.get("Suction pressures"));
-        }
-      catch (const std::exception &)
-        {
-          throw InputError("Aspiration/Suction pressures: expected comma-separated numbers");
-        }
+      pressures      = dealii::Utilities::string_to_double(
+          dealii::Utilities::split_string_list(prm.get("Suction pressures")));
       prm.leave_subsection();
       if (!(radius > 0))
         throw InputError("Aspiration/Pipette radius: must be positive");

@@ -5,6 +5,7 @@
 #include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/cytoskeleton/dihedral_torsion.h"
 #include "particles/forces/external_field.h"
+#include "particles/plugins/step_callback.h"
 
 #include <Eigen/Dense>
 
@@ -193,70 +194,77 @@ namespace cellmech::rheology
     engine.setup();
 
     FrequencyResult r;
-    r.frequency          = frequency;
-    const double volume  = engine.box().volume();
-    const double at_rest = plates ? plates->bottom_height : protocol.profile_origin;
-    Observables  obs;
+    r.frequency                  = frequency;
+    const double volume          = engine.box().volume();
+    const double at_rest         = plates ? plates->bottom_height : protocol.profile_origin;
     double       temperature_sum = 0;
     // Plates: the top plate's x-force of every step since the last sample, and their times.
     double       force_sum = 0, time_sum = 0;
     unsigned int summed = 0;
-    for (unsigned long long s = 1; s <= total; ++s)
-      {
-        // The amplitude of this step at its midpoint (the box is read at both ends of it).
-        if (!plates)
-          engine.box().set_lees_edwards(
-              LeesEdwardsMode::oscillatory, 0, amplitude(system.time + 0.5 * dt), frequency);
-        const bool sample = s <= driven && s % static_cast<unsigned long long>(sample_every) == 0;
-        engine.step(sample && !plates ? &obs : nullptr);
-        if (plates)
-          {
-            force_sum += engine.rigid_body(ShearPlates::top_name).force()[0];
-            time_sum += system.time;
-            ++summed;
-          }
-        if (!sample)
-          {
-            if (on_step)
-              on_step(s, total);
-            continue;
-          }
-        double t = system.time, strain = 0, stress = 0, rate = 0;
-        if (plates)
-          {
-            t         = time_sum / summed;
-            strain    = engine.rigid_body(ShearPlates::top_name).displacement(t)[0] / plates->gap;
-            stress    = -force_sum / summed / plates->area;
-            rate      = amplitude(t) * omega * std::cos(omega * t);
-            force_sum = time_sum = 0;
-            summed               = 0;
-          }
-        else
-          {
-            strain = engine.box().shear_strain(t);
-            stress = -obs.total.pressure_tensor(volume)[3];
-            rate   = engine.box().shear_strain_rate(t);
-          }
-        if (t >= t_fit)
-          {
-            r.time.push_back(t);
-            r.strain.push_back(strain);
-            r.stress.push_back(stress);
-            double      ekin = 0;
-            std::size_t n    = 0;
-            for (std::size_t i = 0; i < system.size(); ++i)
-              if (system.mobility[i] == Mobility::dynamic)
-                {
-                  const double ux = system.vx[i] - rate * (system.y[i] - at_rest);
-                  ekin += (ux * ux + system.vy[i] * system.vy[i] + system.vz[i] * system.vz[i]) /
-                          system.inverse_mass(i);
-                  ++n;
-                }
-            temperature_sum += n ? ekin / (3.0 * n) : 0.0;
-          }
-        if (on_step)
-          on_step(s, total);
-      }
+    // The amplitude of the coming step at its midpoint (the box is read at both ends of it): set
+    // before the first step and after each one.
+    auto set_amplitude = [&]() {
+      if (!plates)
+        engine.box().set_lees_edwards(
+            LeesEdwardsMode::oscillatory, 0, amplitude(system.time + 0.5 * dt), frequency);
+    };
+    auto sample_step = [&](PluginContext &ctx, const unsigned long long s) {
+      const bool sample = s <= driven && s % static_cast<unsigned long long>(sample_every) == 0;
+      if (plates)
+        {
+          force_sum += engine.rigid_body(ShearPlates::top_name).force()[0];
+          time_sum += system.time;
+          ++summed;
+        }
+      if (!sample)
+        {
+          if (on_step)
+            on_step(s, total);
+          return;
+        }
+      double t = system.time, strain = 0, stress = 0, rate = 0;
+      if (plates)
+        {
+          t         = time_sum / summed;
+          strain    = engine.rigid_body(ShearPlates::top_name).displacement(t)[0] / plates->gap;
+          stress    = -force_sum / summed / plates->area;
+          rate      = amplitude(t) * omega * std::cos(omega * t);
+          force_sum = time_sum = 0;
+          summed               = 0;
+        }
+      else
+        {
+          strain = engine.box().shear_strain(t);
+          stress = -ctx.observables->total.pressure_tensor(volume)[3];
+          rate   = engine.box().shear_strain_rate(t);
+        }
+      if (t >= t_fit)
+        {
+          r.time.push_back(t);
+          r.strain.push_back(strain);
+          r.stress.push_back(stress);
+          double      ekin = 0;
+          std::size_t n    = 0;
+          for (std::size_t i = 0; i < system.size(); ++i)
+            if (system.mobility[i] == Mobility::dynamic)
+              {
+                const double ux = system.vx[i] - rate * (system.y[i] - at_rest);
+                ekin += (ux * ux + system.vy[i] * system.vy[i] + system.vz[i] * system.vz[i]) /
+                        system.inverse_mass(i);
+                ++n;
+              }
+          temperature_sum += n ? ekin / (3.0 * n) : 0.0;
+        }
+      if (on_step)
+        on_step(s, total);
+    };
+    auto *sampler = engine.attach(
+        std::make_unique<StepCallback>("oscillatory shear sampling",
+                                       plates ? 0u : static_cast<unsigned int>(sample_every),
+                                       sample_step));
+    set_amplitude();
+    engine.run(total, [&](Engine &) { set_amplitude(); });
+    engine.remove_plugin(sampler);
     r.steps = total;
     if (r.time.size() < 8)
       throw std::invalid_argument("oscillatory shear: fewer than 8 samples in the fitted cycles");

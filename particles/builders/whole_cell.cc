@@ -376,19 +376,20 @@ namespace cellmech::particles
                       "(0: they keep their built length, and the network the cell's shape); the "
                       "membrane is linked to the network when they all have if "
                       "Cytoskeleton/Link after contraction is set.");
-    prm.declare_entry("Friction",
-                      "10",
-                      dealii::Patterns::Double(0.0),
-                      "[mass/time] Langevin friction on the cell's particles during the "
-                      "relaxation only (0: none): removes the energy the shrinking ACP bonds "
-                      "release, which the DPD thermostat barely damps (docs/wholecell.md).");
+    LangevinThermostat::Parameters::declare_parameters(
+        prm,
+        "10",
+        "on the cell's particles during the relaxation only: removes the energy the shrinking "
+        "ACP bonds release, which the DPD thermostat barely damps (docs/wholecell.md).");
   }
 
   void
   CellAssemblyParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
     shrink_rate = prm.get_double("Rest length shrink rate");
-    friction    = prm.get_double("Friction");
+    LangevinThermostat::Parameters damping;
+    damping.parse_parameters(prm);
+    friction = damping.friction;
   }
 
   std::vector<bool>

@@ -1,5 +1,7 @@
 #include "particles/cytoskeleton/network_generator.h"
 
+#include "particles/forces/langevin_thermostat.h"
+
 #include <deal.II/base/parameter_handler.h>
 
 #include <Eigen/Geometry>
@@ -624,13 +626,12 @@ namespace cellmech::particles::cytoskeleton
                       Double(0.0),
                       "[length] d_on during the phase: a free ACP slot binds a free bead closer "
                       "than this (at most the actin-acp pair cutoff, Table 2: 0.25).");
-    prm.declare_entry("Friction",
-                      "1",
-                      Double(0.0),
-                      "[mass/time] Langevin friction zeta (implicit solvent, kBT of Pair DPD) on "
-                      "the beads and ACPs during the phase only: the DPD pair thermostat alone "
-                      "(Table 2 cutoff 0.25) leaves the network generated at rest cold and "
-                      "nothing diffuses. A free ACP diffuses with D = kBT / zeta.");
+    LangevinThermostat::Parameters::declare_parameters(
+        prm,
+        "1",
+        "on the beads and ACPs during the phase only (implicit solvent): the DPD pair "
+        "thermostat alone (Table 2 cutoff 0.25) leaves the network generated at rest cold and "
+        "nothing diffuses. A free ACP diffuses with D = kBT / zeta.");
     prm.declare_entry("One cross-link per filament pair",
                       "false",
                       dealii::Patterns::Bool(),
@@ -668,9 +669,11 @@ namespace cellmech::particles::cytoskeleton
   void
   PolymerizationParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
-    k0_on                           = prm.get_double("Binding rate k0");
-    d_on                            = prm.get_double("Binding distance");
-    friction                        = prm.get_double("Friction");
+    k0_on = prm.get_double("Binding rate k0");
+    d_on  = prm.get_double("Binding distance");
+    LangevinThermostat::Parameters thermostat;
+    thermostat.parse_parameters(prm);
+    friction                        = thermostat.friction;
     one_crosslink_per_filament_pair = prm.get_bool("One cross-link per filament pair");
     max_steps                       = static_cast<std::uint64_t>(prm.get_integer("Max steps"));
     target_fraction                 = prm.get_double("Target cluster fraction");

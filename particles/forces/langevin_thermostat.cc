@@ -5,10 +5,28 @@
 #include <Random123/philox.h>
 
 #include <cmath>
+#include <deal.II/base/parameter_handler.h>
 #include <stdexcept>
 
 namespace cellmech::particles
 {
+  void
+  LangevinThermostat::Parameters::declare_parameters(dealii::ParameterHandler &prm,
+                                                     const std::string        &default_friction,
+                                                     const std::string        &role)
+  {
+    prm.declare_entry("Friction",
+                      default_friction,
+                      dealii::Patterns::Double(0.0),
+                      "[mass/time] Langevin friction zeta (kBT of Pair DPD; 0: none) " + role);
+  }
+
+  void
+  LangevinThermostat::Parameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    friction = prm.get_double("Friction");
+  }
+
   LangevinThermostat::LangevinThermostat(std::vector<bool> acts_on_species,
                                          const Parameters &parameters)
       : species_mask(std::move(acts_on_species))

@@ -9,7 +9,13 @@
 // Galilean invariant): meant for a body at rest, not for a sheared sample.
 #include "particles/forces/force_term.h"
 
+#include <string>
 #include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
 
 namespace cellmech::particles
 {
@@ -20,6 +26,16 @@ namespace cellmech::particles
     {
       double friction = 0; ///< zeta [mass/time]; 0 switches the term off
       double kBT      = 1;
+
+      /// Declares `Friction` (zeta) in the current subsection; the protocol that uses the
+      /// thermostat gives the default and says when it acts (`role`, the rest of the doc
+      /// string). kBT comes from Pair DPD.
+      static void
+      declare_parameters(dealii::ParameterHandler &prm,
+                         const std::string        &default_friction,
+                         const std::string        &role);
+      void
+      parse_parameters(const dealii::ParameterHandler &prm);
     };
 
     LangevinThermostat(std::vector<bool> acts_on_species, const Parameters &parameters);

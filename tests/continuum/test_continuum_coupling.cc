@@ -399,11 +399,22 @@ TEST(ContinuumCheckpoint, RestartContinuesTheUninterruptedRun)
   std::remove(path.c_str());
 }
 
-TEST(ContinuumParallel, CheckpointOnSeveralRanksIsRefused)
+TEST(ContinuumParallel, CheckpointIsWrittenOnOneRankAndRefusedOnSeveral)
 {
+  // One rank writes and reads back (ContinuumCheckpoint tests the restart itself); several ranks
+  // are refused with a message instead of writing a file that holds one rank's part.
+  auto              solid = checkpoint_solid(MPI_COMM_WORLD);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "cellmech_continuum_checkpoint_ranks.h5").string();
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1)
-    GTEST_SKIP() << "one rank: checkpoints work (ContinuumCheckpoint)";
-  auto solid = checkpoint_solid(MPI_COMM_WORLD);
-  EXPECT_THROW(solid->write_checkpoint("unused.h5"), std::runtime_error);
-  EXPECT_THROW(solid->read_checkpoint("unused.h5"), std::runtime_error);
+    {
+      EXPECT_NO_THROW(solid->write_checkpoint(path));
+      EXPECT_NO_THROW(solid->read_checkpoint(path));
+      std::filesystem::remove(path);
+    }
+  else
+    {
+      EXPECT_THROW(solid->write_checkpoint(path), std::runtime_error);
+      EXPECT_THROW(solid->read_checkpoint(path), std::runtime_error);
+    }
 }
