@@ -24,3 +24,11 @@ target_include_directories(cellmech_continuum PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellmech_continuum
   PUBLIC cellmech_dealii Eigen3::Eigen
   PRIVATE cellmech_warnings)
+
+# A clean build compiles the files as one unity translation unit: the deal.II headers are parsed
+# once (56 s of CPU against 198 s split, measured under load). Developers who edit one concern at a
+# time turn it off (-DCELLMECH_CONTINUUM_UNITY_BUILD=OFF) and recompile only the file they changed.
+option(CELLMECH_CONTINUUM_UNITY_BUILD "Compile the continuum library as one unity translation unit" ON)
+if(CELLMECH_CONTINUUM_UNITY_BUILD)
+  set_target_properties(cellmech_continuum PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+endif()
