@@ -172,13 +172,18 @@ namespace cellmech::particles
                terms.begin(), terms.end(), [](const auto &t) { return t->conserves_momentum(); });
   }
 
+  bool
+  Engine::plugins_want_observables(const std::uint64_t step) const
+  {
+    return std::any_of(attached_plugins.begin(),
+                       attached_plugins.end(),
+                       [step](const auto &plugin) { return plugin->wants_observables(step); });
+  }
+
   void
   Engine::setup()
   {
-    const bool for_plugins =
-        std::any_of(attached_plugins.begin(), attached_plugins.end(), [this](const auto &plugin) {
-          return plugin->wants_observables(particles.step);
-        });
+    const bool for_plugins = plugins_want_observables(particles.step);
     prepare(for_plugins ? &plugin_observables : nullptr);
     PluginContext context = plugin_context();
     context.observables   = for_plugins ? &plugin_observables : nullptr;
@@ -414,10 +419,7 @@ namespace cellmech::particles
   Engine::step(Observables *observables, const ObservationBins *bins)
   {
     // A plugin that asks for this step's observables gets the caller's, or the engine's own.
-    const bool for_plugins =
-        std::any_of(attached_plugins.begin(), attached_plugins.end(), [this](const auto &plugin) {
-          return plugin->wants_observables(particles.step + 1);
-        });
+    const bool for_plugins = plugins_want_observables(particles.step + 1);
     if (for_plugins && !observables)
       {
         observables = &plugin_observables;

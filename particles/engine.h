@@ -230,6 +230,9 @@ namespace cellmech::particles
     evaluate_forces(Observables *observables, const ObservationBins *bins);
     PluginContext
     plugin_context();
+    /// Whether a plugin asks for the observables of `step`.
+    bool
+    plugins_want_observables(std::uint64_t step) const;
     /// setup() without the plugins' setup hooks; fills `observables` if given.
     void
     prepare(Observables *observables = nullptr);

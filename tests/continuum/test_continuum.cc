@@ -5,6 +5,7 @@
 #include "cases/analysis/sinusoid_fit.h"
 #include "cases/analysis/sneddon_fit.h"
 #include "continuum/viscoelastic_solid.h"
+#include "measure.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
@@ -19,31 +20,10 @@
 #include <sstream>
 
 using namespace cellmech::continuum;
+using namespace cellmech::continuum::testing;
 
 namespace
 {
-  bool
-  root()
-  {
-    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  }
-
-  std::string
-  sci(const double x)
-  {
-    std::ostringstream s;
-    s.precision(4);
-    s << std::scientific << x;
-    return s.str();
-  }
-
-  void
-  measure(const std::string &line)
-  {
-    if (root())
-      std::cout << "[measure] " << line << std::endl;
-  }
-
   Parameters
   unit_cube(const unsigned int n, const unsigned int degree)
   {

@@ -2,6 +2,7 @@
 // calls, fixed windows against one advance_to, the per-cell material weight, contacts switched
 // on and off, and the FE checkpoint. Figures are printed on rank 0 ("[measure] ...").
 #include "continuum/viscoelastic_solid.h"
+#include "measure.h"
 
 #include <deal.II/base/mpi.h>
 
@@ -10,36 +11,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 
 using namespace cellmech::continuum;
+using namespace cellmech::continuum::testing;
 
 namespace
 {
-  bool
-  root()
-  {
-    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  }
-
-  std::string
-  sci(const double x)
-  {
-    std::ostringstream s;
-    s.precision(4);
-    s << std::scientific << x;
-    return s.str();
-  }
-
-  void
-  measure(const std::string &line)
-  {
-    if (root())
-      std::cout << "[measure] " << line << std::endl;
-  }
-
   Vec3
   zero(const Vec3 &, double)
   {
@@ -257,7 +239,38 @@ TEST(ContinuumMaterial, UniformWeightScalesTheReaction)
 
 namespace
 {
-  // An elastic block indented by a 70-degree cone 0.1 deep at t = 1.
+  // An elastic block clamped at its bottom under a 70-degree cone on its top face (contact
+  // "indenter"), set up; `configure` acts before setup().
+  std::unique_ptr<ViscoelasticSolid>
+  block_under_cone(const unsigned int                              local_refinements,
+                   std::function<Vec3(double)>                     apex,
+                   const std::function<void(ViscoelasticSolid &)> &configure = {})
+  {
+    Parameters p;
+    p.geometry.block_min    = {-2, -2, -2};
+    p.geometry.block_max    = {2, 2, 0};
+    p.geometry.subdivisions = {4, 4, 2};
+    if (local_refinements > 0)
+      {
+        p.geometry.refinement_radius = 1;
+        p.geometry.local_refinements = local_refinements;
+      }
+    p.linear_solver.solver = "direct";
+    auto solid             = std::make_unique<ViscoelasticSolid>(p, MPI_COMM_WORLD);
+    solid->add_dirichlet(4, {true, true, true}, zero);
+    ConeIndenter cone;
+    cone.half_angle   = 70 * M_PI / 180;
+    cone.penalty      = 100;
+    cone.boundary_ids = {5};
+    cone.apex         = std::move(apex);
+    solid->set_indenter(cone);
+    if (configure)
+      configure(*solid);
+    solid->setup();
+    return solid;
+  }
+
+  // The block indented 0.1 deep at t = 1.
   struct Indented
   {
     double force = 0, depth = 0;
@@ -266,25 +279,14 @@ namespace
   Indented
   indent(const std::function<void(ViscoelasticSolid &)> &configure)
   {
-    Parameters p;
-    p.geometry.block_min         = {-2, -2, -2};
-    p.geometry.block_max         = {2, 2, 0};
-    p.geometry.subdivisions      = {4, 4, 2};
-    p.geometry.refinement_radius = 1;
-    p.geometry.local_refinements = 1;
-    p.linear_solver.solver       = "direct";
-    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-    solid.add_dirichlet(4, {true, true, true}, zero);
-    ConeIndenter cone;
-    cone.half_angle   = 70 * M_PI / 180;
-    cone.penalty      = 100;
-    cone.boundary_ids = {5};
-    cone.apex         = [](double t) { return Vec3{0, 0, -0.1 * t}; };
-    solid.set_indenter(cone);
-    configure(solid);
-    solid.setup();
-    solid.advance_to(1.0);
-    return {-solid.indenter_force()[2], -solid.evaluate({{0, 0, 0}}).displacement[0][2]};
+    auto solid = block_under_cone(
+        1,
+        [](double t) {
+          return Vec3{0, 0, -0.1 * t};
+        },
+        configure);
+    solid->advance_to(1.0);
+    return {-solid->indenter_force()[2], -solid->evaluate({{0, 0, 0}}).displacement[0][2]};
   }
 } // namespace
 
@@ -309,20 +311,8 @@ TEST(ContinuumContact, ContactsCanBeSwitchedAndRestricted)
   EXPECT_EQ(far.force, 0);
 
   // Switched off and on again between windows of one solid.
-  Parameters p;
-  p.geometry.block_min    = {-2, -2, -2};
-  p.geometry.block_max    = {2, 2, 0};
-  p.geometry.subdivisions = {4, 4, 2};
-  p.linear_solver.solver  = "direct";
-  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-  solid.add_dirichlet(4, {true, true, true}, zero);
-  ConeIndenter cone;
-  cone.half_angle   = 70 * M_PI / 180;
-  cone.penalty      = 100;
-  cone.boundary_ids = {5};
-  cone.apex         = [](double) { return Vec3{0, 0, -0.3}; };
-  solid.set_indenter(cone);
-  solid.setup();
+  auto  solid_owner = block_under_cone(0, [](double) { return Vec3{0, 0, -0.3}; });
+  auto &solid       = *solid_owner;
   EXPECT_GT(-solid.indenter_force()[2], 0);
   solid.set_contact_enabled("indenter", false);
   solid.advance_window(0.1);
@@ -359,8 +349,6 @@ namespace
 
 TEST(ContinuumCheckpoint, RestartContinuesTheUninterruptedRun)
 {
-  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
-    GTEST_SKIP() << "checkpoints are written on one rank (ContinuumParallel covers the refusal)";
   const auto        pts = random_points(10, 9);
   const std::string path =
       (std::filesystem::temp_directory_path() / "cellmech_continuum_checkpoint.h5").string();
