@@ -268,6 +268,8 @@ namespace cellmech::continuum
     apply_point_forces(const std::vector<Vec3> &points, const std::vector<Vec3> &forces);
     PointValues
     evaluate(const std::vector<Vec3> &points) const;
+    std::vector<InterpolationRow>
+    interpolation_rows(const std::vector<Vec3> &points) const;
 
     // postprocessing.cc
     std::vector<ContactTally>

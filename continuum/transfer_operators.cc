@@ -6,6 +6,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_tools.h>
 
+#include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -188,5 +190,55 @@ namespace cellmech::continuum
         out.velocity.push_back({total[6 * p + 3], total[6 * p + 4], total[6 * p + 5]});
       }
     return out;
+  }
+
+  std::vector<InterpolationRow>
+  ViscoelasticSolid::Impl::interpolation_rows(const std::vector<Vec3> &points) const
+  {
+    const auto                          &located = point_map.locate(points);
+    const unsigned int                   n       = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    // (point, node, value) of the points this rank owns; gathered so that every rank has all.
+    std::vector<std::array<double, 3>> entries;
+    for (std::size_t p = 0; p < points.size(); ++p)
+      if (located[p].owned)
+        {
+          const DoFHandler<dim>::active_cell_iterator cell(
+              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              if (fe.system_to_component_index(i).first != 0)
+                continue;
+              const double phi = fe.shape_value(i, located[p].reference);
+              if (phi == 0)
+                continue;
+              const auto *masters = hanging.get_constraint_entries(dofs[i]);
+              if (masters == nullptr)
+                {
+                  entries.push_back({double(p), double(dofs[i]), phi});
+                  continue;
+                }
+              for (const auto &[master, weight] : *masters)
+                entries.push_back({double(p), double(master), phi * weight});
+            }
+        }
+    std::vector<InterpolationRow> rows(points.size());
+    for (const auto &rank_entries : Utilities::MPI::all_gather(comm, entries))
+      for (const auto &[p, node, value] : rank_entries)
+        {
+          // A node reached twice (directly and as a master of a hanging node) is one entry.
+          auto      &row = rows[static_cast<std::size_t>(p)];
+          const auto key = static_cast<std::uint64_t>(node);
+          auto       it  = std::find(row.nodes.begin(), row.nodes.end(), key);
+          if (it == row.nodes.end())
+            {
+              row.nodes.push_back(key);
+              row.values.push_back(value);
+            }
+          else
+            row.values[it - row.nodes.begin()] += value;
+        }
+    return rows;
   }
 } // namespace cellmech::continuum

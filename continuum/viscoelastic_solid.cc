@@ -149,6 +149,12 @@ namespace cellmech::continuum
     return impl->evaluate(points);
   }
 
+  std::vector<InterpolationRow>
+  ViscoelasticSolid::interpolation_rows(const std::vector<Vec3> &points) const
+  {
+    return impl->interpolation_rows(points);
+  }
+
   unsigned long
   ViscoelasticSolid::point_searches() const
   {

@@ -23,6 +23,7 @@
 #include "continuum/parameters.h"
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mpi.h>
@@ -49,6 +50,16 @@ namespace cellmech::continuum
   struct PointValues
   {
     std::vector<Vec3> displacement, velocity;
+  };
+
+  /// One row of the interpolation matrix N at a point: the nodes whose shape functions are
+  /// nonzero there and their values, hanging nodes resolved into the nodes that constrain them.
+  /// Component c of the displacement at the point is sum_k value[k] u_c(node[k]); a node is named
+  /// by the global index of its x-component dof (the three components share the shape function).
+  struct InterpolationRow
+  {
+    std::vector<std::uint64_t> nodes;
+    std::vector<double>        values;
   };
 
   struct SolverStatistics
@@ -140,6 +151,11 @@ namespace cellmech::continuum
     /// u and du/dt at points (same list on every rank; result on every rank).
     PointValues
     evaluate(const std::vector<Vec3> &points) const;
+    /// The rows of N at points (same list on every rank; result on every rank), for a coupling
+    /// that works in the finite-element space itself (a projection onto it): evaluate(points) is
+    /// N u and apply_point_forces(points, f) is N^T f with these rows.
+    std::vector<InterpolationRow>
+    interpolation_rows(const std::vector<Vec3> &points) const;
     /// Point searches done by apply_point_forces and evaluate: the point -> (cell, reference
     /// point) map is kept and searched again only when the points change (a point that stays in
     /// its cell is re-mapped in that cell without a search).

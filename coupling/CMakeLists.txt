@@ -1,3 +1,10 @@
 # The handshake coupling depends on both halves; neither half depends on it.
-add_library(cellmech_coupling INTERFACE)
-target_link_libraries(cellmech_coupling INTERFACE cellmech_particles cellmech_continuum)
+add_library(cellmech_coupling
+  coarse_projection.cc
+  coupled_driver.cc
+  handshake_tether.cc
+  handshake_zone.cc
+)
+target_link_libraries(cellmech_coupling
+  PUBLIC cellmech_particles cellmech_continuum
+  PRIVATE cellmech_warnings)

@@ -34,6 +34,7 @@ namespace cellmech::particles
     unbinding      = 3,
     filament_bonds = 4,
     langevin       = 5,
+    handshake      = 6, ///< the fine friction of a particle-continuum coupling
     user           = 16 ///< first stream free for tests and new terms
   };
 

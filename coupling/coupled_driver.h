@@ -1,0 +1,109 @@
+#pragma once
+// The window loop of a coupled run (staggered, docs/coupling.md): the particles take N_sub steps
+// with the handshake tether pulling their coarse motion towards the finite-element field at the
+// start of the window (frozen, or moved on with its velocity); then the continuum advances one
+// window under the tether loads averaged over those steps; then the targets are refreshed from
+// the continuum's displacement and velocity at the handshake particles' reference positions.
+// Neither half is told it is coupled: the engine sees a force term and a plugin, the solid sees
+// point loads and a material weight.
+
+#include "coupling/handshake_tether.h"
+#include "coupling/handshake_zone.h"
+#include "particles/engine.h"
+
+#include <deal.II/base/timer.h>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace cellmech::coupling
+{
+  /// Every entry of the scene's `Coupling` section.
+  struct CouplingParameters
+  {
+    HandshakeZone    zone;
+    TetherParameters tether;
+    unsigned int     substeps       = 20;   ///< N_sub particle steps per continuum window
+    bool             extrapolate    = true; ///< move the targets on with the FE velocity
+    double           material_floor = 1e-3; ///< smallest weight of the FE material (inside P)
+
+    /// Declares the subsection `Coupling`.
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// The weight of the finite-element material, max(1 - alpha, floor).
+  std::function<double(const continuum::Vec3 &)>
+  material_weight(const HandshakeZone &zone, double floor);
+
+  /// The particles of `system` whose current positions lie in the handshake shell (candidates
+  /// restricted by `take`, e.g. the cell's own species).
+  std::vector<std::uint32_t>
+  handshake_particles(const particles::ParticleSystem              &system,
+                      const HandshakeZone                          &zone,
+                      const std::function<bool(std::size_t index)> &take = {});
+
+  class CoupledDriver
+  {
+  public:
+    /// The engine and the solid are set up; `tether` is one of the engine's terms and `average`
+    /// one of its plugins.
+    CoupledDriver(particles::Engine            &engine,
+                  continuum::ViscoelasticSolid &solid,
+                  HandshakeTether              &tether,
+                  WindowLoadAverage            &average,
+                  unsigned int                  substeps,
+                  bool                          extrapolate);
+
+    /// Targets from the solid's current state (call once before the first window, and after
+    /// reading a checkpoint of the solid).
+    void
+    refresh_targets();
+
+    /// One coupling window; the reason when a plugin stopped the particles early (the continuum
+    /// then advances over the steps taken).
+    std::optional<std::string>
+    advance_window();
+
+    double
+    window_length() const;
+    unsigned int
+    windows() const
+    {
+      return n_windows;
+    }
+    /// Wall time of the particle steps, the continuum windows and the transfers
+    /// (projection, loads, targets).
+    dealii::TimerOutput &
+    timer()
+    {
+      return timings;
+    }
+    /// The mean tether energy of the last window.
+    double
+    last_tether_energy() const
+    {
+      return tether_energy;
+    }
+
+  private:
+    particles::Engine            &engine;
+    continuum::ViscoelasticSolid &solid;
+    HandshakeTether              &tether;
+    WindowLoadAverage            &average;
+    unsigned int                  substeps;
+    bool                          extrapolate;
+    unsigned int                  n_windows     = 0;
+    double                        tether_energy = 0;
+    dealii::TimerOutput           timings;
+  };
+} // namespace cellmech::coupling

@@ -1,0 +1,265 @@
+#include "coupling/handshake_tether.h"
+
+#include "particles/core/parameter_error.h"
+#include "particles/core/random.h"
+#include "particles/io/hdf5_file.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <Random123/philox.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace cellmech::coupling
+{
+  void
+  TetherParameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using dealii::Patterns::Double;
+    prm.declare_entry("Tether stiffness",
+                      "100",
+                      Double(0),
+                      "[force/length] k: penalty that ties each handshake particle's coarse "
+                      "displacement to the finite-element displacement, for a particle at the "
+                      "continuum side of the shell (scaled by 1 - alpha).");
+    prm.declare_entry("Tether damping",
+                      "10",
+                      Double(0),
+                      "[force time/length] c: the same tie on the velocities.");
+    prm.declare_entry("Fine friction",
+                      "5",
+                      Double(0),
+                      "[force time/length] gamma: friction on the fine part of the handshake "
+                      "particles' velocities (what the finite elements cannot represent), with "
+                      "its thermal noise; absorbs outgoing waves. 0: none.");
+  }
+
+  void
+  TetherParameters::parse_parameters(const dealii::ParameterHandler &prm)
+  {
+    stiffness     = prm.get_double("Tether stiffness");
+    damping       = prm.get_double("Tether damping");
+    fine_friction = prm.get_double("Fine friction");
+  }
+
+  namespace
+  {
+    std::vector<continuum::Vec3>
+    unwrapped_positions(const particles::ParticleSystem  &s,
+                        const particles::Box             &box,
+                        const std::vector<std::uint32_t> &ids)
+    {
+      const auto                  &L = box.lengths();
+      std::vector<continuum::Vec3> x;
+      x.reserve(ids.size());
+      for (const auto id : ids)
+        {
+          const std::size_t i = s.index(id);
+          x.push_back({s.x[i] + s.image_x[i] * L[0],
+                       s.y[i] + s.image_y[i] * L[1],
+                       s.z[i] + s.image_z[i] * L[2]});
+        }
+      return x;
+    }
+  } // namespace
+
+  HandshakeTether::HandshakeTether(const particles::ParticleSystem                &system,
+                                   const particles::Box                           &box,
+                                   const HandshakeZone                            &zone,
+                                   std::vector<std::uint32_t>                      ids,
+                                   const std::vector<continuum::InterpolationRow> &rows,
+                                   const TetherParameters                         &parameters)
+      : particle_ids(std::move(ids))
+      , reference(unwrapped_positions(system, box, particle_ids))
+      , coarse(rows)
+      , prm(parameters)
+  {
+    if (rows.size() != particle_ids.size())
+      throw std::invalid_argument("handshake tether: one interpolation row per particle needed");
+    if (box.lees_edwards_mode() != particles::LeesEdwardsMode::none)
+      throw std::invalid_argument("handshake tether: no Lees-Edwards box in a coupled run");
+    tether_weight.reserve(reference.size());
+    for (const auto &X : reference)
+      tether_weight.push_back(1 - zone.alpha(Eigen::Vector3d(X[0], X[1], X[2])));
+    const auto n = static_cast<Eigen::Index>(particle_ids.size());
+    target_u     = Field3::Zero(n, 3);
+    target_v     = Field3::Zero(n, 3);
+    load         = Field3::Zero(n, 3);
+    tether_force = Field3::Zero(n, 3);
+  }
+
+  void
+  HandshakeTether::set_targets(const std::vector<continuum::Vec3> &displacement,
+                               const std::vector<continuum::Vec3> &velocity,
+                               double                              time,
+                               bool                                extrapolate_targets)
+  {
+    if (displacement.size() != particle_ids.size() || velocity.size() != particle_ids.size())
+      throw std::invalid_argument("handshake tether: one target per handshake particle needed");
+    for (std::size_t a = 0; a < particle_ids.size(); ++a)
+      for (int c = 0; c < 3; ++c)
+        {
+          target_u(static_cast<Eigen::Index>(a), c) = displacement[a][c];
+          target_v(static_cast<Eigen::Index>(a), c) = velocity[a][c];
+        }
+    target_time = time;
+    extrapolate = extrapolate_targets;
+  }
+
+  void
+  HandshakeTether::compute(const particles::ForceContext &context, particles::ForceBuffer &forces)
+  {
+    const auto &s = context.system;
+    const auto &L = context.box.lengths();
+    const auto  n = static_cast<Eigen::Index>(particle_ids.size());
+
+    // Displacements and the velocities the other dissipative forces see (Groot-Warren
+    // prediction), side by side so that one projection serves both.
+    Eigen::MatrixXd uv(n, 6);
+    for (Eigen::Index a = 0; a < n; ++a)
+      {
+        const std::size_t i = s.index(particle_ids[static_cast<std::size_t>(a)]);
+        const auto       &X = reference[static_cast<std::size_t>(a)];
+        uv(a, 0)            = s.x[i] + s.image_x[i] * L[0] - X[0];
+        uv(a, 1)            = s.y[i] + s.image_y[i] * L[1] - X[1];
+        uv(a, 2)            = s.z[i] + s.image_z[i] * L[2] - X[2];
+        const float *v      = context.kernel_state.velocity(i);
+        uv(a, 3)            = v[0];
+        uv(a, 4)            = v[1];
+        uv(a, 5)            = v[2];
+      }
+    const Eigen::MatrixXd coarse_uv = coarse.interpolate(coarse.project(uv));
+
+    const double lead    = extrapolate ? context.time - target_time : 0.0;
+    const Field3 delta_u = coarse_uv.leftCols<3>() - (target_u + lead * target_v);
+    const Field3 delta_v = coarse_uv.rightCols<3>() - target_v;
+
+    // Columns: the load g, the coarse noise of the tether damping, z of the fine friction.
+    const bool      thermal      = prm.kBT > 0 && context.time_step > 0;
+    const bool      coarse_noise = thermal && prm.damping > 0;
+    const bool      fine         = prm.fine_friction > 0 && context.time_step > 0;
+    Eigen::MatrixXd rhs          = Eigen::MatrixXd::Zero(n, 9);
+    energy                       = 0;
+    for (Eigen::Index a = 0; a < n; ++a)
+      {
+        const double beta = tether_weight[static_cast<std::size_t>(a)];
+        load.row(a)       = beta * (prm.stiffness * delta_u.row(a) + prm.damping * delta_v.row(a));
+        energy += 0.5 * prm.stiffness * beta * delta_u.row(a).squaredNorm();
+      }
+    rhs.leftCols<3>() = load;
+    if (coarse_noise || fine)
+      {
+        // The damping of the coarse mismatch, c P^T N^T B N P, and the fine friction
+        // gamma (I - N P) B (I - N P) are friction matrices; each gets the noise of covariance
+        // 2 kBT / dt times itself, drawn as P^T N^T B^1/2 xi and (I - N P) B^1/2 xi'. The coarse
+        // noise acts on the particles only: random forces never reach the finite elements.
+        const double sigma_c =
+            thermal ? std::sqrt(2 * prm.damping * prm.kBT / context.time_step) : 0;
+        const double sigma_f =
+            thermal ? std::sqrt(2 * prm.fine_friction * prm.kBT / context.time_step) : 0;
+        const r123::Philox4x32::key_type key = {
+            {particles::stream_key(context.seed, context.step, particles::RandomStream::handshake),
+             0x48534B54u}};
+        for (Eigen::Index a = 0; a < n; ++a)
+          {
+            const double        beta        = tether_weight[static_cast<std::size_t>(a)];
+            const std::uint32_t id          = particle_ids[static_cast<std::size_t>(a)];
+            const auto          coarse_bits = r123::Philox4x32()({{id, 0, 0, 0}}, key);
+            const auto          fine_bits   = r123::Philox4x32()({{id, 1, 0, 0}}, key);
+            for (int c = 0; c < 3; ++c)
+              {
+                rhs(a, 3 + c) =
+                    sigma_c * std::sqrt(beta) *
+                    static_cast<double>(particles::unit_variance_uniform(coarse_bits[c]));
+                if (fine)
+                  rhs(a, 6 + c) =
+                      -prm.fine_friction * beta * (uv(a, 3 + c) - coarse_uv(a, 3 + c)) +
+                      sigma_f * std::sqrt(beta) *
+                          static_cast<double>(particles::unit_variance_uniform(fine_bits[c]));
+              }
+          }
+      }
+    const Eigen::MatrixXd spread = coarse.interpolate(coarse.solve(coarse.restrict_to_nodes(rhs)));
+    tether_force                 = -spread.leftCols<3>();
+
+    const int ab[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    for (Eigen::Index a = 0; a < n; ++a)
+      {
+        const std::size_t i = s.index(particle_ids[static_cast<std::size_t>(a)]);
+        // The thermal and fine parts: -N P of the coarse noise, (I - N P) z.
+        const Eigen::RowVector3d f_fine =
+            -spread.block<1, 3>(a, 3) + rhs.block<1, 3>(a, 6) - spread.block<1, 3>(a, 6);
+        const Eigen::RowVector3d f = tether_force.row(a) + f_fine;
+        forces.add(i, f[0], f[1], f[2]);
+        if (!context.tallies)
+          continue;
+        const double x[3] = {s.x[i] + s.image_x[i] * L[0],
+                             s.y[i] + s.image_y[i] * L[1],
+                             s.z[i] + s.image_z[i] * L[2]};
+        auto        &t    = (*context.tallies)[context.bin_of ? (*context.bin_of)[i] : 0];
+        for (int c = 0; c < 6; ++c)
+          {
+            t.conservative[c] += x[ab[c][0]] * tether_force(a, ab[c][1]);
+            t.dissipative[c] += x[ab[c][0]] * f_fine[ab[c][1]];
+          }
+      }
+    if (context.tallies && n > 0)
+      {
+        // The energy is a property of the whole shell; it goes to the bin of the first particle.
+        const std::size_t i0 = s.index(particle_ids.front());
+        (*context.tallies)[context.bin_of ? (*context.bin_of)[i0] : 0].energy += energy;
+      }
+  }
+
+  void
+  HandshakeTether::write_state(particles::io::Hdf5File &file, const std::string &group) const
+  {
+    const std::vector<double> u(target_u.data(), target_u.data() + target_u.size());
+    const std::vector<double> v(target_v.data(), target_v.data() + target_v.size());
+    file.write(group + "target_displacement", u);
+    file.write(group + "target_velocity", v);
+    file.write(group + "target_time", std::vector<double>{target_time, extrapolate ? 1.0 : 0.0});
+  }
+
+  void
+  HandshakeTether::read_state(const particles::io::Hdf5File &file, const std::string &group)
+  {
+    const auto u = file.read<double>(group + "target_displacement");
+    const auto v = file.read<double>(group + "target_velocity");
+    const auto t = file.read<double>(group + "target_time");
+    if (u.size() != static_cast<std::size_t>(target_u.size()) || u.size() != v.size() ||
+        t.size() != 2)
+      throw std::runtime_error("handshake tether: the checkpoint's handshake has another size");
+    target_u    = Eigen::Map<const Field3>(u.data(), target_u.rows(), 3);
+    target_v    = Eigen::Map<const Field3>(v.data(), target_v.rows(), 3);
+    target_time = t[0];
+    extrapolate = t[1] != 0;
+  }
+
+  void
+  WindowLoadAverage::end_of_step(particles::PluginContext &)
+  {
+    if (steps == 0)
+      sum = tether.last_load();
+    else
+      sum += tether.last_load();
+    energy_sum += tether.last_energy();
+    ++steps;
+  }
+
+  Field3
+  WindowLoadAverage::mean() const
+  {
+    if (steps == 0)
+      return Field3::Zero(static_cast<Eigen::Index>(tether.ids().size()), 3);
+    return sum / steps;
+  }
+
+  void
+  WindowLoadAverage::reset()
+  {
+    steps      = 0;
+    energy_sum = 0;
+  }
+} // namespace cellmech::coupling

@@ -1,0 +1,189 @@
+#pragma once
+// The particle side of the handshake (weak coupling of the bridging-domain kind, with the
+// tether acting on the coarse motion only). For the handshake particles a (reference position
+// X_a, displacement u_a = x_a - X_a, velocity v_a) and the finite-element displacement and
+// velocity at their reference positions (targets ubar_a, vbar_a, set by the coupled driver from
+// the continuum's evaluate):
+//
+//   coarse mismatch   delta  = N P u - ubar,        delta' = N P v - vbar
+//   FE-side load      g_a    = beta_a (k delta_a + c delta'_a),    beta_a = 1 - alpha(X_a)
+//   tether force      f      = -N (N^T N)^-1 N^T g        (= -P^T N^T g: the tether energy
+//                                                          0.5 k sum_a beta_a |delta_a|^2 is
+//                                                          a function of P u only)
+//   fine friction     f'     = -(I - N P)[gamma B (I - N P) v - sqrt(2 gamma kBT / dt) B^1/2 xi]
+//
+// The load g goes to the continuum as point forces at X_a, so the tether forces on the
+// particles and the load on the finite elements are equal and opposite (N^T of a partition of
+// unity). The fine friction damps only what the finite elements cannot represent (outgoing
+// short waves) and its noise, with the same symmetric idempotent I - N P, holds the temperature
+// (fluctuation-dissipation exactly); it never reaches the finite elements. xi is counter-based,
+// keyed on (seed, step, particle id), so runs do not depend on the thread count or a restart.
+
+#include "coupling/coarse_projection.h"
+#include "coupling/handshake_zone.h"
+#include "particles/forces/force_term.h"
+#include "particles/plugins/engine_plugin.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace cellmech::coupling
+{
+  struct TetherParameters
+  {
+    double stiffness     = 100; ///< k [force/length] per particle at beta = 1
+    double damping       = 10;  ///< c [force time/length] per particle at beta = 1
+    double fine_friction = 5;   ///< gamma [force time/length] at beta = 1
+    double kBT           = 1;   ///< set by the case from the scene's temperature
+
+    /// Declares "Tether stiffness", "Tether damping" and "Fine friction" in the current
+    /// subsection (the scene's `Coupling`).
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(const dealii::ParameterHandler &prm);
+  };
+
+  class HandshakeTether : public particles::ForceTerm
+  {
+  public:
+    /// `ids`: the handshake particles, whose current (unwrapped) positions are their reference
+    /// positions; `rows`: N at those positions, in the same order.
+    HandshakeTether(const particles::ParticleSystem                &system,
+                    const particles::Box                           &box,
+                    const HandshakeZone                            &zone,
+                    std::vector<std::uint32_t>                      ids,
+                    const std::vector<continuum::InterpolationRow> &rows,
+                    const TetherParameters                         &parameters);
+
+    std::string
+    name() const override
+    {
+      return "handshake tether";
+    }
+    const char *
+    timer_section() const override
+    {
+      return "coupling";
+    }
+    bool
+    conserves_momentum() const override
+    {
+      return false;
+    }
+
+    /// The finite-element displacement and velocity at the reference positions at `time`; with
+    /// `extrapolate` the target moves on with the velocity until the next call (else it is
+    /// frozen).
+    void
+    set_targets(const std::vector<continuum::Vec3> &displacement,
+                const std::vector<continuum::Vec3> &velocity,
+                double                              time,
+                bool                                extrapolate);
+
+    void
+    compute(const particles::ForceContext &context, particles::ForceBuffer &forces) override;
+
+    void
+    write_state(particles::io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const particles::io::Hdf5File &file, const std::string &group) override;
+
+    const std::vector<std::uint32_t> &
+    ids() const
+    {
+      return particle_ids;
+    }
+    /// Reference positions, one row per handshake particle.
+    const std::vector<continuum::Vec3> &
+    reference_points() const
+    {
+      return reference;
+    }
+    const std::vector<double> &
+    beta() const
+    {
+      return tether_weight;
+    }
+    const CoarseProjection &
+    projection() const
+    {
+      return coarse;
+    }
+    /// g of the last evaluation: the load on the finite elements at the reference points.
+    const Field3 &
+    last_load() const
+    {
+      return load;
+    }
+    /// Tether forces on the particles of the last evaluation (without the fine friction).
+    const Field3 &
+    last_tether_forces() const
+    {
+      return tether_force;
+    }
+    /// The tether energy 0.5 k sum beta |delta|^2 of the last evaluation.
+    double
+    last_energy() const
+    {
+      return energy;
+    }
+
+  private:
+    std::vector<std::uint32_t>   particle_ids;
+    std::vector<continuum::Vec3> reference;
+    std::vector<double>          tether_weight; ///< beta_a
+    CoarseProjection             coarse;
+    TetherParameters             prm;
+
+    Field3 target_u, target_v;
+    double target_time = 0;
+    bool   extrapolate = false;
+
+    Field3 load, tether_force;
+    double energy = 0;
+  };
+
+  /// Averages the tether's load on the finite elements over the steps of a coupling window
+  /// (the step's own force evaluation, not the extra ones of a set-up or an observation).
+  class WindowLoadAverage : public particles::EnginePlugin
+  {
+  public:
+    explicit WindowLoadAverage(const HandshakeTether &tether)
+        : tether(tether)
+    {
+    }
+    std::string
+    name() const override
+    {
+      return "handshake load average";
+    }
+    void
+    end_of_step(particles::PluginContext &) override;
+    /// The mean load since the last reset (zero before any step).
+    Field3
+    mean() const;
+    /// Mean tether energy over the same steps.
+    double
+    mean_energy() const
+    {
+      return steps ? energy_sum / steps : 0.0;
+    }
+    void
+    reset();
+
+  private:
+    const HandshakeTether &tether;
+    Field3                 sum;
+    double                 energy_sum = 0;
+    unsigned int           steps      = 0;
+  };
+} // namespace cellmech::coupling

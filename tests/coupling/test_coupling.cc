@@ -1,0 +1,312 @@
+// The handshake coupling (coupling/, docs/coupling.md): the projection onto the finite-element
+// space, the transfer operators' adjointness, the tether's balance of forces and its energy,
+// and the thermal equilibrium of a coupled spring ball. Figures are printed on rank 0
+// ("[measure] ...").
+#include "coupling/coarse_projection.h"
+#include "coupling/coupled_driver.h"
+#include "coupling/handshake_tether.h"
+#include "lattice_fixture.h"
+#include "particles/forces/pair_dpd.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <set>
+
+using namespace cellmech;
+using namespace cellmech::coupling;
+using namespace cellmech::coupling::testing;
+
+namespace
+{
+  bool
+  rank0()
+  {
+    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  }
+
+  HandshakeZone
+  zone_at(const Eigen::Vector3d &centre, double patch_radius, double width)
+  {
+    HandshakeZone z;
+    z.centre       = centre;
+    z.patch_radius = patch_radius;
+    z.width        = width;
+    return z;
+  }
+
+  std::vector<continuum::Vec3>
+  positions(const particles::ParticleSystem &s, const std::vector<std::uint32_t> &ids)
+  {
+    std::vector<continuum::Vec3> x;
+    for (const auto id : ids)
+      {
+        const std::size_t i = s.index(id);
+        x.push_back({s.x[i], s.y[i], s.z[i]});
+      }
+    return x;
+  }
+
+  Eigen::MatrixXd
+  random_matrix(Eigen::Index rows, Eigen::Index cols, unsigned int seed)
+  {
+    std::mt19937                           gen(seed);
+    std::uniform_real_distribution<double> d(-1, 1);
+    Eigen::MatrixXd                        m(rows, cols);
+    for (Eigen::Index i = 0; i < rows; ++i)
+      for (Eigen::Index j = 0; j < cols; ++j)
+        m(i, j) = d(gen);
+    return m;
+  }
+
+  // The cells of the mesh that hold handshake particles: distinct node sets of the rows.
+  std::size_t
+  cells_touched(const std::vector<continuum::InterpolationRow> &rows)
+  {
+    std::set<std::vector<std::uint64_t>> cells;
+    for (const auto &r : rows)
+      {
+        auto nodes = r.nodes;
+        std::sort(nodes.begin(), nodes.end());
+        cells.insert(nodes);
+      }
+    return cells.size();
+  }
+
+  const Eigen::Vector3d centre(4, 4, 4);
+} // namespace
+
+TEST(HandshakeTransfer, ProjectionReproducesFiniteElementFields)
+{
+  continuum::ViscoelasticSolid solid(block(8, 4, 1.0), MPI_COMM_WORLD);
+  solid.setup();
+  const HandshakeZone zone = zone_at(centre, 1.5, 2.0);
+  SpringBall          ball(centre, zone.outer_radius(), 0.5);
+  const auto          ids  = handshake_particles(ball.system, zone);
+  const auto          rows = solid.interpolation_rows(positions(ball.system, ids));
+  CoarseProjection    projection(rows);
+
+  const Eigen::MatrixXd c  = random_matrix(static_cast<Eigen::Index>(projection.n_nodes()), 3, 7);
+  const Eigen::MatrixXd u  = projection.interpolate(c);
+  const Eigen::MatrixXd c2 = projection.project(u);
+  const double coefficient_error = (c2 - c).cwiseAbs().maxCoeff() / c.cwiseAbs().maxCoeff();
+  const double field_error =
+      (projection.interpolate(c2) - u).cwiseAbs().maxCoeff() / u.cwiseAbs().maxCoeff();
+  // The fine part of a finite-element field is nothing; that of a random field is orthogonal to
+  // the coarse space.
+  const Eigen::MatrixXd w = random_matrix(u.rows(), 3, 8);
+  const double          fine_dot =
+      (projection.restrict_to_nodes(projection.fine_part(w))).cwiseAbs().maxCoeff() /
+      projection.restrict_to_nodes(w).cwiseAbs().maxCoeff();
+  const auto per_node = projection.particles_per_node();
+  if (rank0())
+    std::cout << "[measure] handshake particles " << ids.size() << ", nodes "
+              << projection.n_nodes() << ", cells " << cells_touched(rows)
+              << ", particles per cell " << double(ids.size()) / cells_touched(rows)
+              << ", fewest particles per node "
+              << *std::min_element(per_node.begin(), per_node.end())
+              << "; projection of a FE field: coefficients " << coefficient_error << ", field "
+              << field_error << "; N^T of a fine part " << fine_dot << "\n";
+  EXPECT_LT(coefficient_error, 1e-10);
+  EXPECT_LT(field_error, 1e-12);
+  EXPECT_LT(fine_dot, 1e-12);
+  EXPECT_GE(double(ids.size()) / cells_touched(rows), 10.0);
+}
+
+TEST(HandshakeTransfer, PointForcesAndEvaluationAreAdjoint)
+{
+  continuum::ViscoelasticSolid solid(block(8, 4, 1.0), MPI_COMM_WORLD);
+  solid.setup();
+  solid.interpolate_displacement([](const continuum::Vec3 &x, double) {
+    return continuum::Vec3{std::sin(x[0]) * x[1], 0.1 * x[2] * x[2], std::cos(x[0] + x[1])};
+  });
+  const HandshakeZone          zone = zone_at(centre, 1.5, 2.0);
+  SpringBall                   ball(centre, zone.outer_radius(), 0.5);
+  const auto                   ids    = handshake_particles(ball.system, zone);
+  const auto                   points = positions(ball.system, ids);
+  const Eigen::MatrixXd        f = random_matrix(static_cast<Eigen::Index>(points.size()), 3, 9);
+  std::vector<continuum::Vec3> forces(points.size());
+  continuum::Vec3              total{0, 0, 0};
+  for (std::size_t p = 0; p < points.size(); ++p)
+    for (int c = 0; c < 3; ++c)
+      {
+        forces[p][c] = f(static_cast<Eigen::Index>(p), c);
+        total[c] += forces[p][c];
+      }
+  solid.apply_point_forces(points, forces);
+  const auto u   = solid.evaluate(points).displacement;
+  double     rhs = 0, scale = 0;
+  for (std::size_t p = 0; p < points.size(); ++p)
+    for (int c = 0; c < 3; ++c)
+      {
+        rhs += forces[p][c] * u[p][c];
+        scale += std::abs(forces[p][c] * u[p][c]);
+      }
+  const double lhs         = solid.point_load_dot_displacement();
+  const auto   load        = solid.total_point_load();
+  double       total_error = 0;
+  double       total_scale = 0;
+  for (int c = 0; c < 3; ++c)
+    {
+      total_error = std::max(total_error, std::abs(load[c] - total[c]));
+      total_scale += std::abs(total[c]);
+    }
+  // The rows reproduce evaluate: N u from the rows and the nodal values N^T... is what evaluate
+  // returns for the same points (checked through a projection of evaluate's values).
+  const auto             rows = solid.interpolation_rows(points);
+  const CoarseProjection projection(rows);
+  Eigen::MatrixXd        uu(static_cast<Eigen::Index>(points.size()), 3);
+  for (std::size_t p = 0; p < points.size(); ++p)
+    for (int c = 0; c < 3; ++c)
+      uu(static_cast<Eigen::Index>(p), c) = u[p][c];
+  const double rows_error =
+      projection.fine_part(uu).cwiseAbs().maxCoeff() / uu.cwiseAbs().maxCoeff();
+  if (rank0())
+    std::cout << "[measure] <N^T f, u> - f . N u: " << std::abs(lhs - rhs) / scale
+              << " (relative), total load - sum f: " << total_error / total_scale
+              << ", evaluate's values outside the span of the rows: " << rows_error << "\n";
+  EXPECT_LT(std::abs(lhs - rhs), 1e-12 * scale);
+  EXPECT_LT(total_error, 1e-12 * total_scale);
+  EXPECT_LT(rows_error, 1e-12);
+}
+
+namespace
+{
+  // A spring ball with a tether in an engine (open box around the block), for the force checks.
+  struct TetheredBall
+  {
+    continuum::ViscoelasticSolid       solid;
+    HandshakeZone                      zone;
+    SpringBall                         ball;
+    std::unique_ptr<particles::Engine> engine;
+    HandshakeTether                   *tether  = nullptr;
+    WindowLoadAverage                 *average = nullptr;
+
+    TetheredBall(const TetherParameters &tp, double spring_k, double dt, double dpd_gamma = 0)
+        : solid(block(8, 4, spring_k > 0 ? spring_k / 0.5 : 1.0), MPI_COMM_WORLD)
+        , zone(zone_at(centre, 1.5, 2.0))
+        , ball(centre, zone.outer_radius(), 0.5)
+    {
+      solid.setup();
+      particles::Engine::Parameters p;
+      p.time_step = dt;
+      p.seed      = 11;
+      engine      = std::make_unique<particles::Engine>(
+          ball.system, particles::Box({{8, 8, 8}}, {{false, false, false}}), p);
+      auto springs = std::make_unique<particles::cytoskeleton::BondHarmonic>("springs", spring_k);
+      for (std::size_t b = 0; b < ball.bonds.size(); ++b)
+        springs->add_bond(ball.bonds[b][0], ball.bonds[b][1], ball.rest[b]);
+      engine->add_force_term(std::move(springs));
+      if (dpd_gamma > 0)
+        engine->add_force_term(std::make_unique<particles::PairDpd>(
+            tp.kBT, 1, std::vector<particles::DpdCoefficients>{{0.0, dpd_gamma, 0.8}}));
+      const auto ids  = handshake_particles(ball.system, zone);
+      const auto rows = solid.interpolation_rows(positions(ball.system, ids));
+      auto t = std::make_unique<HandshakeTether>(ball.system, engine->box(), zone, ids, rows, tp);
+      tether = t.get();
+      engine->add_force_term(std::move(t));
+      average = engine->attach(std::make_unique<WindowLoadAverage>(*tether));
+    }
+  };
+} // namespace
+
+TEST(HandshakeTether, LoadBalancesTheTetherForcesAndIsMinusTheEnergyGradient)
+{
+  TetherParameters tp;
+  tp.stiffness     = 40;
+  tp.damping       = 0;
+  tp.fine_friction = 0;
+  tp.kBT           = 0;
+  TetheredBall tb(tp, 0.0, 1e-3);
+  // Random displacements of the particles, random targets.
+  const auto                            &ids = tb.tether->ids();
+  std::mt19937                           gen(3);
+  std::uniform_real_distribution<double> d(-0.05, 0.05);
+  auto                                  &s = tb.ball.system;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    s.x[i] += d(gen), s.y[i] += d(gen), s.z[i] += d(gen);
+  std::vector<continuum::Vec3> target(ids.size()), zero(ids.size(), {0, 0, 0});
+  for (auto &t : target)
+    t = {d(gen), d(gen), d(gen)};
+  tb.tether->set_targets(target, zero, 0, false);
+  tb.engine->setup();
+
+  const Field3            &g     = tb.tether->last_load();
+  const Field3            &f     = tb.tether->last_tether_forces();
+  const Eigen::RowVector3d sum_g = g.colwise().sum(), sum_f = f.colwise().sum();
+  const double             balance =
+      (sum_g + sum_f).cwiseAbs().maxCoeff() / g.cwiseAbs().colwise().sum().maxCoeff();
+  std::vector<continuum::Vec3> loads(ids.size());
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    loads[a] = {g(Eigen::Index(a), 0), g(Eigen::Index(a), 1), g(Eigen::Index(a), 2)};
+  tb.solid.apply_point_forces(tb.tether->reference_points(), loads);
+  const auto   fe_total   = tb.solid.total_point_load();
+  const double fe_balance = std::max({std::abs(fe_total[0] + sum_f[0]),
+                                      std::abs(fe_total[1] + sum_f[1]),
+                                      std::abs(fe_total[2] + sum_f[2])}) /
+                            g.cwiseAbs().colwise().sum().maxCoeff();
+
+  // F = -dU/dx by central differences on a few particles and directions.
+  const double E0     = tb.tether->last_energy();
+  double       fd_max = 0, f_max = 0;
+  const double h = 1e-6;
+  for (std::size_t a = 0; a < ids.size(); a += ids.size() / 7)
+    for (int c = 0; c < 3; ++c)
+      {
+        const std::size_t i  = s.index(ids[a]);
+        double           &x  = c == 0 ? s.x[i] : c == 1 ? s.y[i] : s.z[i];
+        const double      x0 = x;
+        x                    = x0 + h;
+        tb.engine->setup();
+        const double Ep = tb.tether->last_energy();
+        x               = x0 - h;
+        tb.engine->setup();
+        const double Em = tb.tether->last_energy();
+        x               = x0;
+        tb.engine->setup();
+        const double fd = -(Ep - Em) / (2 * h);
+        fd_max =
+            std::max(fd_max, std::abs(fd - tb.tether->last_tether_forces()(Eigen::Index(a), c)));
+        f_max = std::max(f_max, std::abs(tb.tether->last_tether_forces()(Eigen::Index(a), c)));
+      }
+  if (rank0())
+    std::cout << "[measure] tether energy " << E0 << "; sum of loads + sum of tether forces "
+              << balance << " (relative), FE total load + sum of tether forces " << fe_balance
+              << "; |F + dU/dx| / max|F| " << fd_max / f_max << "\n";
+  EXPECT_LT(balance, 1e-12);
+  EXPECT_LT(fe_balance, 1e-12);
+  EXPECT_LT(fd_max, 1e-6 * f_max);
+}
+
+TEST(HandshakeTether, FineMotionFeelsNoTether)
+{
+  TetherParameters tp;
+  tp.stiffness     = 40;
+  tp.damping       = 0;
+  tp.fine_friction = 0;
+  tp.kBT           = 0;
+  TetheredBall tb(tp, 0.0, 1e-3);
+  const auto  &ids = tb.tether->ids();
+  auto        &s   = tb.ball.system;
+  // A displacement without coarse part: the fine part of a random one.
+  const Eigen::MatrixXd w =
+      tb.tether->projection().fine_part(0.05 * random_matrix(Eigen::Index(ids.size()), 3, 5));
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    {
+      const std::size_t i = s.index(ids[a]);
+      s.x[i] += w(Eigen::Index(a), 0);
+      s.y[i] += w(Eigen::Index(a), 1);
+      s.z[i] += w(Eigen::Index(a), 2);
+    }
+  tb.engine->setup();
+  const double f = tb.tether->last_tether_forces().cwiseAbs().maxCoeff();
+  if (rank0())
+    std::cout << "[measure] tether force of a fine displacement (max |w| "
+              << w.cwiseAbs().maxCoeff() << "): " << f << ", energy " << tb.tether->last_energy()
+              << "\n";
+  EXPECT_LT(f, 1e-11 * tp.stiffness);
+}
