@@ -208,6 +208,8 @@ namespace cellmech::continuum
     if (internal_only)
       return;
     res.block(0) -= point_load;
+    if (!spring_points.empty())
+      add_spring_residual(res.block(0));
     update_constraints(t);
     MPIVector target(yy.block(0));
     constraints_t.distribute(target);
@@ -320,6 +322,8 @@ namespace cellmech::continuum
       }
     if (has_contact())
       assemble_contact_matrix(t, yy.block(0));
+    if (!spring_points.empty())
+      add_spring_matrix();
     system_matrix.compress(VectorOperation::add);
     matrix_alpha   = constant ? a : std::numeric_limits<double>::quiet_NaN();
     matrix_version = stiffness_version;

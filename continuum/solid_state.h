@@ -156,6 +156,10 @@ namespace cellmech::continuum
     std::function<double(const Vec3 &)> weight_function;
     std::vector<double>                 cell_weight; ///< by active cell index; empty: all 1
     mutable PointMap                    point_map;
+    /// Point springs (set_point_springs): F_u += sum_p kappa_p N_p^T (N_p u - anchor_p).
+    std::vector<Vec3>   spring_points, spring_anchors;
+    std::vector<double> spring_stiffness;
+    PointMap            spring_map;
     /// Set by anything that changes the equilibrium other than time: the next window starts
     /// from a re-equilibrated state with a re-initialised integrator.
     bool                              loads_changed = true;
@@ -270,6 +274,12 @@ namespace cellmech::continuum
     evaluate(const std::vector<Vec3> &points) const;
     std::vector<InterpolationRow>
     interpolation_rows(const std::vector<Vec3> &points) const;
+    /// The springs' part of F_u at the displacement in ghost_a.
+    void
+    add_spring_residual(MPIVector &res);
+    /// The springs' part of the Newton matrix, sum_p kappa_p N_p^T N_p (before compress).
+    void
+    add_spring_matrix();
 
     // postprocessing.cc
     std::vector<ContactTally>

@@ -217,6 +217,7 @@ namespace cellmech::continuum
         }
 
     point_map.reset(tria, mapping, comm);
+    spring_map.reset(tria, mapping, comm);
     apply_material_weight();
     assemble_system();
     build_null_space();

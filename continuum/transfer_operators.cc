@@ -241,4 +241,56 @@ namespace cellmech::continuum
         }
     return rows;
   }
+
+  void
+  ViscoelasticSolid::Impl::add_spring_residual(MPIVector &res)
+  {
+    const auto                          &located = spring_map.locate(spring_points);
+    const unsigned int                   n       = fe.n_dofs_per_cell();
+    Vector<double>                       local(n);
+    std::vector<types::global_dof_index> dofs(n);
+    for (std::size_t p = 0; p < spring_points.size(); ++p)
+      if (located[p].owned)
+        {
+          const DoFHandler<dim>::active_cell_iterator cell(
+              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+          cell->get_dof_indices(dofs);
+          Vec3 u{0, 0, 0};
+          for (unsigned int i = 0; i < n; ++i)
+            u[fe.system_to_component_index(i).first] +=
+                fe.shape_value(i, located[p].reference) * ghost_a[dofs[i]];
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              const unsigned int c = fe.system_to_component_index(i).first;
+              local(i)             = spring_stiffness[p] * fe.shape_value(i, located[p].reference) *
+                         (u[c] - spring_anchors[p][c]);
+            }
+          homogeneous.distribute_local_to_global(local, dofs, res);
+        }
+    res.compress(VectorOperation::add);
+  }
+
+  void
+  ViscoelasticSolid::Impl::add_spring_matrix()
+  {
+    const auto                          &located = spring_map.locate(spring_points);
+    const unsigned int                   n       = fe.n_dofs_per_cell();
+    FullMatrix<double>                   km(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    for (std::size_t p = 0; p < spring_points.size(); ++p)
+      if (located[p].owned)
+        {
+          const DoFHandler<dim>::active_cell_iterator cell(
+              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int j = 0; j < n; ++j)
+              km(i, j) =
+                  fe.system_to_component_index(i).first == fe.system_to_component_index(j).first
+                      ? spring_stiffness[p] * fe.shape_value(i, located[p].reference) *
+                            fe.shape_value(j, located[p].reference)
+                      : 0.0;
+          homogeneous.distribute_local_to_global(km, dofs, system_matrix);
+        }
+  }
 } // namespace cellmech::continuum

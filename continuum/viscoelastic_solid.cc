@@ -149,6 +149,42 @@ namespace cellmech::continuum
     return impl->evaluate(points);
   }
 
+  void
+  ViscoelasticSolid::set_point_springs(const std::vector<Vec3>   &points,
+                                       const std::vector<double> &stiffness)
+  {
+    if (points.size() != stiffness.size())
+      throw std::invalid_argument("continuum: set_point_springs needs one stiffness per point");
+    for (const double k : stiffness)
+      if (!(k >= 0))
+        throw std::invalid_argument("continuum: a point spring's stiffness must not be negative");
+    impl->spring_points    = points;
+    impl->spring_stiffness = stiffness;
+    impl->spring_anchors.assign(points.size(), Vec3{0, 0, 0});
+    ++impl->stiffness_version;
+    impl->loads_changed = true;
+  }
+
+  void
+  ViscoelasticSolid::set_point_spring_anchors(const std::vector<Vec3> &anchors)
+  {
+    if (anchors.size() != impl->spring_points.size())
+      throw std::invalid_argument("continuum: one anchor per point spring needed");
+    impl->spring_anchors = anchors;
+    impl->loads_changed  = true;
+  }
+
+  Vec3
+  ViscoelasticSolid::point_spring_force() const
+  {
+    const auto u = impl->evaluate(impl->spring_points);
+    Vec3       f{0, 0, 0};
+    for (std::size_t p = 0; p < u.displacement.size(); ++p)
+      for (int c = 0; c < 3; ++c)
+        f[c] += impl->spring_stiffness[p] * (impl->spring_anchors[p][c] - u.displacement[p][c]);
+    return f;
+  }
+
   std::vector<InterpolationRow>
   ViscoelasticSolid::interpolation_rows(const std::vector<Vec3> &points) const
   {

@@ -148,6 +148,20 @@ namespace cellmech::continuum
     /// earlier point forces and stay until replaced. Every rank passes the same list.
     void
     apply_point_forces(const std::vector<Vec3> &points, const std::vector<Vec3> &forces);
+    /// Springs from points of the body to anchors: the force kappa_p (anchor_p - u(x_p)) acts at
+    /// each point, with its stiffness in the Newton matrix (a Robin condition at points, which
+    /// keeps a staggered coupling stable where the same force as an explicit point load would
+    /// not be). They replace earlier springs and stay until replaced; an empty list removes
+    /// them. Counts as a stiffness change. Every rank passes the same lists.
+    void
+    set_point_springs(const std::vector<Vec3> &points, const std::vector<double> &stiffness);
+    /// New anchors of the current springs (same order); counts as a load change.
+    void
+    set_point_spring_anchors(const std::vector<Vec3> &anchors);
+    /// sum_p kappa_p (anchor_p - u(x_p)) for the current displacement: the springs' total force
+    /// on the body.
+    Vec3
+    point_spring_force() const;
     /// u and du/dt at points (same list on every rank; result on every rank).
     PointValues
     evaluate(const std::vector<Vec3> &points) const;

@@ -77,6 +77,19 @@ namespace cellmech::coupling
     return ids;
   }
 
+  namespace
+  {
+    std::vector<continuum::Vec3>
+    as_points(const Field3 &rows)
+    {
+      std::vector<continuum::Vec3> v(static_cast<std::size_t>(rows.rows()));
+      for (std::size_t a = 0; a < v.size(); ++a)
+        for (int c = 0; c < 3; ++c)
+          v[a][c] = rows(static_cast<Eigen::Index>(a), c);
+      return v;
+    }
+  } // namespace
+
   CoupledDriver::CoupledDriver(particles::Engine            &engine,
                                continuum::ViscoelasticSolid &solid,
                                HandshakeTether              &tether,
@@ -91,6 +104,10 @@ namespace cellmech::coupling
       , extrapolate(extrapolate)
       , timings(std::cout, dealii::TimerOutput::never, dealii::TimerOutput::wall_times)
   {
+    std::vector<double> stiffness;
+    for (const double beta : tether.beta())
+      stiffness.push_back(beta * tether.parameters().stiffness);
+    solid.set_point_springs(tether.reference_points(), stiffness);
   }
 
   double
@@ -119,14 +136,13 @@ namespace cellmech::coupling
     }
     const double elapsed = engine.system().time - start;
     {
-      dealii::TimerOutput::Scope   scope(timings, "transfer");
-      const Field3                 mean = average.mean();
-      std::vector<continuum::Vec3> loads(tether.ids().size());
-      for (std::size_t a = 0; a < loads.size(); ++a)
-        loads[a] = {mean(static_cast<Eigen::Index>(a), 0),
-                    mean(static_cast<Eigen::Index>(a), 1),
-                    mean(static_cast<Eigen::Index>(a), 2)};
-      solid.apply_point_forces(tether.reference_points(), loads);
+      // The tether's spring acts on the continuum implicitly, as point springs to the mean
+      // coarse displacement of the particles: the same force as an explicit point load makes
+      // the staggered scheme unstable as soon as the tether is stiffer than the elements. Its
+      // damping stays on the particle side (relative to the continuum's velocity): a dashpot
+      // load on the quasi-static continuum, which has no inertia to take it, is unstable too.
+      dealii::TimerOutput::Scope scope(timings, "transfer");
+      solid.set_point_spring_anchors(as_points(average.mean_coarse_displacement()));
     }
     tether_energy = average.mean_energy();
     if (elapsed > 0)

@@ -2,7 +2,9 @@
 // The window loop of a coupled run (staggered, docs/coupling.md): the particles take N_sub steps
 // with the handshake tether pulling their coarse motion towards the finite-element field at the
 // start of the window (frozen, or moved on with its velocity); then the continuum advances one
-// window under the tether loads averaged over those steps; then the targets are refreshed from
+// window with the tether's springs acting on it implicitly (point springs from the reference
+// positions to the particles' coarse displacement averaged over those steps: a Robin condition,
+// stable where the same force as an explicit load is not); then the targets are refreshed from
 // the continuum's displacement and velocity at the handshake particles' reference positions.
 // Neither half is told it is coupled: the engine sees a force term and a plugin, the solid sees
 // point loads and a material weight.

@@ -82,11 +82,13 @@ namespace cellmech::coupling
     tether_weight.reserve(reference.size());
     for (const auto &X : reference)
       tether_weight.push_back(1 - zone.alpha(Eigen::Vector3d(X[0], X[1], X[2])));
-    const auto n = static_cast<Eigen::Index>(particle_ids.size());
-    target_u     = Field3::Zero(n, 3);
-    target_v     = Field3::Zero(n, 3);
-    load         = Field3::Zero(n, 3);
-    tether_force = Field3::Zero(n, 3);
+    const auto n        = static_cast<Eigen::Index>(particle_ids.size());
+    target_u            = Field3::Zero(n, 3);
+    target_v            = Field3::Zero(n, 3);
+    load                = Field3::Zero(n, 3);
+    tether_force        = Field3::Zero(n, 3);
+    coarse_displacement = Field3::Zero(n, 3);
+    damping_load        = Field3::Zero(n, 3);
   }
 
   void
@@ -134,6 +136,7 @@ namespace cellmech::coupling
     const double lead    = extrapolate ? context.time - target_time : 0.0;
     const Field3 delta_u = coarse_uv.leftCols<3>() - (target_u + lead * target_v);
     const Field3 delta_v = coarse_uv.rightCols<3>() - target_v;
+    coarse_displacement  = coarse_uv.leftCols<3>();
 
     // Columns: the load g, the coarse noise of the tether damping, z of the fine friction.
     const bool      thermal      = prm.kBT > 0 && context.time_step > 0;
@@ -143,8 +146,9 @@ namespace cellmech::coupling
     energy                       = 0;
     for (Eigen::Index a = 0; a < n; ++a)
       {
-        const double beta = tether_weight[static_cast<std::size_t>(a)];
-        load.row(a)       = beta * (prm.stiffness * delta_u.row(a) + prm.damping * delta_v.row(a));
+        const double beta   = tether_weight[static_cast<std::size_t>(a)];
+        damping_load.row(a) = beta * prm.damping * delta_v.row(a);
+        load.row(a)         = beta * prm.stiffness * delta_u.row(a) + damping_load.row(a);
         energy += 0.5 * prm.stiffness * beta * delta_u.row(a).squaredNorm();
       }
     rhs.leftCols<3>() = load;
@@ -241,19 +245,27 @@ namespace cellmech::coupling
   WindowLoadAverage::end_of_step(particles::PluginContext &)
   {
     if (steps == 0)
-      sum = tether.last_load();
+      {
+        sum         = tether.last_load();
+        coarse_sum  = tether.last_coarse_displacement();
+        damping_sum = tether.last_damping_load();
+      }
     else
-      sum += tether.last_load();
+      {
+        sum += tether.last_load();
+        coarse_sum += tether.last_coarse_displacement();
+        damping_sum += tether.last_damping_load();
+      }
     energy_sum += tether.last_energy();
     ++steps;
   }
 
   Field3
-  WindowLoadAverage::mean() const
+  WindowLoadAverage::average(const Field3 &total) const
   {
     if (steps == 0)
       return Field3::Zero(static_cast<Eigen::Index>(tether.ids().size()), 3);
-    return sum / steps;
+    return total / steps;
   }
 
   void

@@ -12,12 +12,14 @@
 //                                                          a function of P u only)
 //   fine friction     f'     = -(I - N P)[gamma B (I - N P) v - sqrt(2 gamma kBT / dt) B^1/2 xi]
 //
-// The load g goes to the continuum as point forces at X_a, so the tether forces on the
-// particles and the load on the finite elements are equal and opposite (N^T of a partition of
-// unity). The fine friction damps only what the finite elements cannot represent (outgoing
-// short waves) and its noise, with the same symmetric idempotent I - N P, holds the temperature
-// (fluctuation-dissipation exactly); it never reaches the finite elements. xi is counter-based,
-// keyed on (seed, step, particle id), so runs do not depend on the thread count or a restart.
+// g is the load the tether puts on the continuum at X_a: the tether forces on the particles and
+// g are equal and opposite (N^T of a partition of unity). The coupled driver applies its spring
+// part to the continuum implicitly (point springs beta_a k to the mean N P u of a window) and
+// keeps the damping on the particle side (coupling/coupled_driver.h). The fine friction damps only
+// what the finite elements cannot represent (outgoing short waves) and its noise, with the same
+// symmetric idempotent I - N P, holds the temperature (fluctuation-dissipation exactly); it never
+// reaches the finite elements. xi is counter-based, keyed on (seed, step, particle id), so runs do
+// not depend on the thread count or a restart.
 
 #include "coupling/coarse_projection.h"
 #include "coupling/handshake_zone.h"
@@ -113,6 +115,11 @@ namespace cellmech::coupling
     {
       return tether_weight;
     }
+    const TetherParameters &
+    parameters() const
+    {
+      return prm;
+    }
     const CoarseProjection &
     projection() const
     {
@@ -123,6 +130,18 @@ namespace cellmech::coupling
     last_load() const
     {
       return load;
+    }
+    /// N P u of the last evaluation: the coarse displacement at the reference points.
+    const Field3 &
+    last_coarse_displacement() const
+    {
+      return coarse_displacement;
+    }
+    /// The damping part of g, beta c delta', of the last evaluation.
+    const Field3 &
+    last_damping_load() const
+    {
+      return damping_load;
     }
     /// Tether forces on the particles of the last evaluation (without the fine friction).
     const Field3 &
@@ -148,11 +167,12 @@ namespace cellmech::coupling
     double target_time = 0;
     bool   extrapolate = false;
 
-    Field3 load, tether_force;
+    Field3 load, tether_force, coarse_displacement, damping_load;
     double energy = 0;
   };
 
-  /// Averages the tether's load on the finite elements over the steps of a coupling window
+  /// Averages the tether's load on the finite elements (and what the continuum needs to apply it
+  /// implicitly: the coarse displacement and the damping part) over the steps of a coupling window
   /// (the step's own force evaluation, not the extra ones of a set-up or an observation).
   class WindowLoadAverage : public particles::EnginePlugin
   {
@@ -168,9 +188,23 @@ namespace cellmech::coupling
     }
     void
     end_of_step(particles::PluginContext &) override;
-    /// The mean load since the last reset (zero before any step).
+    /// The means since the last reset (zero before any step) of the load g, of the coarse
+    /// displacement N P u and of the damping load.
     Field3
-    mean() const;
+    mean() const
+    {
+      return average(sum);
+    }
+    Field3
+    mean_coarse_displacement() const
+    {
+      return average(coarse_sum);
+    }
+    Field3
+    mean_damping_load() const
+    {
+      return average(damping_sum);
+    }
     /// Mean tether energy over the same steps.
     double
     mean_energy() const
@@ -181,8 +215,11 @@ namespace cellmech::coupling
     reset();
 
   private:
+    Field3
+    average(const Field3 &total) const;
+
     const HandshakeTether &tether;
-    Field3                 sum;
+    Field3                 sum, coarse_sum, damping_sum;
     double                 energy_sum = 0;
     unsigned int           steps      = 0;
   };

@@ -310,3 +310,86 @@ TEST(HandshakeTether, FineMotionFeelsNoTether)
               << "\n";
   EXPECT_LT(f, 1e-11 * tp.stiffness);
 }
+
+namespace
+{
+  continuum::Vec3
+  no_displacement(const continuum::Vec3 &, double)
+  {
+    return {0, 0, 0};
+  }
+
+  /// Mean and standard error of a series from the means of `blocks` consecutive blocks (the
+  /// samples are correlated; the block means much less).
+  std::pair<double, double>
+  block_mean(const std::vector<double> &x, unsigned int blocks)
+  {
+    const std::size_t   per = x.size() / blocks;
+    std::vector<double> m(blocks, 0);
+    for (unsigned int b = 0; b < blocks; ++b)
+      {
+        for (std::size_t k = 0; k < per; ++k)
+          m[b] += x[b * per + k];
+        m[b] /= per;
+      }
+    double mean = 0, var = 0;
+    for (const double v : m)
+      mean += v / blocks;
+    for (const double v : m)
+      var += (v - mean) * (v - mean) / (blocks - 1);
+    return {mean, std::sqrt(var / blocks)};
+  }
+} // namespace
+
+TEST(HandshakeEquilibrium, TemperatureHeldAndNoMeanLoad)
+{
+  TetherParameters tp;
+  tp.stiffness     = 100;
+  tp.damping       = 5;
+  tp.fine_friction = 5;
+  tp.kBT           = 1;
+  TetheredBall tb(tp, 100.0, 2e-3, 4.5);
+  for (unsigned int face = 0; face < 6; ++face)
+    tb.solid.add_dirichlet(face, {true, true, true}, no_displacement);
+  tb.solid.set_material_weight(material_weight(tb.zone, 1e-3));
+  tb.solid.setup();
+  tb.engine->setup();
+  CoupledDriver driver(*tb.engine, tb.solid, *tb.tether, *tb.average, 20, true);
+  driver.refresh_targets();
+
+  auto               &s = tb.ball.system;
+  std::vector<double> temperature, load_x, load_z, fe_z;
+  const unsigned int  warm_up = 100, windows = 700;
+  for (unsigned int w = 0; w < windows; ++w)
+    {
+      driver.advance_window();
+      if (w < warm_up)
+        continue;
+      double kinetic = 0;
+      for (std::size_t i = 0; i < s.size(); ++i)
+        kinetic += s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i];
+      temperature.push_back(kinetic / (3.0 * s.size()));
+      const Eigen::RowVector3d total = tb.average->mean().colwise().sum();
+      load_x.push_back(total[0]);
+      load_z.push_back(total[2]);
+      const auto u       = tb.solid.evaluate(tb.tether->reference_points()).displacement;
+      double     mean_uz = 0;
+      for (const auto &v : u)
+        mean_uz += v[2] / u.size();
+      fe_z.push_back(mean_uz);
+    }
+  const auto [T, T_se]   = block_mean(temperature, 20);
+  const auto [gx, gx_se] = block_mean(load_x, 20);
+  const auto [gz, gz_se] = block_mean(load_z, 20);
+  const auto [uz, uz_se] = block_mean(fe_z, 20);
+  if (rank0())
+    std::cout << "[measure] " << s.size() << " particles, " << tb.tether->ids().size()
+              << " in the shell, " << windows - warm_up << " windows of 20 steps: T = " << T
+              << " +- " << T_se << " (kBT = 1); total tether load x " << gx << " +- " << gx_se
+              << ", z " << gz << " +- " << gz_se << "; mean FE displacement z " << uz << " +- "
+              << uz_se << "\n";
+  EXPECT_NEAR(T, 1.0, 0.02);
+  EXPECT_LT(std::abs(gx), 3 * gx_se + 1e-12);
+  EXPECT_LT(std::abs(gz), 3 * gz_se + 1e-12);
+  EXPECT_LT(std::abs(uz), 3 * uz_se + 1e-15);
+}
