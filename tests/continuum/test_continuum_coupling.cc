@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -405,4 +406,48 @@ TEST(ContinuumParallel, CheckpointIsWrittenOnOneRankAndRefusedOnSeveral)
       EXPECT_THROW(solid->write_checkpoint(path), std::runtime_error);
       EXPECT_THROW(solid->read_checkpoint(path), std::runtime_error);
     }
+}
+
+// Point springs (the coupling's Robin condition): their stiffness is in the Newton matrix
+// (consistency with the finite-difference Jacobian), and at equilibrium their total force is
+// what the clamped face takes.
+TEST(ContinuumCoupling, PointSpringsAreConsistentAndBalanced)
+{
+  // Without hanging nodes: the finite-difference Jacobian perturbs the unconstrained dofs only,
+  // so a hanging node would not follow its masters (the constraint rows take that up).
+  Parameters p                 = coupled_block(1);
+  p.geometry.local_refinements = 0;
+  p.material.branches          = {};
+  p.linear_solver.solver       = "direct";
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  solid.add_dirichlet(4, {true, true, true}, zero);
+  solid.setup();
+  // Away from the clamped face, whose nodes take their share of a spring there directly.
+  auto points = random_points(40, 5);
+  for (auto &x : points)
+    x[2] = 0.4 + 0.55 * x[2];
+  std::vector<double> stiffness(points.size());
+  std::vector<Vec3>   anchors(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      stiffness[i] = 0.5 + 0.01 * i;
+      anchors[i]   = {0.01 * std::sin(double(i)), 0.02, 0.03 * points[i][2]};
+    }
+  solid.set_point_springs(points, stiffness);
+  solid.set_point_spring_anchors(anchors);
+  solid.advance_to(1.0);
+  const Vec3 spring   = solid.point_spring_force();
+  const Vec3 reaction = solid.boundary_reaction(4);
+  double     balance = 0, scale = 0;
+  for (int c = 0; c < 3; ++c)
+    {
+      balance = std::max(balance, std::abs(spring[c] + reaction[c]));
+      scale   = std::max(scale, std::abs(spring[c]));
+    }
+  const double e =
+      solid.jacobian_consistency_error(std::numeric_limits<double>::infinity(), 1e-6, 3);
+  measure("point springs: |F_springs + reaction| / |F_springs| = " + sci(balance / scale) +
+          ", |J^-1 (FD Jacobian v) - v| / |v| = " + sci(e));
+  EXPECT_LT(balance, 1e-8 * scale);
+  EXPECT_LT(e, 1e-6);
 }
