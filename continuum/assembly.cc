@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 namespace cellmech::continuum
 {
@@ -20,6 +22,112 @@ namespace cellmech::continuum
     if (n_branches == 0)
       return std::vector<SymTensor>();
     return branch_strains(y, history.get_data(cell), q);
+  }
+
+  namespace
+  {
+    // The linear surface stress of the membrane for the displacement gradient g at a point with
+    // reference normal n: eps_s = P sym(g) P, sigma_s = 2 mu_s dev_s eps_s + K_s tr(eps_s) P with
+    // the 2D deviator dev_s e = e - tr(e) P / 2. It is tangential (sigma_s n = 0), so
+    // sigma_s : grad phi equals sigma_s : grad_s phi (grad_s = grad P): the bulk shape gradients
+    // serve as surface gradients without projecting them.
+    SymTensor
+    surface_stress(const Tensor<2, dim> &g, const Tensor<1, dim> &n, const SurfaceMembrane &m)
+    {
+      const SymTensor      P     = unit_symmetric_tensor<dim>() - symmetrize(outer_product(n, n));
+      const Tensor<2, dim> Pt    = P;
+      const SymTensor      eps_s = symmetrize(Pt * Tensor<2, dim>(symmetrize(g)) * Pt);
+      const double         tr    = trace(eps_s);
+      return 2.0 * m.shear_modulus * (eps_s - 0.5 * tr * P) + m.area_modulus * tr * P;
+    }
+
+    double
+    membrane_weight(const SurfaceMembrane &m, const Point<dim> &X)
+    {
+      if (!m.weight)
+        return 1.0;
+      const double w = m.weight({X[0], X[1], X[2]});
+      // A negative weight would make the membrane an energy source (an indefinite matrix).
+      if (!(w >= 0) || !std::isfinite(w))
+        throw std::invalid_argument("continuum: surface membrane weight " + std::to_string(w) +
+                                    "; it must be finite and >= 0");
+      return w;
+    }
+  } // namespace
+
+  void
+  ViscoelasticSolid::Impl::membrane_forces(const FEFaceValues<dim>           &ffv,
+                                           const std::vector<Tensor<2, dim>> &grad,
+                                           const double                       sign,
+                                           Vector<double>                    &local) const
+  {
+    const unsigned int n = fe.n_dofs_per_cell();
+    for (unsigned int q = 0; q < ffv.n_quadrature_points; ++q)
+      {
+        const double w = membrane_weight(membrane, ffv.quadrature_point(q));
+        // Skipped, not multiplied: a zero weight leaves every result bit for bit as without.
+        if (w == 0)
+          continue;
+        const SymTensor s =
+            (sign * w * ffv.JxW(q)) * surface_stress(grad[q], ffv.normal_vector(q), membrane);
+        for (unsigned int i = 0; i < n; ++i)
+          local(i) += ffv[disp].symmetric_gradient(i, q) * s;
+      }
+  }
+
+  // The membrane is linear in u: its stiffness is assembled once per stiffness change and added
+  // to every Newton matrix, as K_vol and K_dev are.
+  void
+  ViscoelasticSolid::Impl::assemble_membrane_matrix()
+  {
+    if (!membrane.enabled)
+      return;
+    if (K_surf.m() == 0)
+      K_surf.reinit(K_vol);
+    K_surf = 0;
+    FEFaceValues<dim>                    ffv(mapping,
+                          fe,
+                          face_quadrature,
+                          update_gradients | update_quadrature_points | update_normal_vectors |
+                              update_JxW_values);
+    const unsigned int                   n = fe.n_dofs_per_cell();
+    FullMatrix<double>                   km(n, n);
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<SymTensor>               s(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          km        = 0;
+          bool used = false;
+          for (const unsigned int f : cell->face_indices())
+            if (membrane_face(cell, f))
+              {
+                ffv.reinit(cell, f);
+                used = true;
+                for (unsigned int q = 0; q < face_quadrature.size(); ++q)
+                  {
+                    const double w = membrane_weight(membrane, ffv.quadrature_point(q));
+                    if (w == 0)
+                      continue;
+                    for (unsigned int j = 0; j < n; ++j)
+                      s[j] =
+                          (w * ffv.JxW(q)) *
+                          surface_stress(ffv[disp].gradient(j, q), ffv.normal_vector(q), membrane);
+                    for (unsigned int i = 0; i < n; ++i)
+                      {
+                        const SymTensor ei = ffv[disp].symmetric_gradient(i, q);
+                        for (unsigned int j = 0; j < n; ++j)
+                          km(i, j) += ei * s[j];
+                      }
+                  }
+              }
+          if (used)
+            {
+              cell->get_dof_indices(dofs);
+              homogeneous.distribute_local_to_global(km, dofs, K_surf);
+            }
+        }
+    K_surf.compress(VectorOperation::add);
   }
 
   bool
@@ -125,12 +233,18 @@ namespace cellmech::continuum
                           face_quadrature,
                           update_values | update_quadrature_points | update_normal_vectors |
                               update_JxW_values);
+    FEFaceValues<dim>  fsv(mapping,
+                          fe,
+                          face_quadrature,
+                          update_gradients | update_quadrature_points | update_normal_vectors |
+                              update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
     Vector<double>     local(n);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<Tensor<2, dim>>          grad(quadrature.size());
     std::vector<double>                  div(vol_quadrature.size());
     std::vector<Tensor<1, dim>>          u_face(face_quadrature.size());
+    std::vector<Tensor<2, dim>>          grad_face(face_quadrature.size());
     std::vector<SymTensor>               qk(n_branches);
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
@@ -188,6 +302,15 @@ namespace cellmech::continuum
                 for (unsigned int i = 0; i < n; ++i)
                   local(i) += fvv[disp].divergence(i, q) * kw * div[q] * fvv.JxW(q);
             }
+          // The membrane is part of the body: its force counts in internal_only (reactions)
+          // too. It stays geometrically linear under finite strain.
+          for (const unsigned int f : cell->face_indices())
+            if (membrane_face(cell, f))
+              {
+                fsv.reinit(cell, f);
+                fsv[disp].get_function_gradients(ghost_a, grad_face);
+                membrane_forces(fsv, grad_face, 1.0, local);
+              }
           if (!internal_only)
             for (const unsigned int f : cell->face_indices())
               if (cell->face(f)->at_boundary() && face_has_loads(cell->face(f)->boundary_id()))
@@ -321,6 +444,8 @@ namespace cellmech::continuum
     if (has_contact())
       assemble_contact_matrix(t, yy.block(0));
     system_matrix.compress(VectorOperation::add);
+    if (membrane.enabled)
+      system_matrix.add(1.0, K_surf);
     matrix_alpha   = constant ? a : std::numeric_limits<double>::quiet_NaN();
     matrix_version = stiffness_version;
     // In windows the step size, hence G_alg, changes at every window end. The hierarchy of a
@@ -362,6 +487,12 @@ namespace cellmech::continuum
     std::vector<SymTensor>               eps_d(quadrature.size());
     std::vector<Tensor<2, dim>>          grad_d(quadrature.size()), grad_lin(quadrature.size());
     std::vector<double>                  div_d(vol_quadrature.size());
+    std::vector<Tensor<2, dim>>          grad_face(face_quadrature.size());
+    FEFaceValues<dim>                    fsv(mapping,
+                          fe,
+                          face_quadrature,
+                          update_gradients | update_quadrature_points | update_normal_vectors |
+                              update_JxW_values);
     const bool                           finite    = prm.discretization.finite_strain;
     const bool                           need_loop = n_branches > 0 || has_d;
     if (need_loop)
@@ -430,6 +561,15 @@ namespace cellmech::continuum
                   for (unsigned int i = 0; i < n; ++i)
                     local(i) -= fvv[disp].divergence(i, q) * kw * div_d[q] * fvv.JxW(q);
               }
+            // -K_surf d: K_surf itself has the constrained columns condensed away.
+            if (has_d)
+              for (const unsigned int f : cell->face_indices())
+                if (membrane_face(cell, f))
+                  {
+                    fsv.reinit(cell, f);
+                    fsv[disp].get_function_gradients(ghost_b, grad_face);
+                    membrane_forces(fsv, grad_face, -1.0, local);
+                  }
             cell->get_dof_indices(dofs);
             homogeneous.distribute_local_to_global(local, dofs, rhs);
           }

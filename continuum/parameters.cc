@@ -160,6 +160,27 @@ namespace cellmech::continuum
                         Patterns::Integer(1),
                         "[-] Newton iterations per step");
       prm.leave_subsection();
+
+      prm.enter_subsection("Surface membrane");
+      prm.declare_entry("Enabled",
+                        "false",
+                        Patterns::Bool(),
+                        "[-] linear surface elasticity on `Boundary id` (the membrane of the "
+                        "cell where no particles carry it)");
+      prm.declare_entry("Shear modulus",
+                        "0",
+                        Patterns::Double(0),
+                        "[force/length] 2D shear modulus mu_s (mu0 of the WLC-POW network)");
+      prm.declare_entry("Area modulus",
+                        "0",
+                        Patterns::Double(0),
+                        "[force/length] 2D area-compression modulus K_s (2 mu0 + k_a + k_d of "
+                        "the network)");
+      prm.declare_entry("Boundary id",
+                        "0",
+                        Patterns::Integer(0, 255),
+                        "[-] boundary carrying the membrane (ball: 0 surface, 1 flat bottom)");
+      prm.leave_subsection();
     }
     prm.leave_subsection();
   }
@@ -225,6 +246,13 @@ namespace cellmech::continuum
       time_integration.maximum_order            = prm.get_integer("Maximum order");
       time_integration.max_nonlinear_iterations = prm.get_integer("Maximum nonlinear iterations");
       prm.leave_subsection();
+
+      prm.enter_subsection("Surface membrane");
+      surface_membrane.enabled       = prm.get_bool("Enabled");
+      surface_membrane.shear_modulus = prm.get_double("Shear modulus");
+      surface_membrane.area_modulus  = prm.get_double("Area modulus");
+      surface_membrane.boundary_id   = prm.get_integer("Boundary id");
+      prm.leave_subsection();
     }
     prm.leave_subsection();
     validate();
@@ -254,6 +282,13 @@ namespace cellmech::continuum
       throw ContinuumInputError("Solver", "must be cg-amg, gmres-amg or direct");
     if (!(time_integration.relative_tolerance > 0) || !(time_integration.absolute_tolerance > 0))
       throw ContinuumInputError("Relative tolerance", "IDA tolerances must be positive");
+    if (surface_membrane.enabled)
+      {
+        if (!(surface_membrane.shear_modulus >= 0))
+          throw ContinuumInputError("Shear modulus", "the membrane's mu_s must be >= 0");
+        if (!(surface_membrane.area_modulus >= 0))
+          throw ContinuumInputError("Area modulus", "the membrane's K_s must be >= 0");
+      }
   }
   double
   GeometryParameters::finest_cell_size() const

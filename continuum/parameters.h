@@ -68,6 +68,16 @@ namespace cellmech::continuum
     unsigned int max_nonlinear_iterations = 10;
   };
 
+  /// `Continuum/Surface membrane`: a linear surface-elastic membrane on one boundary (the
+  /// cortex/membrane the particles carry where there are no particles; docs/continuum.md).
+  struct SurfaceMembraneParameters
+  {
+    bool         enabled       = false;
+    double       shear_modulus = 0.0; ///< mu_s [force/length]: the network's 2D shear modulus mu0
+    double       area_modulus  = 0.0; ///< K_s [force/length]: 2D area-compression modulus
+    unsigned int boundary_id   = 0;   ///< the ball's surface is 0
+  };
+
   struct Parameters
   {
     GeometryParameters        geometry;
@@ -75,6 +85,7 @@ namespace cellmech::continuum
     Material                  material; ///< `Continuum/Material`
     LinearSolverParameters    linear_solver;
     TimeIntegrationParameters time_integration;
+    SurfaceMembraneParameters surface_membrane;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

@@ -104,6 +104,16 @@ namespace cellmech::continuum
     VectorField         value;
   };
 
+  /// The surface-elastic membrane of set_surface_membrane (or the `Surface membrane`
+  /// parameters).
+  struct SurfaceMembrane
+  {
+    bool                                enabled       = false;
+    unsigned int                        boundary_id   = 0;
+    double                              shear_modulus = 0, area_modulus = 0;
+    std::function<double(const Vec3 &)> weight; ///< of the reference position; empty: 1
+  };
+
   struct ViscoelasticSolid::Impl
   {
     Impl(const Parameters &p, MPI_Comm c);
@@ -128,9 +138,12 @@ namespace cellmech::continuum
     std::vector<dealii::types::global_dof_index> owned_constrained;
     std::vector<unsigned char>                   owned_component;
     dealii::TrilinosWrappers::SparseMatrix       K_vol, K_dev, system_matrix;
-    std::unique_ptr<Epetra_MultiVector>          null_space;
-    LinearSolver                                 linear_solver;
-    double                                       alpha = 0;
+    SurfaceMembrane                              membrane;
+    /// The membrane's stiffness (constant: linear); allocated only with a membrane.
+    dealii::TrilinosWrappers::SparseMatrix K_surf;
+    std::unique_ptr<Epetra_MultiVector>    null_space;
+    LinearSolver                           linear_solver;
+    double                                 alpha = 0;
     /// What system_matrix and its preconditioner were last built for: alpha and the stiffness
     /// version (bumped when K_vol, K_dev are reassembled). NaN: nothing reusable.
     double        matrix_alpha      = std::numeric_limits<double>::quiet_NaN();
@@ -220,6 +233,22 @@ namespace cellmech::continuum
                dealii::Vector<double>                    *local,
                dealii::FullMatrix<double>                *matrix,
                std::vector<ContactTally>                 *tallies) const;
+    template <typename CellIterator>
+    bool
+    membrane_face(const CellIterator &cell, const unsigned int f) const
+    {
+      return membrane.enabled && cell->face(f)->at_boundary() &&
+             cell->face(f)->boundary_id() == membrane.boundary_id;
+    }
+    /// Adds `sign` int grad phi_i : sigma_s(grad u) dA of one membrane face to `local`
+    /// (`grad`: grad u at the face quadrature points of `ffv`, which needs gradients).
+    void
+    membrane_forces(const dealii::FEFaceValues<dim, dim>      &ffv,
+                    const std::vector<dealii::Tensor<2, dim>> &grad,
+                    double                                     sign,
+                    dealii::Vector<double>                    &local) const;
+    void
+    assemble_membrane_matrix();
     void
     residual(double                     t,
              const BlockVector         &yy,

@@ -33,6 +33,9 @@ namespace cellmech::continuum
       , kappa(p.material.bulk())
       , linear_solver(p.linear_solver, p.discretization.degree)
   {
+    const auto &sm = p.surface_membrane;
+    if (sm.enabled)
+      membrane = {true, sm.boundary_id, sm.shear_modulus, sm.area_modulus, {}};
   }
 
   ViscoelasticSolid::Impl::~Impl() = default;
@@ -275,6 +278,7 @@ namespace cellmech::continuum
         }
     K_vol.compress(VectorOperation::add);
     K_dev.compress(VectorOperation::add);
+    assemble_membrane_matrix();
     ++stiffness_version;
   }
 

@@ -120,6 +120,25 @@ namespace cellmech::continuum
   }
 
   void
+  ViscoelasticSolid::set_surface_membrane(const unsigned int                  boundary_id,
+                                          const double                        shear_modulus,
+                                          const double                        area_modulus,
+                                          std::function<double(const Vec3 &)> weight)
+  {
+    if (!(shear_modulus >= 0))
+      throw ContinuumInputError("Shear modulus", "the membrane's mu_s must be >= 0");
+    if (!(area_modulus >= 0))
+      throw ContinuumInputError("Area modulus", "the membrane's K_s must be >= 0");
+    auto &m    = *impl;
+    m.membrane = {true, boundary_id, shear_modulus, area_modulus, std::move(weight)};
+    if (m.dof_handler.n_dofs() == 0)
+      return; // assembled by setup()
+    m.assemble_membrane_matrix();
+    ++m.stiffness_version;
+    m.loads_changed = true;
+  }
+
+  void
   ViscoelasticSolid::setup()
   {
     impl->make_grid();

@@ -111,6 +111,17 @@ namespace cellmech::continuum
     /// stiffness is reassembled and the next advance re-establishes equilibrium.
     void
     set_material_weight(std::function<double(const Vec3 &)> weight);
+    /// Linear surface elasticity on `boundary_id` (docs/continuum.md, Surface membrane): surface
+    /// strain eps_s = P eps P (P = I - n n, n the reference normal), surface stress
+    /// sigma_s = w (2 mu_s dev_s eps_s + K_s tr(eps_s) P), purely elastic. `weight` w(X) >= 0 of
+    /// the reference position scales the moduli pointwise (the coupling passes 1 - alpha; empty:
+    /// 1; w = 0 contributes nothing). Replaces the `Surface membrane` parameters and an earlier
+    /// call. After setup() it counts as a stiffness change (reassembled, re-equilibrated next).
+    void
+    set_surface_membrane(unsigned int                        boundary_id,
+                         double                              shear_modulus,
+                         double                              area_modulus,
+                         std::function<double(const Vec3 &)> weight = {});
 
     /// make_grid + setup_system + consistent initial state at t = 0.
     void

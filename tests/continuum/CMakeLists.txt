@@ -1,7 +1,7 @@
-# Continuum verification (issues 7, 16). One test executable (deal.II compile time dominates); the
+# Continuum verification (issues 7, 16; the surface membrane). One test executable (deal.II compile time dominates); the
 # parallel, transfer and coupling-window tests run once more under mpirun -np 2.
 cellmech_add_gtest(test_continuum
-  SOURCES test_continuum.cc test_continuum_coupling.cc mpi_main.cc
+  SOURCES test_continuum.cc test_continuum_coupling.cc test_continuum_membrane.cc mpi_main.cc
   LIBRARIES cellmech_continuum cellmech_analysis
   TIMEOUT 300)
 
