@@ -11,8 +11,8 @@
 //   J = dF/dy + alpha dF/dy'
 // is reduced exactly to the displacement block by eliminating q point by point, which leaves the
 // elasticity operator with the algorithmic shear modulus G_inf + sum G_k alpha tau_k/(1+alpha
-// tau_k) (see docs/continuum.md). That matrix is SPD and goes to CG + ML AMG with the rigid-body
-// modes.
+// tau_k) (see docs/continuum.md), plus the constant stiffness of a surface membrane if one is set.
+// That matrix is SPD and goes to CG + ML AMG with the rigid-body modes.
 //
 // The class is the coupling interface as well (advance_to, advance_window, apply_point_forces,
 // evaluate, set_material_weight, contact switches, checkpoints); it knows nothing about

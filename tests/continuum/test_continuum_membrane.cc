@@ -48,7 +48,7 @@ namespace
   };
 
   constexpr double G = 1.0, nu = 0.3, R = 1.0, p = 0.01, mu_s = 0.75, K_s = 1.5;
-  constexpr double z0 = -0.5, z1 = 0.0; ///< the membrane's fade, in units of R
+  constexpr double z0 = -0.3, z1 = 0.3; ///< the membrane's fade, in units of R
 
   double
   bulk_modulus()
@@ -76,7 +76,7 @@ namespace
     prm.geometry.shape                   = "ball";
     prm.geometry.ball_radius             = R;
     prm.geometry.global_refinements      = refinements;
-    prm.geometry.flattening_fraction     = 0.6;
+    prm.geometry.flattening_fraction     = 0.8;
     prm.material.long_term_shear_modulus = G;
     prm.material.poisson_ratio           = nu;
     prm.linear_solver.tolerance          = 1e-12;
