@@ -11,8 +11,8 @@
 //   J = dF/dy + alpha dF/dy'
 // is reduced exactly to the displacement block by eliminating q point by point, which leaves the
 // elasticity operator with the algorithmic shear modulus G_inf + sum G_k alpha tau_k/(1+alpha
-// tau_k) (see docs/continuum.md). That matrix is SPD and goes to CG + ML AMG with the rigid-body
-// modes.
+// tau_k) (see docs/continuum.md), plus the constant stiffness of a surface membrane if one is set.
+// That matrix is SPD and goes to CG + ML AMG with the rigid-body modes.
 //
 // The class is the coupling interface as well (advance_to, advance_window, apply_point_forces,
 // evaluate, set_material_weight, contact switches, checkpoints); it knows nothing about
@@ -122,6 +122,17 @@ namespace cellmech::continuum
     /// stiffness is reassembled and the next advance re-establishes equilibrium.
     void
     set_material_weight(std::function<double(const Vec3 &)> weight);
+    /// Linear surface elasticity on `boundary_id` (docs/continuum.md, Surface membrane): surface
+    /// strain eps_s = P eps P (P = I - n n, n the reference normal), surface stress
+    /// sigma_s = w (2 mu_s dev_s eps_s + K_s tr(eps_s) P), purely elastic. `weight` w(X) >= 0 of
+    /// the reference position scales the moduli pointwise (the coupling passes 1 - alpha; empty:
+    /// 1; w = 0 contributes nothing). Replaces the `Surface membrane` parameters and an earlier
+    /// call. After setup() it counts as a stiffness change (reassembled, re-equilibrated next).
+    void
+    set_surface_membrane(unsigned int                        boundary_id,
+                         double                              shear_modulus,
+                         double                              area_modulus,
+                         std::function<double(const Vec3 &)> weight = {});
 
     /// make_grid + setup_system + consistent initial state at t = 0.
     void
