@@ -176,6 +176,17 @@ TEST(HandshakeTransfer, PointForcesAndEvaluationAreAdjoint)
 
 namespace
 {
+  struct BallSetup
+  {
+    double       spring_k  = 0;
+    double       dt        = 1e-3;
+    double       dpd_gamma = 0;
+    double       spacing   = 0.5; ///< lattice constant a
+    unsigned int cells     = 4;   ///< FE cells per block edge (the block is 8 long)
+    double       patch     = 1.5; ///< R_P
+    double       width     = 2.0; ///< w
+  };
+
   // A spring ball with a tether in an engine (open box around the block), for the force checks.
   struct TetheredBall
   {
@@ -186,30 +197,34 @@ namespace
     HandshakeTether                   *tether  = nullptr;
     WindowLoadAverage                 *average = nullptr;
 
-    TetheredBall(const TetherParameters &tp, double spring_k, double dt, double dpd_gamma = 0)
-        : solid(block(8, 4, spring_k > 0 ? spring_k / 0.5 : 1.0), MPI_COMM_WORLD)
-        , zone(zone_at(centre, 1.5, 2.0))
-        , ball(centre, zone.outer_radius(), 0.5)
+    TetheredBall(const TetherParameters &tp, const BallSetup &b)
+        : solid(block(8, b.cells, b.spring_k > 0 ? b.spring_k / b.spacing : 1.0), MPI_COMM_WORLD)
+        , zone(zone_at(centre, b.patch, b.width))
+        , ball(centre, zone.outer_radius(), b.spacing)
     {
       solid.setup();
       particles::Engine::Parameters p;
-      p.time_step = dt;
+      p.time_step = b.dt;
       p.seed      = 11;
       engine      = std::make_unique<particles::Engine>(
           ball.system, particles::Box({{8, 8, 8}}, {{false, false, false}}), p);
-      auto springs = std::make_unique<particles::cytoskeleton::BondHarmonic>("springs", spring_k);
-      for (std::size_t b = 0; b < ball.bonds.size(); ++b)
-        springs->add_bond(ball.bonds[b][0], ball.bonds[b][1], ball.rest[b]);
+      auto springs = std::make_unique<particles::cytoskeleton::BondHarmonic>("springs", b.spring_k);
+      for (std::size_t k = 0; k < ball.bonds.size(); ++k)
+        springs->add_bond(ball.bonds[k][0], ball.bonds[k][1], ball.rest[k]);
       engine->add_force_term(std::move(springs));
-      if (dpd_gamma > 0)
+      if (b.dpd_gamma > 0)
         engine->add_force_term(std::make_unique<particles::PairDpd>(
-            tp.kBT, 1, std::vector<particles::DpdCoefficients>{{0.0, dpd_gamma, 0.8}}));
+            tp.kBT, 1, std::vector<particles::DpdCoefficients>{{0.0, b.dpd_gamma, 0.8}}));
       const auto ids  = handshake_particles(ball.system, zone);
       const auto rows = solid.interpolation_rows(positions(ball.system, ids));
       auto t = std::make_unique<HandshakeTether>(ball.system, engine->box(), zone, ids, rows, tp);
       tether = t.get();
       engine->add_force_term(std::move(t));
       average = engine->attach(std::make_unique<WindowLoadAverage>(*tether));
+    }
+    TetheredBall(const TetherParameters &tp, double spring_k, double dt, double dpd_gamma = 0)
+        : TetheredBall(tp, BallSetup{spring_k, dt, dpd_gamma})
+    {
     }
   };
 } // namespace
@@ -392,4 +407,87 @@ TEST(HandshakeEquilibrium, TemperatureHeldAndNoMeanLoad)
   EXPECT_LT(std::abs(gx), 3 * gx_se + 1e-12);
   EXPECT_LT(std::abs(gz), 3 * gz_se + 1e-12);
   EXPECT_LT(std::abs(uz), 3 * uz_se + 1e-15);
+}
+
+namespace
+{
+  // Kinetic energy of the particles within `radius` of the centre, and the spring energy of the
+  // bonds with both ends there.
+  double
+  energy_within(const TetheredBall &tb, double spring_k, double radius)
+  {
+    const auto &s      = tb.ball.system;
+    auto        inside = [&](std::uint32_t id) {
+      const std::size_t i = s.index(id);
+      return (Eigen::Vector3d(s.x[i], s.y[i], s.z[i]) - centre).norm() < radius;
+    };
+    double e = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (inside(s.id[i]))
+        e += 0.5 * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i]);
+    for (std::size_t k = 0; k < tb.ball.bonds.size(); ++k)
+      {
+        const auto a = tb.ball.bonds[k][0], b = tb.ball.bonds[k][1];
+        if (!inside(a) || !inside(b))
+          continue;
+        const std::size_t ia = s.index(a), ib = s.index(b);
+        const double      r = (Eigen::Vector3d(s.x[ia], s.y[ia], s.z[ia]) -
+                          Eigen::Vector3d(s.x[ib], s.y[ib], s.z[ib]))
+                             .norm();
+        e += 0.5 * spring_k * (r - tb.ball.rest[k]) * (r - tb.ball.rest[k]);
+      }
+    return e;
+  }
+
+  // An outgoing radial velocity pulse in the patch at T = 0; the energy left in the patch once
+  // the pulse has had the time to cross the ball three times.
+  double
+  reflected_fraction(double width, bool coupled)
+  {
+    TetherParameters tp;
+    tp.stiffness     = coupled ? 100 : 0;
+    tp.damping       = coupled ? 10 : 0;
+    tp.fine_friction = coupled ? 10 : 0;
+    tp.kBT           = 0;
+    BallSetup b;
+    b.spring_k = 100;
+    b.dt       = 2e-3;
+    b.spacing  = 0.4;
+    b.cells    = 8;
+    b.patch    = 2.0;
+    b.width    = width;
+    TetheredBall tb(tp, b);
+    auto        &s = tb.ball.system;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      {
+        const Eigen::Vector3d r = Eigen::Vector3d(s.x[i], s.y[i], s.z[i]) - centre;
+        const Eigen::Vector3d v = 0.05 * std::exp(-r.squaredNorm() / (2 * 0.5 * 0.5)) * r;
+        s.vx[i] = v[0], s.vy[i] = v[1], s.vz[i] = v[2];
+      }
+    for (unsigned int face = 0; face < 6; ++face)
+      tb.solid.add_dirichlet(face, {true, true, true}, no_displacement);
+    tb.solid.set_material_weight(material_weight(tb.zone, 1e-3));
+    tb.solid.setup();
+    tb.engine->setup();
+    const double  e0 = energy_within(tb, b.spring_k, b.patch);
+    CoupledDriver driver(*tb.engine, tb.solid, *tb.tether, *tb.average, 10, true);
+    driver.refresh_targets();
+    // The longitudinal wave speed is sqrt(3 k a^2) ~ 6.9: 3 crossings of the ball take ~ 2.
+    while (s.time < 2.0)
+      driver.advance_window();
+    return energy_within(tb, b.spring_k, b.patch) / e0;
+  }
+} // namespace
+
+TEST(HandshakeAbsorption, OutgoingPulseLeavesLittleBehind)
+{
+  const double free_ball = reflected_fraction(2.0, false);
+  const double narrow    = reflected_fraction(1.0, true);
+  const double wide      = reflected_fraction(2.0, true);
+  if (rank0())
+    std::cout << "[measure] energy left in the patch after an outgoing pulse (3 crossing times): "
+              << "uncoupled free ball " << free_ball << ", coupled w = 1.0: " << narrow
+              << ", w = 2.0: " << wide << "\n";
+  EXPECT_LT(wide, 0.05);
+  EXPECT_LT(wide, free_ball);
 }
