@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace cellmech::particles::cytoskeleton
@@ -27,6 +28,40 @@ namespace cellmech::particles::cytoskeleton
       throw std::invalid_argument(term_name + ": an angle needs three different particles");
     topology.add({{end_a, middle, end_c}});
     theta0.push_back(rest_angle);
+    if (weight_field)
+      {
+        // Without positions here: weighed at the next compute().
+        angle_weights.push_back(std::numeric_limits<double>::quiet_NaN());
+        pending_weights = true;
+      }
+    else if (!angle_weights.empty())
+      angle_weights.push_back(1.0); // restored weights, no field: a new angle is all particle
+  }
+
+  void
+  AngleHarmonic::set_weight_field(const WeightField    &field,
+                                  const ParticleSystem &system,
+                                  const Box            &box)
+  {
+    weight_field    = field;
+    pending_weights = false;
+    angle_weights   = field ? tuple_weights(field, topology, system, box, all_members<3>(), name())
+                            : std::vector<double>{};
+  }
+
+  void
+  AngleHarmonic::weigh_pending(const ParticleSystem &system, const Box &box)
+  {
+    for (std::size_t t = 0; t < angle_weights.size(); ++t)
+      if (std::isnan(angle_weights[t]))
+        {
+          std::array<std::uint32_t, 3> idx;
+          for (std::size_t c = 0; c < 3; ++c)
+            idx[c] = system.index(topology.ids(t)[c]);
+          angle_weights[t] = checked_weight(
+              weight_field, tuple_centre(system, box, idx, all_members<3>()), name());
+        }
+    pending_weights = false;
   }
 
   std::size_t
@@ -40,6 +75,7 @@ namespace cellmech::particles::cytoskeleton
       if (keep[t])
         theta0[out++] = theta0[t];
     theta0.resize(out);
+    compact_weights(angle_weights, [&](std::size_t t) { return keep[t] != 0; });
     return topology.keep_if([&](std::size_t t) { return keep[t] != 0; });
   }
 
@@ -96,13 +132,27 @@ namespace cellmech::particles::cytoskeleton
   {
     if (topology.needs_refresh())
       topology.refresh(context.system);
+    if (pending_weights)
+      weigh_pending(context.system, context.box);
+    const bool weighted = !angle_weights.empty();
     for (std::size_t t = 0; t < topology.size(); ++t)
       {
         const auto [a, b, c]    = topology.indices(t);
         const Eigen::Vector3d u = separation(context, a, b);
         const Eigen::Vector3d v = separation(context, c, b);
         double                fa[3], fb[3], fc[3];
-        const double          e = angle_forces(k, theta0[t], u.data(), v.data(), fa, fb, fc);
+        double                e = angle_forces(k, theta0[t], u.data(), v.data(), fa, fb, fc);
+        if (weighted)
+          {
+            const double w = angle_weights[t];
+            e *= w;
+            for (int d = 0; d < 3; ++d)
+              {
+                fa[d] *= w;
+                fb[d] *= w;
+                fc[d] *= w;
+              }
+          }
         forces.add(a, fa[0], fa[1], fa[2]);
         forces.add(b, fb[0], fb[1], fb[2]);
         forces.add(c, fc[0], fc[1], fc[2]);
@@ -121,6 +171,7 @@ namespace cellmech::particles::cytoskeleton
   {
     topology.write(file, group + "angles");
     file.write(group + "rest_angles", theta0);
+    write_weights(file, group + "angle_weights", angle_weights);
   }
 
   void
@@ -131,5 +182,13 @@ namespace cellmech::particles::cytoskeleton
     if (theta0.size() != topology.size())
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest angles do not match the angles");
+    angle_weights = read_weights(file, group + "angle_weights", topology.size());
+    // A checkpoint of an unweighted run read with a field set: its angles stay at weight 1, the
+    // angles added from now on are weighed.
+    if (angle_weights.empty() && weight_field)
+      angle_weights.assign(topology.size(), 1.0);
+    pending_weights = false;
+    for (const double w : angle_weights)
+      pending_weights = pending_weights || std::isnan(w);
   }
 } // namespace cellmech::particles::cytoskeleton

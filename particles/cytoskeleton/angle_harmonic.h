@@ -10,9 +10,14 @@
 // theta0 = pi has finite (zero) forces; with theta0 elsewhere the degenerate configuration is a
 // maximum of U whose gradient direction is undefined, and sin theta is floored (1e-8) there. The
 // force stays bounded in every case, |F_a| = 2k |theta - theta0| / |u|, because
-// |cos theta u^ - v^| = sin theta exactly.
+// |cos theta u^ - v^| = sin theta exactly. With a weight field (particles/core/weight_field.h)
+// each angle's forces, energy and virial are multiplied by the field's value at the centroid of its
+// three particles: for the angles present, in the positions of set_weight_field(); for an angle
+// added later (binding kinetics), in the positions of the next compute(). The weights go into
+// checkpoints with the angles.
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 
 #include <functional>
@@ -43,6 +48,18 @@ namespace cellmech::particles::cytoskeleton
 
     std::size_t
     remove_angles_if(const std::function<bool(std::size_t)> &remove);
+
+    /// Weigh every angle by `field` at its centroid in the current positions, and the angles added
+    /// from now on at theirs; an empty field makes the term unweighted again. Before a restart,
+    /// set the field first: read_state() then restores the checkpoint's weights.
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
+    /// Per-angle weights in the order of angles(); empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return angle_weights;
+    }
 
     const Topology<3> &
     angles() const
@@ -80,5 +97,11 @@ namespace cellmech::particles::cytoskeleton
     double              k;
     Topology<3>         topology;
     std::vector<double> theta0;
+    WeightField         weight_field;
+    std::vector<double> angle_weights;           ///< empty: unweighted; NaN: not yet weighed
+    bool                pending_weights = false; ///< some angles wait for their weight
+
+    void
+    weigh_pending(const ParticleSystem &system, const Box &box);
   };
 } // namespace cellmech::particles::cytoskeleton

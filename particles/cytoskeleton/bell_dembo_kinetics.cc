@@ -212,7 +212,7 @@ namespace cellmech::particles::cytoskeleton
                           std::uint32_t         ligand,
                           std::uint32_t         receptor)
   {
-    bonds.add_bond(ligand, receptor, params.rest_length);
+    bonds.add_bond(ligand, receptor, params.rest_length, system, box);
     if (angles)
       for (const auto n : {filaments.previous[receptor], filaments.next[receptor]})
         if (n != no_particle)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -26,6 +27,55 @@ namespace cellmech::particles::cytoskeleton
       throw std::invalid_argument(term_name + ": a bond needs two different particles");
     topology.add({{id_a, id_b}});
     r0.push_back(rest_length);
+    if (weight_field)
+      {
+        // Without positions here: weighed at the next compute().
+        bond_weights.push_back(std::numeric_limits<double>::quiet_NaN());
+        pending_weights = true;
+      }
+    else if (!bond_weights.empty())
+      bond_weights.push_back(1.0); // restored weights, no field: a new bond is all particle
+  }
+
+  void
+  BondHarmonic::add_bond(std::uint32_t         id_a,
+                         std::uint32_t         id_b,
+                         double                rest_length,
+                         const ParticleSystem &system,
+                         const Box            &box)
+  {
+    add_bond(id_a, id_b, rest_length);
+    if (weight_field)
+      {
+        const std::array<std::uint32_t, 2> idx = {{system.index(id_a), system.index(id_b)}};
+        bond_weights.back() =
+            checked_weight(weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
+      }
+  }
+
+  void
+  BondHarmonic::set_weight_field(const WeightField    &field,
+                                 const ParticleSystem &system,
+                                 const Box            &box)
+  {
+    weight_field    = field;
+    pending_weights = false;
+    bond_weights    = field ? tuple_weights(field, topology, system, box, all_members<2>(), name())
+                            : std::vector<double>{};
+  }
+
+  void
+  BondHarmonic::weigh_pending(const ParticleSystem &system, const Box &box)
+  {
+    for (std::size_t b = 0; b < bond_weights.size(); ++b)
+      if (std::isnan(bond_weights[b]))
+        {
+          const std::array<std::uint32_t, 2> idx = {
+              {system.index(topology.ids(b)[0]), system.index(topology.ids(b)[1])}};
+          bond_weights[b] = checked_weight(
+              weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
+        }
+    pending_weights = false;
   }
 
   std::size_t
@@ -39,6 +89,7 @@ namespace cellmech::particles::cytoskeleton
       if (keep[b])
         r0[out++] = r0[b];
     r0.resize(out);
+    compact_weights(bond_weights, [&](std::size_t b) { return keep[b] != 0; });
     return topology.keep_if([&](std::size_t b) { return keep[b] != 0; });
   }
 
@@ -66,6 +117,9 @@ namespace cellmech::particles::cytoskeleton
   {
     if (topology.needs_refresh())
       topology.refresh(context.system);
+    if (pending_weights)
+      weigh_pending(context.system, context.box);
+    const bool weighted = !bond_weights.empty();
     // Serial: a few thousand bonds cost microseconds, and the fixed-point sums make the result
     // independent of the order anyway.
     for (std::size_t b = 0; b < topology.size(); ++b)
@@ -83,14 +137,17 @@ namespace cellmech::particles::cytoskeleton
         // r = 0 has no direction; the force is zero there only for r0 = 0, otherwise the bond
         // pushes along x (any direction is a valid subgradient, and the set has measure zero).
         const Eigen::Vector3d e = r > 0 ? Eigen::Vector3d(d / r) : Eigen::Vector3d::UnitX();
-        const Eigen::Vector3d f = -2 * k * (r - r0[b]) * e;
+        Eigen::Vector3d       f = -2 * k * (r - r0[b]) * e;
+        if (weighted)
+          f *= bond_weights[b];
         forces.add(i, f[0], f[1], f[2]);
         forces.add(j, -f[0], -f[1], -f[2]);
         tally_tuple<2>(context,
                        {{i, j}},
                        {{Eigen::Vector3d::Zero(), -d}},
                        {{f, -f}},
-                       bond_energy(k, r0[b], r));
+                       weighted ? bond_weights[b] * bond_energy(k, r0[b], r)
+                                : bond_energy(k, r0[b], r));
       }
   }
 
@@ -99,6 +156,7 @@ namespace cellmech::particles::cytoskeleton
   {
     topology.write(file, group + "bonds");
     file.write(group + "rest_lengths", r0);
+    write_weights(file, group + "bond_weights", bond_weights);
   }
 
   void
@@ -109,5 +167,13 @@ namespace cellmech::particles::cytoskeleton
     if (r0.size() != topology.size())
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest lengths do not match the bonds");
+    bond_weights = read_weights(file, group + "bond_weights", topology.size());
+    // A checkpoint of an unweighted run read with a field set: its bonds stay at weight 1, the
+    // bonds added from now on are weighed.
+    if (bond_weights.empty() && weight_field)
+      bond_weights.assign(topology.size(), 1.0);
+    pending_weights = false;
+    for (const double w : bond_weights)
+      pending_weights = pending_weights || std::isnan(w);
   }
 } // namespace cellmech::particles::cytoskeleton

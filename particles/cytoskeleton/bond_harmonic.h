@@ -6,9 +6,14 @@
 // so the Table 1 values (k_f = 8e4, k_A = 8e3) enter as written and the spring constant in the
 // usual 1/2 k x^2 sense is 2k. Each bond carries its own rest length (filaments differ in bead
 // spacing). Bonds are stored by particle id (Topology<2>) and may be added and removed during the
-// run (binding kinetics); the bond list and rest lengths go into checkpoints.
+// run (binding kinetics); the bond list and rest lengths go into checkpoints. With a weight field
+// (particles/core/weight_field.h) each bond's force, energy and virial are multiplied by the
+// field's value at its midpoint: for the bonds present, in the positions of set_weight_field(); for
+// a bond added later, in the positions when it is added (or, by the add_bond that has no
+// positions, at the next compute()). The weights go into checkpoints with the bonds.
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 
 #include <functional>
@@ -39,6 +44,26 @@ namespace cellmech::particles::cytoskeleton
 
     void
     add_bond(std::uint32_t id_a, std::uint32_t id_b, double rest_length);
+    /// The same, weighing the bond at its midpoint in `system`'s positions now if a weight field
+    /// is set (binding kinetics).
+    void
+    add_bond(std::uint32_t         id_a,
+             std::uint32_t         id_b,
+             double                rest_length,
+             const ParticleSystem &system,
+             const Box            &box);
+
+    /// Weigh every bond by `field` at its midpoint in the current positions, and the bonds added
+    /// from now on at theirs; an empty field makes the term unweighted again. Before a restart,
+    /// set the field first: read_state() then restores the checkpoint's weights.
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
+    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return bond_weights;
+    }
 
     /// Remove every bond for which remove(k) is true; returns how many were removed.
     std::size_t
@@ -87,5 +112,11 @@ namespace cellmech::particles::cytoskeleton
     double              max_length;
     Topology<2>         topology;
     std::vector<double> r0;
+    WeightField         weight_field;
+    std::vector<double> bond_weights;            ///< empty: unweighted; NaN: not yet weighed
+    bool                pending_weights = false; ///< some bonds wait for their weight
+
+    void
+    weigh_pending(const ParticleSystem &system, const Box &box);
   };
 } // namespace cellmech::particles::cytoskeleton

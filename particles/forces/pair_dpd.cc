@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace cellmech::particles
 {
@@ -143,6 +145,17 @@ namespace cellmech::particles
   }
 
   void
+  PairDpd::set_particle_weights(std::vector<double> weight_by_particle_id)
+  {
+    for (std::size_t id = 0; id < weight_by_particle_id.size(); ++id)
+      if (!(weight_by_particle_id[id] >= 0 && weight_by_particle_id[id] <= 1))
+        throw std::invalid_argument("pair dpd: the weight of particle " + std::to_string(id) +
+                                    " is " + std::to_string(weight_by_particle_id[id]) +
+                                    ", outside [0, 1]");
+    weight_by_id = std::move(weight_by_particle_id);
+  }
+
+  void
   PairDpd::request_cutoffs(PairCutoffTable &cutoffs) const
   {
     for (std::size_t a = 0; a < n_species; ++a)
@@ -263,7 +276,21 @@ namespace cellmech::particles
     in.le_velocity = le ? static_cast<float>(box.image_velocity(context.time)) : 0.0f;
     in.key         = step_key(context.seed, context.step);
     in.fx = forces.fx.data(), in.fy = forces.fy.data(), in.fz = forces.fz.data();
-    in.bin_of = context.bin_of ? context.bin_of->data() : nullptr;
+    in.bin_of  = context.bin_of ? context.bin_of->data() : nullptr;
+    in.weights = nullptr;
+    if (!weight_by_id.empty())
+      {
+        // By index for the kernel, from the ids of this step's order (rebuilt every call: the
+        // particles are reordered at list builds, and n floats cost little beside the pairs).
+        weight_by_index.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            const std::uint32_t id = system.id[i];
+            weight_by_index[i] =
+                id < weight_by_id.size() ? static_cast<float>(weight_by_id[id]) : 1.0f;
+          }
+        in.weights = weight_by_index.data();
+      }
 
     const std::size_t     n_bins   = context.tallies ? context.tallies->size() : 0;
     constexpr std::size_t block    = 256;

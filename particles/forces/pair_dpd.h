@@ -4,6 +4,11 @@
 //   w = 1 - r/rc_ij,  sigma_ij^2 = 2 gamma_ij kBT,
 // with xi_ij a unit-variance variate keyed on (seed, step, min id, max id). The species x species
 // table of (a, gamma, rc) comes from the scene; a pair marked `none` is never listed.
+//
+// Particle weights (set_particle_weights; the weight field of particles/core/weight_field.h
+// sampled per particle) scale each pair by w_ij = (w_i + w_j) / 2: a and gamma times w_ij, sigma
+// times sqrt(w_ij), so that sigma^2 = 2 (w_ij gamma) kBT still holds pair by pair. The weights are
+// kept by particle id and follow the particles through every reorder.
 
 #include "particles/forces/force_term.h"
 
@@ -64,6 +69,17 @@ namespace cellmech::particles
     void
     compute(const ForceContext &context, ForceBuffer &forces) override;
 
+    /// Weigh the pairs by the particles' weights, indexed by global particle id (ids past the end
+    /// weigh 1); each in [0, 1]. An empty vector makes the term unweighted again (the kernel of
+    /// before, bit for bit).
+    void
+    set_particle_weights(std::vector<double> weight_by_particle_id);
+    const std::vector<double> &
+    particle_weights() const
+    {
+      return weight_by_id;
+    }
+
     const DpdCoefficients &
     coefficients(std::size_t a, std::size_t b) const
     {
@@ -100,5 +116,7 @@ namespace cellmech::particles
     /// Share of the particle blocks each thread takes, adapted to the threads' measured speed
     /// (see compute()); empty until the first call with more than one thread.
     std::vector<double> thread_share;
+    std::vector<double> weight_by_id;    ///< empty: unweighted
+    std::vector<float>  weight_by_index; ///< the kernel's copy, by particle index
   };
 } // namespace cellmech::particles

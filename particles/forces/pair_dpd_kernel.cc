@@ -10,6 +10,9 @@
 //     single-precision pair maths; each pair's force is rounded to fixed point on its own;
 //  3. each particle sums its own pairs in 64-bit fixed point (and, on steps that observe, tallies
 //     the energy and virial of its pairs in double, pair by pair).
+// With particle weights (PairDpd::set_particle_weights) a variant of stages 1 and 2 also carries
+// the i-particle's weight, gathers the neighbour's, and scales the coefficients of each pair; the
+// unweighted variant compiles that out and stays the kernel it was.
 // A neighbour's position and species, its predicted velocity and id, and a species pair's
 // coefficients are 16-byte records (KernelState), each read with one 128-bit load and
 // transposed in registers (load_records) rather than gathered field by field.
@@ -99,7 +102,7 @@ namespace cellmech::particles::dpd_kernel
       // Per pair: neighbour, pair-table index, separation, image shift in y (Lees-Edwards), the
       // i-particle's predicted velocity and id.
       std::vector<std::int32_t> j, pair, id_i;
-      std::vector<float>        dx, dy, dz, ky, ui, vi, wi;
+      std::vector<float>        dx, dy, dz, ky, ui, vi, wi, weight_i;
       // Per pair: the scaled force, ready for fixed point; on observed steps the magnitudes over r
       // and the energy.
       std::vector<float> fx, fy, fz, fc, fd, fr, energy;
@@ -112,7 +115,7 @@ namespace cellmech::particles::dpd_kernel
       struct Rows
       {
         std::int32_t *j, *pair, *id_i;
-        float        *dx, *dy, *dz, *ky, *ui, *vi, *wi, *fx, *fy, *fz, *fc, *fd, *fr, *energy;
+        float *dx, *dy, *dz, *ky, *ui, *vi, *wi, *fx, *fy, *fz, *fc, *fd, *fr, *energy, *weight_i;
       };
 
       Rows
@@ -134,12 +137,15 @@ namespace cellmech::particles::dpd_kernel
                 fc.data(),
                 fd.data(),
                 fr.data(),
-                energy.data()};
+                energy.data(),
+                weight_i.data()};
       }
 
       void
-      reserve(std::size_t n, bool observe)
+      reserve(std::size_t n, bool observe, bool weighted)
       {
+        if (weighted && weight_i.size() < n)
+          weight_i.resize(n);
         if (j.size() < n)
           for (auto *row : {&j, &pair, &id_i})
             row->resize(n);
@@ -192,7 +198,7 @@ namespace cellmech::particles::dpd_kernel
     /// from slot m on, with their separations, the i-particle's quantities, and the image shift
     /// and pair-table index where used; returns the new end. The rows have a vector of room past
     /// any end.
-    template <bool uniform, bool sliding>
+    template <bool uniform, bool sliding, bool weighted>
     inline std::uint32_t
     compact_neighbours(const Input         &in,
                        const Constants     &c,
@@ -258,6 +264,8 @@ namespace cellmech::particles::dpd_kernel
           hn::StoreU(vi, df, s.vi + m);
           hn::StoreU(wi, df, s.wi + m);
           hn::StoreU(id_i, di, s.id_i + m);
+          if constexpr (weighted)
+            hn::StoreU(hn::Set(df, in.weights[i]), df, s.weight_i + m);
           m += static_cast<std::uint32_t>(compress.count());
         }
       return m;
@@ -268,7 +276,7 @@ namespace cellmech::particles::dpd_kernel
     ///   r,
     /// and the force (fc + fd + fr) d scaled to fixed-point units and rounded; with observe also
     /// the magnitudes and the energy a rc/2 w^2.
-    template <bool uniform, bool sliding, bool observe>
+    template <bool uniform, bool sliding, bool observe, bool weighted>
     inline void
     pair_forces(const Input         &in,
                 const Constants     &c,
@@ -297,6 +305,20 @@ namespace cellmech::particles::dpd_kernel
               df, in.pair_records, s.pair + p, a, gamma, sigma, inv_rc);
           if constexpr (observe)
             half_a_rc = hn::GatherIndex(df, in.half_a_rc, hn::LoadU(di, s.pair + p));
+        }
+      if constexpr (weighted)
+        {
+          // w_ij = (w_i + w_j) / 2 (slots past m hold particle 0: harmless); gamma times w_ij and
+          // sigma times sqrt(w_ij) keep fluctuation-dissipation, sigma^2 = 2 gamma kBT, per pair.
+          // Only exactly rounded operations: the same bits on every target. w_ij = 0 zeroes all
+          // three coefficients, so such a pair's force is exactly zero.
+          const VF w_j  = hn::GatherIndex(df, in.weights, hn::LoadU(di, s.j + p));
+          const VF w_ij = hn::Mul(hn::Add(hn::LoadU(df, s.weight_i + p), w_j), hn::Set(df, 0.5f));
+          a             = hn::Mul(a, w_ij);
+          gamma         = hn::Mul(gamma, w_ij);
+          sigma         = hn::Mul(sigma, hn::Sqrt(w_ij));
+          if constexpr (observe)
+            half_a_rc = hn::Mul(half_a_rc, w_ij);
         }
 
       VF uj, vj, wj, id_j;
@@ -418,13 +440,13 @@ namespace cellmech::particles::dpd_kernel
         }
     }
 
-    template <bool uniform, bool sliding, bool observe>
+    template <bool uniform, bool sliding, bool observe, bool weighted>
     void
     kernel(const Input &in, std::size_t begin, std::size_t end, VirialTally *tallies)
     {
       thread_local Scratch scratch;
       const auto           lanes = static_cast<std::uint32_t>(hn::Lanes(DF()));
-      scratch.reserve(batch_pairs + in.max_row + 2 * lanes, observe);
+      scratch.reserve(batch_pairs + in.max_row + 2 * lanes, observe, weighted);
       const Scratch::Rows rows = scratch.rows();
       const Constants     c(in);
 
@@ -437,7 +459,7 @@ namespace cellmech::particles::dpd_kernel
           for (; i < end && m < batch_pairs; ++i)
             {
               scratch.start.push_back(m);
-              m = compact_neighbours<uniform, sliding>(in, c, i, rows, m);
+              m = compact_neighbours<uniform, sliding, weighted>(in, c, i, rows, m);
             }
           scratch.start.push_back(m);
           // Behind the last pair, indices pair_forces may read (the slots hold stale values of an
@@ -449,7 +471,7 @@ namespace cellmech::particles::dpd_kernel
 
           VI largest_bits = hn::Zero(DI());
           for (std::uint32_t p = 0; p < m; p += lanes)
-            pair_forces<uniform, sliding, observe>(in, c, rows, p, m, largest_bits);
+            pair_forces<uniform, sliding, observe, weighted>(in, c, rows, p, m, largest_bits);
           const bool exact_in_double =
               in.max_row <= exact_sum_terms &&
               hn::GetLane(hn::MaxOfLanes(DI(), largest_bits)) < bits_of(exact_sum_limit);
@@ -478,10 +500,17 @@ namespace cellmech::particles::dpd_kernel
     void
     dispatch_observe(const Input &in, std::size_t begin, std::size_t end, VirialTally *tallies)
     {
-      if (tallies)
-        kernel<uniform, sliding, true>(in, begin, end, tallies);
+      if (in.weights)
+        {
+          if (tallies)
+            kernel<uniform, sliding, true, true>(in, begin, end, tallies);
+          else
+            kernel<uniform, sliding, false, true>(in, begin, end, tallies);
+        }
+      else if (tallies)
+        kernel<uniform, sliding, true, false>(in, begin, end, tallies);
       else
-        kernel<uniform, sliding, false>(in, begin, end, tallies);
+        kernel<uniform, sliding, false, false>(in, begin, end, tallies);
     }
 
     void

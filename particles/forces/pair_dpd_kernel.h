@@ -29,7 +29,10 @@ namespace cellmech::particles::dpd_kernel
     std::uint32_t       key;
     std::int64_t       *fx, *fy, *fz; ///< forces are added here
     const std::uint8_t *bin_of;       ///< by particle index; may be null
-    std::size_t         max_row;      ///< longest neighbour row (scratch size)
+    /// Weight of each particle by index, or null (unweighted: the kernel of before). A pair of
+    /// weight w_ij = (w_i + w_j) / 2 has a and gamma times w_ij and sigma times sqrt(w_ij).
+    const float *weights;
+    std::size_t  max_row; ///< longest neighbour row (scratch size)
   };
 
   /// Forces on the particles [begin, end); with tallies non-null also energy and virial

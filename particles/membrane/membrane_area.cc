@@ -62,8 +62,74 @@ namespace cellmech::particles
   }
 
   void
+  MembraneArea::set_weight_field(const WeightField    &field,
+                                 const ParticleSystem &system,
+                                 const Box            &box)
+  {
+    triangle_weights = field
+                           ? tuple_weights(field, triangles, system, box, all_members<3>(), name())
+                           : std::vector<double>{};
+    A0_weighted      = 0;
+    for (std::size_t k = 0; k < triangle_weights.size(); ++k)
+      A0_weighted += triangle_weights[k] * A0_local[k];
+  }
+
+  void
+  MembraneArea::read_state(const io::Hdf5File &file, const std::string &group)
+  {
+    triangle_weights = read_weights(file, group + "weights", triangles.size());
+    A0_weighted      = 0;
+    for (std::size_t k = 0; k < triangle_weights.size(); ++k)
+      A0_weighted += triangle_weights[k] * A0_local[k];
+  }
+
+  void
+  MembraneArea::compute_weighted(const ForceContext &context, ForceBuffer &forces) const
+  {
+    const std::size_t   n = triangles.size();
+    std::vector<double> a(n);
+    double              A_w = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        a[k] =
+            membrane::triangle_area(relative_positions<3>(context, triangles.indices(k)), nullptr);
+        A_w += triangle_weights[k] * a[k];
+      }
+    // dU_global/dx = k_a (A_w - A0_w) / A0_w sum_j w_j dA_j/dx.
+    const double global = A0_weighted > 0 ? prm.ka * (A_w - A0_weighted) / A0_weighted : 0.0;
+    const double global_energy =
+        A0_weighted > 0 ? prm.ka * (A_w - A0_weighted) * (A_w - A0_weighted) / (2 * A0_weighted)
+                        : 0.0;
+    std::array<Eigen::Vector3d, 3> grad, f;
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        const auto  &idx = triangles.indices(k);
+        const auto   r   = relative_positions<3>(context, idx);
+        const double ak  = membrane::triangle_area(r, &grad);
+        const double wk  = triangle_weights[k];
+        const double c   = wk * (global + prm.kd * (ak - A0_local[k]) / A0_local[k]);
+        for (int j = 0; j < 3; ++j)
+          f[j] = -c * grad[j];
+        membrane::add_forces<3>(forces, idx, f);
+        if (context.tallies)
+          {
+            // The global energy shared by the triangles in proportion to their weighted area.
+            const double energy =
+                wk * prm.kd * (ak - A0_local[k]) * (ak - A0_local[k]) / (2 * A0_local[k]) +
+                (A_w > 0 ? global_energy * wk * ak / A_w : 0.0);
+            tally_tuple<3>(context, idx, r, f, energy);
+          }
+      }
+  }
+
+  void
   MembraneArea::compute(const ForceContext &context, ForceBuffer &forces)
   {
+    if (!triangle_weights.empty())
+      {
+        compute_weighted(context, forces);
+        return;
+      }
     const double                   A      = area(context.system, context.box);
     const double                   global = prm.ka * (A - A0) / A0;
     std::array<Eigen::Vector3d, 3> grad, f;

@@ -3,8 +3,18 @@
 //   U = k_a (A - A0)^2 / (2 A0)  +  sum_j k_d (A_j - A0_j)^2 / (2 A0_j),
 // A the total area, A_j the area of triangle j. The targets are either the initial areas of the
 // mesh (stress-free) or a given total A0 shared equally by the triangles.
+//
+// With a weight field (particles/core/weight_field.h), w_j the field at the centroid of triangle j
+// in the positions of set_weight_field(), the local part of triangle j is multiplied by w_j and the
+// global part constrains the weighted area A_w = sum_j w_j A_j to the weighted target
+// A0_w = sum_j w_j A0_j:
+//   U = k_a (A_w - A0_w)^2 / (2 A0_w)  +  sum_j w_j k_d (A_j - A0_j)^2 / (2 A0_j).
+// A uniform weight c then scales the whole energy (and its forces and virial) by c, and a region of
+// weight 0 neither contributes area nor feels the constraint (the continuum holds it there). With
+// every weight 0 (A0_w = 0) the global part is zero.
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
@@ -62,14 +72,37 @@ namespace cellmech::particles
     {
       return A0;
     }
-    /// Total area of the current state.
+    /// Total area of the current state (unweighted, also with a weight field).
     double
     area(const ParticleSystem &system, const Box &box) const;
+
+    /// Weigh every triangle by `field` at its centroid in the current positions; the weights go
+    /// into checkpoints (the only state of this term).
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
+    /// Per-triangle weights in mesh order; empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return triangle_weights;
+    }
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override
+    {
+      write_weights(file, group + "weights", triangle_weights);
+    }
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override;
 
   private:
     Parameters          prm;
     Topology<3>         triangles;
     std::vector<double> A0_local;
     double              A0 = 0;
+    std::vector<double> triangle_weights; ///< empty: unweighted
+    double              A0_weighted = 0;  ///< sum_j w_j A0_j (weighted only)
+
+    void
+    compute_weighted(const ForceContext &context, ForceBuffer &forces) const;
   };
 } // namespace cellmech::particles

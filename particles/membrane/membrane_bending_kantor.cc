@@ -45,15 +45,21 @@ namespace cellmech::particles
     std::array<Eigen::Vector3d, 4> grad, f;
     for (std::size_t k = 0; k < quads.size(); ++k)
       {
-        const auto  &idx   = quads.indices(k);
-        const auto   r     = relative_positions<4>(context, idx);
-        const double theta = membrane::dihedral_angle(r, &grad);
-        const double dU    = prm.kb * std::sin(theta - theta0[k]);
+        const auto  &idx      = quads.indices(k);
+        const auto   r        = relative_positions<4>(context, idx);
+        const double theta    = membrane::dihedral_angle(r, &grad);
+        const bool   weighted = !quad_weights.empty();
+        double       dU       = prm.kb * std::sin(theta - theta0[k]);
+        if (weighted)
+          dU *= quad_weights[k];
         for (int c = 0; c < 4; ++c)
           f[c] = -dU * grad[c];
         membrane::add_forces<4>(forces, idx, f);
         if (context.tallies)
-          tally_tuple<4>(context, idx, r, f, prm.kb * (1 - std::cos(theta - theta0[k])));
+          {
+            const double energy = prm.kb * (1 - std::cos(theta - theta0[k]));
+            tally_tuple<4>(context, idx, r, f, weighted ? quad_weights[k] * energy : energy);
+          }
       }
   }
 } // namespace cellmech::particles

@@ -7,9 +7,11 @@
 // equilateral triangles theta = l / (sqrt(3) R) and the energy is 4 pi k_b / sqrt(3), i.e. 8 pi
 // kappa / 3 with that mapping, not the Helfrich 8 pi kappa: see docs/membrane.md for the figures
 // measured on our meshes. The spontaneous angle theta0 is one value for every edge or, stress-free,
-// each edge's initial angle.
+// each edge's initial angle. With a weight field (particles/core/weight_field.h) each dihedral's
+// energy, forces and virial are multiplied by the field's value at the midpoint of its shared edge.
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
@@ -69,9 +71,36 @@ namespace cellmech::particles
       quads.refresh(system);
     }
 
+    /// Weigh every dihedral by `field` at the midpoint of its shared edge (b, c of (a, b, c, d)) in
+    /// the current positions; the weights go into checkpoints (the only state of this term).
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box)
+    {
+      const std::array<std::size_t, 2> shared_edge = {{1, 2}};
+      quad_weights = field ? tuple_weights(field, quads, system, box, shared_edge, name())
+                           : std::vector<double>{};
+    }
+    /// Per-dihedral weights in mesh order; empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return quad_weights;
+    }
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override
+    {
+      write_weights(file, group + "weights", quad_weights);
+    }
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override
+    {
+      quad_weights = read_weights(file, group + "weights", quads.size());
+    }
+
   private:
     Parameters          prm;
     Topology<4>         quads;
     std::vector<double> theta0;
+    std::vector<double> quad_weights; ///< empty: unweighted
   };
 } // namespace cellmech::particles

@@ -67,10 +67,13 @@ namespace cellmech::particles
   bool
   MembraneViscousBonds::remove_bond(std::uint32_t a, std::uint32_t b)
   {
-    return bond_list.keep_if([&](std::size_t k) {
+    const auto keep = [&](std::size_t k) {
       const auto &ids = bond_list.ids(k);
       return !((ids[0] == a && ids[1] == b) || (ids[0] == b && ids[1] == a));
-    }) > 0;
+    };
+    // The weights first: keep() reads the ids, which keep_if moves.
+    compact_weights(bond_weights, keep);
+    return bond_list.keep_if(keep) > 0;
   }
 
   void
@@ -89,14 +92,20 @@ namespace cellmech::particles
         const Eigen::Vector3d e   = d / d.norm();
         const float          *u0 = q.velocity(idx[0]), *u1 = q.velocity(idx[1]);
         const Eigen::Vector3d v(u0[0] - u1[0], u0[1] - u1[1], u0[2] - u1[2]);
-        const Eigen::Vector3d fd = -gT * v - gC * v.dot(e) * e;
+        Eigen::Vector3d       fd = -gT * v - gC * v.dot(e) * e;
         const auto            w  = variates(key, ids[0], ids[1]);
         Eigen::Matrix3d       W;
         W << w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], w[8];
         const double          trace = W.trace() / 3;
         const Eigen::Matrix3d S  = 0.5 * (W + W.transpose()) - trace * Eigen::Matrix3d::Identity();
-        const Eigen::Vector3d fr = scale * (a * S * e + b * trace * e);
-        const Eigen::Vector3d f  = fd + fr;
+        Eigen::Vector3d       fr = scale * (a * S * e + b * trace * e);
+        if (!bond_weights.empty())
+          {
+            // gamma times w, sigma times sqrt(w): fluctuation-dissipation for the bond.
+            fd *= bond_weights[k];
+            fr *= std::sqrt(bond_weights[k]);
+          }
+        const Eigen::Vector3d f = fd + fr;
         forces.add(idx[0], f[0], f[1], f[2]);
         forces.add(idx[1], -f[0], -f[1], -f[2]);
         if (context.tallies)

@@ -10,9 +10,13 @@
 // The membrane viscosity is eta_m = sqrt(3) (gamma_T + gamma_C / 4); the scene gives eta_m and the
 // ratio gamma_C / gamma_T (Fedosov: 1/3). The nine variates of a bond at a step are Philox-4x32 of
 // (min id, max id, k) under the key of RandomStream::membrane_bonds: never the DPD noise of the
-// same pair, independent of thread count and order, and restart-exact.
+// same pair, independent of thread count and order, and restart-exact. With a weight field
+// (particles/core/weight_field.h) a bond of weight w has gamma_T, gamma_C times w and its random
+// force times sqrt(w): the covariance of F_R is then 2 kBT w (gamma_T 1 + gamma_C e e^T) / dt,
+// fluctuation-dissipation bond by bond.
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
@@ -65,11 +69,29 @@ namespace cellmech::particles
     write_state(io::Hdf5File &file, const std::string &group) const override
     {
       bond_list.write(file, group + "bonds");
+      write_weights(file, group + "bond_weights", bond_weights);
     }
     void
     read_state(const io::Hdf5File &file, const std::string &group) override
     {
       bond_list.read(file, group + "bonds");
+      bond_weights = read_weights(file, group + "bond_weights", bond_list.size());
+    }
+
+    /// Weigh every bond by `field` at its midpoint in the current positions (see
+    /// particles/core/weight_field.h); the weights go into checkpoints.
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box)
+    {
+      bond_weights = field ? tuple_weights(field, bond_list, system, box, all_members<2>(), name())
+                           : std::vector<double>{};
+    }
+
+    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return bond_weights;
     }
 
     double
@@ -97,8 +119,9 @@ namespace cellmech::particles
     variates(std::uint32_t key, std::uint32_t a, std::uint32_t b);
 
   private:
-    Parameters  prm;
-    double      gT = 0, gC = 0;
-    Topology<2> bond_list;
+    Parameters          prm;
+    double              gT = 0, gC = 0;
+    Topology<2>         bond_list;
+    std::vector<double> bond_weights; ///< empty: unweighted
   };
 } // namespace cellmech::particles

@@ -111,8 +111,13 @@ namespace cellmech::particles
             break;
           }
         // Tension > 0 pulls the two ends together.
-        const double          t  = bond_tension(b, prm.kBT, prm.m, l);
-        const Eigen::Vector3d fi = -t / l * d;
+        const double t = bond_tension(b, prm.kBT, prm.m, l);
+        // Weighted: the force and energy of the bond times its weight (WLC and POW alike);
+        // unweighted, the very expressions of before.
+        const bool      weighted = !bond_weights.empty();
+        Eigen::Vector3d fi       = -t / l * d;
+        if (weighted)
+          fi *= bond_weights[k];
         forces.add(idx[0], fi[0], fi[1], fi[2]);
         forces.add(idx[1], -fi[0], -fi[1], -fi[2]);
         if (context.tallies)
@@ -120,7 +125,8 @@ namespace cellmech::particles
                          idx,
                          {{d, Eigen::Vector3d::Zero()}},
                          {{fi, -fi}},
-                         bond_energy(b, prm.kBT, prm.m, l));
+                         weighted ? bond_weights[k] * bond_energy(b, prm.kBT, prm.m, l)
+                                  : bond_energy(b, prm.kBT, prm.m, l));
       }
     if (failed < n)
       {
@@ -136,8 +142,18 @@ namespace cellmech::particles
   }
 
   void
+  MembraneWlcPow::set_weight_field(const WeightField    &field,
+                                   const ParticleSystem &system,
+                                   const Box            &box)
+  {
+    bond_weights = field ? tuple_weights(field, bond_list, system, box, all_members<2>(), name())
+                         : std::vector<double>{};
+  }
+
+  void
   MembraneWlcPow::write_state(io::Hdf5File &file, const std::string &group) const
   {
+    write_weights(file, group + "bond_weights", bond_weights);
     bond_list.write(file, group + "bonds");
     std::vector<double> c;
     for (const auto &b : bond_constants)
@@ -156,5 +172,6 @@ namespace cellmech::particles
     bond_constants.resize(bond_list.size());
     for (std::size_t k = 0; k < bond_list.size(); ++k)
       bond_constants[k] = {c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]};
+    bond_weights = read_weights(file, group + "bond_weights", bond_list.size());
   }
 } // namespace cellmech::particles

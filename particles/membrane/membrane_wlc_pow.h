@@ -10,9 +10,12 @@
 //                                                  C = x0/(2(1-x0)^3) - 1/(4(1-x0)^2) + 1/4.
 // With the stress-free option each edge has its own l0 (its initial length), l_max = l0 / x0 and
 // its own p, k_p, so every edge is force-free at the start and the network modulus is mu0. A bond
-// at or beyond l_max has no finite energy: compute() throws InstabilityError naming it.
+// at or beyond l_max has no finite energy: compute() throws InstabilityError naming it. With a
+// weight field (particles/core/weight_field.h) each bond's WLC and POW parts, energy and virial are
+// multiplied by the field's value at the bond's midpoint in the positions of set_weight_field().
 
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 #include "particles/membrane/membrane_mesh.h"
 
@@ -89,6 +92,19 @@ namespace cellmech::particles
       bond_list.refresh(system);
     }
 
+    /// Weigh every bond by `field` at its midpoint in the current positions (see
+    /// particles/core/weight_field.h); the weights go into checkpoints, and read_state() restores
+    /// them.
+    void
+    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
+
+    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1).
+    const std::vector<double> &
+    weights() const
+    {
+      return bond_weights;
+    }
+
     void
     write_state(io::Hdf5File &file, const std::string &group) const override;
     void
@@ -120,6 +136,7 @@ namespace cellmech::particles
         if (!broken(k))
           bond_constants[out++] = bond_constants[k];
       bond_constants.resize(out);
+      compact_weights(bond_weights, [&](std::size_t k) { return !broken(k); });
       return bond_list.keep_if([&](std::size_t k) { return !broken(k); });
     }
 
@@ -127,5 +144,6 @@ namespace cellmech::particles
     Parameters                 prm;
     Topology<2>                bond_list;
     std::vector<BondConstants> bond_constants;
+    std::vector<double>        bond_weights; ///< empty: unweighted
   };
 } // namespace cellmech::particles

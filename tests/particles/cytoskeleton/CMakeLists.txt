@@ -4,7 +4,7 @@ set(cytoskeleton_test_definitions
   CELLMECH_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 
 cellmech_add_gtest(test_cytoskeleton_terms
-  SOURCES test_bonded_terms.cc
+  SOURCES test_bonded_terms.cc test_weighted_terms.cc
   LIBRARIES cellmech_particles)
 target_compile_definitions(test_cytoskeleton_terms PRIVATE ${cytoskeleton_test_definitions})
 

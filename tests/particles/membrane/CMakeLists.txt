@@ -4,7 +4,7 @@ set(membrane_test_definitions
   CELLMECH_TEST_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 
 cellmech_add_gtest(test_membrane_terms
-  SOURCES test_membrane_terms.cc
+  SOURCES test_membrane_terms.cc test_weighted_terms.cc
   LIBRARIES cellmech_particles)
 target_compile_definitions(test_membrane_terms PRIVATE ${membrane_test_definitions})
 

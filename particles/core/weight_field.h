@@ -1,0 +1,148 @@
+#pragma once
+// A weight field w(x) in [0, 1] that scales the particle interactions where it is set (a coupled
+// run blends the particle and continuum descriptions across a shell; the particle side only sees a
+// field). A bonded term evaluates w once per tuple, at the tuple's centre in the positions of the
+// moment it is given the field (the reference state), and from then on multiplies every
+// contribution of that tuple (forces, energy, virial) by the stored value: a weight that moved
+// with the particles would add a force -U grad w that no potential of the particle model has. A
+// term without a field keeps an empty weight vector and runs its unweighted code unchanged.
+//
+// Per-tuple weights are stored in the order of the term's Topology, whose tuples are ordered by
+// id and never move when the particles are reordered (only the index cache is refreshed), so the
+// weights follow their tuples through every reorder; a term that removes tuples compacts its
+// weights alongside (compact_weights).
+
+#include "particles/core/box.h"
+#include "particles/core/particle_system.h"
+#include "particles/core/topology.h"
+#include "particles/io/hdf5_file.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cellmech::particles
+{
+  /// w(x), expected in [0, 1]; an empty function means no weighting.
+  using WeightField = std::function<double(const Eigen::Vector3d &)>;
+
+  /// The mean position of `members` (positions in `indices`) of a tuple, each taken by the minimum
+  /// image from the first member, so that a tuple wrapped around a periodic box has its true
+  /// centre (which may then lie just outside the box).
+  template <std::size_t N, std::size_t M>
+  Eigen::Vector3d
+  tuple_centre(const ParticleSystem               &system,
+               const Box                          &box,
+               const std::array<std::uint32_t, N> &indices,
+               const std::array<std::size_t, M>   &members)
+  {
+    const std::uint32_t   o = indices[members[0]];
+    const Eigen::Vector3d origin(system.x[o], system.y[o], system.z[o]);
+    Eigen::Vector3d       sum = Eigen::Vector3d::Zero();
+    for (std::size_t k = 1; k < M; ++k)
+      {
+        const std::uint32_t i  = indices[members[k]];
+        double              dx = system.x[i] - system.x[o], dy = system.y[i] - system.y[o],
+               dz = system.z[i] - system.z[o], dv = 0;
+        box.minimum_image(dx, dy, dz, dv, system.time);
+        sum += Eigen::Vector3d(dx, dy, dz);
+      }
+    return origin + sum / static_cast<double>(M);
+  }
+
+  /// w at a checked value: finite and in [0, 1] (a weight outside would turn a potential upside
+  /// down or amplify it, which no blending means).
+  inline double
+  checked_weight(const WeightField &field, const Eigen::Vector3d &x, const std::string &term)
+  {
+    const double w = field(x);
+    if (!(w >= 0 && w <= 1))
+      throw std::invalid_argument(term + ": the weight field gives " + std::to_string(w) + " at (" +
+                                  std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                                  std::to_string(x[2]) + "), outside [0, 1]");
+    return w;
+  }
+
+  /// The weight of every tuple of `topology` at the centre of its `members` (all of them for a
+  /// bond, an angle or a triangle; the shared edge of a dihedral), from the current positions.
+  template <std::size_t N, std::size_t M>
+  std::vector<double>
+  tuple_weights(const WeightField                &field,
+                const Topology<N>                &topology,
+                const ParticleSystem             &system,
+                const Box                        &box,
+                const std::array<std::size_t, M> &members,
+                const std::string                &term)
+  {
+    std::vector<double> w(topology.size());
+    for (std::size_t k = 0; k < topology.size(); ++k)
+      {
+        std::array<std::uint32_t, N> indices;
+        for (std::size_t c = 0; c < N; ++c)
+          indices[c] = system.index(topology.ids(k)[c]);
+        w[k] = checked_weight(field, tuple_centre<N, M>(system, box, indices, members), term);
+      }
+    return w;
+  }
+
+  /// All members of an N-tuple: {0, 1, ..., N - 1}.
+  template <std::size_t N>
+  constexpr std::array<std::size_t, N>
+  all_members()
+  {
+    std::array<std::size_t, N> m{};
+    for (std::size_t k = 0; k < N; ++k)
+      m[k] = k;
+    return m;
+  }
+
+  /// Drop the weights of the removed tuples (keep[k] false), in step with Topology::keep_if; an
+  /// empty (unweighted) vector stays empty.
+  template <typename Keep>
+  void
+  compact_weights(std::vector<double> &weights, Keep keep)
+  {
+    if (weights.empty())
+      return;
+    std::size_t out = 0;
+    for (std::size_t k = 0; k < weights.size(); ++k)
+      if (keep(k))
+        weights[out++] = weights[k];
+    weights.resize(out);
+  }
+
+  /// Checkpoint of per-tuple weights: written only when the term is weighted, so that the
+  /// checkpoints of unweighted runs are unchanged.
+  inline void
+  write_weights(io::Hdf5File &file, const std::string &name, const std::vector<double> &weights)
+  {
+    if (!weights.empty())
+      file.write(name, weights);
+  }
+
+  /// The weights of a checkpoint for `n_tuples` tuples; none (unweighted) where the checkpoint
+  /// holds none, since it is the state of the run that wrote it.
+  inline std::vector<double>
+  read_weights(const io::Hdf5File &file, const std::string &name, std::size_t n_tuples)
+  {
+    // Each group on the path first: a term that never wrote state has no group at all, and
+    // H5Lexists need not tolerate a missing intermediate group.
+    for (std::size_t slash = name.find('/'); slash != std::string::npos;
+         slash             = name.find('/', slash + 1))
+      if (!file.has(name.substr(0, slash)))
+        return {};
+    if (!file.has(name))
+      return {};
+    auto w = file.read<double>(name);
+    if (w.size() != n_tuples)
+      throw std::runtime_error(file.path().string() + ": " + name + " holds " +
+                               std::to_string(w.size()) + " weights for " +
+                               std::to_string(n_tuples) + " tuples");
+    return w;
+  }
+} // namespace cellmech::particles
