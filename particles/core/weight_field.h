@@ -125,18 +125,25 @@ namespace cellmech::particles
       file.write(name, weights);
   }
 
+  /// Whether a checkpoint holds dataset `name`, each group on its path checked first: a term that
+  /// never wrote state has no group at all, and H5Lexists need not tolerate a missing
+  /// intermediate group.
+  inline bool
+  has_dataset(const io::Hdf5File &file, const std::string &name)
+  {
+    for (std::size_t slash = name.find('/'); slash != std::string::npos;
+         slash             = name.find('/', slash + 1))
+      if (!file.has(name.substr(0, slash)))
+        return false;
+    return file.has(name);
+  }
+
   /// The weights of a checkpoint for `n_tuples` tuples; none (unweighted) where the checkpoint
   /// holds none, since it is the state of the run that wrote it.
   inline std::vector<double>
   read_weights(const io::Hdf5File &file, const std::string &name, std::size_t n_tuples)
   {
-    // Each group on the path first: a term that never wrote state has no group at all, and
-    // H5Lexists need not tolerate a missing intermediate group.
-    for (std::size_t slash = name.find('/'); slash != std::string::npos;
-         slash             = name.find('/', slash + 1))
-      if (!file.has(name.substr(0, slash)))
-        return {};
-    if (!file.has(name))
+    if (!has_dataset(file, name))
       return {};
     auto w = file.read<double>(name);
     if (w.size() != n_tuples)

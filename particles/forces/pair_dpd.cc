@@ -156,6 +156,19 @@ namespace cellmech::particles
   }
 
   void
+  PairDpd::write_state(io::Hdf5File &file, const std::string &group) const
+  {
+    write_weights(file, group + "particle_weights", weight_by_id);
+  }
+
+  void
+  PairDpd::read_state(const io::Hdf5File &file, const std::string &group)
+  {
+    const std::string name = group + "particle_weights";
+    set_particle_weights(has_dataset(file, name) ? file.read<double>(name) : std::vector<double>{});
+  }
+
+  void
   PairDpd::request_cutoffs(PairCutoffTable &cutoffs) const
   {
     for (std::size_t a = 0; a < n_species; ++a)

@@ -10,6 +10,7 @@
 // times sqrt(w_ij), so that sigma^2 = 2 (w_ij gamma) kBT still holds pair by pair. The weights are
 // kept by particle id and follow the particles through every reorder.
 
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 
 #include <string>
@@ -79,6 +80,13 @@ namespace cellmech::particles
     {
       return weight_by_id;
     }
+
+    /// The particle weights, the term's only state (nothing is written when unweighted; a
+    /// checkpoint without them reads back unweighted).
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override;
 
     const DpdCoefficients &
     coefficients(std::size_t a, std::size_t b) const

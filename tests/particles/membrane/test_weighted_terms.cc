@@ -1,11 +1,14 @@
 // The membrane terms with a weight field (particles/core/weight_field.h): the checks of
 // tests/particles/weight_checks.h for WLC-POW, Kantor bending, area (local and global parts) and
 // the viscous bonds (dissipative part times w, random part times sqrt(w)); the weights' way through
-// rupture and checkpoints.
+// rupture and checkpoints, and a weighted engine run through a checkpoint and restart.
 
+#include "../fluid_fixture.h"
 #include "../weight_checks.h"
 #include "membrane_fixture.h"
 
+#include "particles/engine.h"
+#include "particles/forces/pair_dpd.h"
 #include "particles/io/hdf5_file.h"
 #include "particles/membrane/membrane_area.h"
 #include "particles/membrane/membrane_bending_kantor.h"
@@ -282,4 +285,79 @@ TEST(WeightedMembraneTerms, WeightsFollowRuptureAndCheckpoints)
   fresh.deform();
   EXPECT_TRUE(evaluate(area2, fresh.system, fresh.box).f == evaluate(area, m.system, m.box).f);
   EXPECT_TRUE(evaluate(wlc2, fresh.system, fresh.box).f == evaluate(wlc, m.system, m.box).f);
+}
+
+namespace
+{
+  /// A thermal membrane in a DPD bath of its own vertices, every weighted term weighted by a field
+  /// linear in x (when `weigh`), in an engine.
+  struct WeightedThermalMembrane
+  {
+    ParticleSystem          system{membrane_species()};
+    MembraneMesh            mesh;
+    std::unique_ptr<Engine> engine;
+
+    explicit WeightedThermalMembrane(bool weigh)
+    {
+      mesh = sphere_mesh(1.2, 60, Eigen::Vector3d(4, 4, 4));
+      mesh.add_to_system(system, 0);
+      Box                box({{8, 8, 8}}, {{true, true, true}});
+      Engine::Parameters p;
+      p.time_step             = 0.005;
+      p.seed                  = 13;
+      engine                  = std::make_unique<Engine>(system, box, p);
+      const WeightField field = linear_in_x(system);
+      auto dpd = std::make_unique<PairDpd>(1.0, 1, std::vector<DpdCoefficients>{{100, 45, 0.5}});
+      auto wlc = std::make_unique<MembraneWlcPow>(mesh, system, box, MembraneWlcPow::Parameters{});
+      MembraneViscousBonds::Parameters v;
+      v.eta_m     = 10;
+      auto visc   = std::make_unique<MembraneViscousBonds>(mesh, system, v);
+      auto kantor = std::make_unique<MembraneBendingKantor>(
+          mesh, system, box, MembraneBendingKantor::Parameters{});
+      auto area = std::make_unique<MembraneArea>(mesh, system, box, MembraneArea::Parameters{});
+      if (weigh)
+        {
+          std::vector<double> w(system.size());
+          for (std::size_t i = 0; i < system.size(); ++i)
+            w[system.id[i]] = field({system.x[i], system.y[i], system.z[i]});
+          dpd->set_particle_weights(w);
+          wlc->set_weight_field(field, system, box);
+          visc->set_weight_field(field, system, box);
+          kantor->set_weight_field(field, system, box);
+          area->set_weight_field(field, system, box);
+        }
+      engine->add_force_term(std::move(dpd));
+      engine->add_force_term(std::move(wlc));
+      engine->add_force_term(std::move(visc));
+      engine->add_force_term(std::move(kantor));
+      engine->add_force_term(std::move(area));
+      engine->setup();
+    }
+  };
+} // namespace
+
+TEST(WeightedMembraneTerms, RunCheckpointAndRestartRestoreTheWeights)
+{
+  // The restarted engine is built without weights: only the checkpoint gives them back, and the
+  // trajectory must then continue bit for bit. An unweighted run is different (so the weights
+  // matter to this trajectory).
+  namespace fs = std::filesystem;
+  WeightedThermalMembrane run(true), plain(false);
+  for (int step = 0; step < 30; ++step)
+    {
+      run.engine->step();
+      plain.engine->step();
+    }
+  const fs::path checkpoint = fs::temp_directory_path() / "cellmech_weighted_restart.h5";
+  run.engine->write_checkpoint(checkpoint);
+  for (int step = 0; step < 30; ++step)
+    run.engine->step();
+  WeightedThermalMembrane restarted(false);
+  restarted.engine->read_checkpoint(checkpoint);
+  fs::remove(checkpoint);
+  for (int step = 0; step < 30; ++step)
+    restarted.engine->step();
+  EXPECT_TRUE(by_id(restarted.system, restarted.system.x) == by_id(run.system, run.system.x));
+  EXPECT_TRUE(by_id(restarted.system, restarted.system.vy) == by_id(run.system, run.system.vy));
+  EXPECT_FALSE(by_id(plain.system, plain.system.x) == by_id(run.system, run.system.x));
 }
