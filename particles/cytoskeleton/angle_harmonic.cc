@@ -52,6 +52,10 @@ namespace cellmech::particles::cytoskeleton
   void
   AngleHarmonic::weigh_pending(const ParticleSystem &system, const Box &box)
   {
+    // Only a checkpoint written between the add and the next compute() holds a pending weight.
+    if (!weight_field)
+      throw std::logic_error(name() + ": a angle waits for its weight but no weight field is set "
+                                      "(set it before reading the checkpoint)");
     for (std::size_t t = 0; t < angle_weights.size(); ++t)
       if (std::isnan(angle_weights[t]))
         {

@@ -67,6 +67,10 @@ namespace cellmech::particles::cytoskeleton
   void
   BondHarmonic::weigh_pending(const ParticleSystem &system, const Box &box)
   {
+    // Only a checkpoint written between the add and the next compute() holds a pending weight.
+    if (!weight_field)
+      throw std::logic_error(name() + ": a bond waits for its weight but no weight field is set "
+                                      "(set it before reading the checkpoint)");
     for (std::size_t b = 0; b < bond_weights.size(); ++b)
       if (std::isnan(bond_weights[b]))
         {
