@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -199,7 +201,8 @@ namespace
     BellDemboKinetics      *kinetics   = nullptr;
     FilamentMap             filaments;
 
-    explicit Soup(std::uint32_t seed = 5)
+    /// With `field`, the ACP bonds and angles (none at the start) are weighted by it.
+    explicit Soup(std::uint32_t seed = 5, const WeightField &field = {})
     {
       const double                           L = 5;
       std::mt19937                           rng(17);
@@ -261,6 +264,11 @@ namespace
           "acp kinetics", p, acps, beads, filaments, *acp_bonds, acp_angles, torsion);
       kinetics = hook.get();
       engine->add_plugin(std::move(hook));
+      if (field)
+        {
+          acp_bonds->set_weight_field(field, system, engine->box());
+          acp_angles->set_weight_field(field, system, engine->box());
+        }
       engine->setup();
     }
 
@@ -362,4 +370,70 @@ TEST(BellDembo, ThreadCountIndependentAndRestartExact)
   EXPECT_TRUE(by_id(restarted.system, restarted.system.vx) == by_id(two.system, two.system.vx));
   fs::remove(checkpoint);
   omp_set_num_threads(threads_before);
+}
+
+TEST(BellDembo, BondsMadeByTheKineticsAreWeighedAtTheirMidpointAndRestartExact)
+{
+  // A weight field over the box: each ACP bond the kinetics make takes the field's value at its
+  // midpoint at the step it is made; its angles are weighed at the next force computation. The
+  // weights follow unbinding, and a restart (the field set first, as a coupled run does) continues
+  // bit for bit.
+  SingleThread one_thread;
+  namespace fs            = std::filesystem;
+  const WeightField field = [](const Eigen::Vector3d &x) {
+    return std::clamp(0.2 + 0.6 * x[0] / 5, 0.0, 1.0);
+  };
+  Soup                                           soup(5, field);
+  std::map<std::array<std::uint32_t, 2>, double> seen;
+  std::size_t                                    new_bonds = 0;
+  for (int step = 0; step < 300; ++step)
+    {
+      soup.engine->step();
+      const auto &bonds = soup.acp_bonds->bonds();
+      ASSERT_EQ(soup.acp_bonds->weights().size(), bonds.size());
+      std::map<std::array<std::uint32_t, 2>, double> now;
+      for (std::size_t b = 0; b < bonds.size(); ++b)
+        {
+          const auto   ids = bonds.ids(b);
+          const double w   = soup.acp_bonds->weights()[b];
+          now[ids]         = w;
+          const auto old   = seen.find(ids);
+          if (old != seen.end())
+            {
+              EXPECT_EQ(w, old->second) << "a bond's weight changed";
+              continue;
+            }
+          ++new_bonds;
+          const std::array<std::uint32_t, 2> idx = {
+              {soup.system.index(ids[0]), soup.system.index(ids[1])}};
+          const Eigen::Vector3d mid =
+              tuple_centre(soup.system, soup.engine->box(), idx, all_members<2>());
+          EXPECT_NEAR(w, field(mid), 1e-12);
+        }
+      seen = now;
+    }
+  EXPECT_GT(new_bonds, 20u);
+  EXPECT_GT(soup.kinetics->counters().unbound_total, 5u);
+  // Angles made at the last step wait (NaN) for the next force computation.
+  std::size_t weighed_angles = 0;
+  for (const double w : soup.acp_angles->weights())
+    if (!std::isnan(w))
+      {
+        EXPECT_TRUE(w >= 0 && w <= 1) << w;
+        ++weighed_angles;
+      }
+  EXPECT_GT(weighed_angles, 0u);
+
+  const fs::path checkpoint = fs::temp_directory_path() / "cellmech_bell_dembo_weighted.h5";
+  soup.engine->write_checkpoint(checkpoint);
+  for (int step = 0; step < 100; ++step)
+    soup.engine->step();
+  Soup restarted(5, field);
+  restarted.engine->read_checkpoint(checkpoint);
+  fs::remove(checkpoint);
+  for (int step = 0; step < 100; ++step)
+    restarted.engine->step();
+  EXPECT_TRUE(restarted.acp_bonds->weights() == soup.acp_bonds->weights());
+  EXPECT_TRUE(restarted.acp_angles->weights() == soup.acp_angles->weights());
+  EXPECT_TRUE(by_id(restarted.system, restarted.system.x) == by_id(soup.system, soup.system.x));
 }
