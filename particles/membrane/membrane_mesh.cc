@@ -114,6 +114,66 @@ namespace cellmech::particles
           out.push_back(f.v);
       return out;
     }
+
+    /// Cells of side >= `reach` over the cube [-1, 1]^3 that holds the unit sphere: the points
+    /// closer than `reach` to a point lie in the 27 cells around it.
+    class UnitCubeGrid
+    {
+    public:
+      explicit UnitCubeGrid(double reach)
+          : n(std::max(1, static_cast<int>(std::floor(2.0 / reach))))
+          , cells(static_cast<std::size_t>(n) * n * n)
+      {
+      }
+
+      void
+      fill(const std::vector<Eigen::Vector3d> &points)
+      {
+        for (auto &c : cells)
+          c.clear();
+        cell_of.resize(points.size());
+        for (std::uint32_t k = 0; k < points.size(); ++k)
+          {
+            coordinates(points[k], cell_of[k].data());
+            cells[flat(cell_of[k].data())].push_back(k);
+          }
+      }
+
+      /// The points of index > i in the cells around point i, ascending.
+      void
+      candidates_after(std::uint32_t i, std::vector<std::uint32_t> &out) const
+      {
+        out.clear();
+        const auto &c = cell_of[i];
+        for (int a = std::max(0, c[0] - 1); a <= std::min(n - 1, c[0] + 1); ++a)
+          for (int b = std::max(0, c[1] - 1); b <= std::min(n - 1, c[1] + 1); ++b)
+            for (int d = std::max(0, c[2] - 1); d <= std::min(n - 1, c[2] + 1); ++d)
+              {
+                const int q[3] = {a, b, d};
+                for (const auto j : cells[flat(q)])
+                  if (j > i)
+                    out.push_back(j);
+              }
+        std::sort(out.begin(), out.end());
+      }
+
+    private:
+      void
+      coordinates(const Eigen::Vector3d &x, int c[3]) const
+      {
+        for (int k = 0; k < 3; ++k)
+          c[k] = std::clamp(static_cast<int>(std::floor((x[k] + 1.0) / 2.0 * n)), 0, n - 1);
+      }
+      std::size_t
+      flat(const int c[3]) const
+      {
+        return (static_cast<std::size_t>(c[0]) * n + c[1]) * n + c[2];
+      }
+
+      int                                     n;
+      std::vector<std::vector<std::uint32_t>> cells;
+      std::vector<std::array<int, 3>>         cell_of;
+    };
   } // namespace
 
   void
@@ -261,22 +321,31 @@ namespace cellmech::particles
     const double                 spacing = std::sqrt(4 * M_PI / n * 2 / std::sqrt(3.0));
     const double                 range   = 2 * spacing;
     std::vector<Eigen::Vector3d> f(n);
+    UnitCubeGrid                 grid(range);
+    std::vector<std::uint32_t>   candidates;
     for (unsigned int it = 0; it < relaxation_steps; ++it)
       {
         for (auto &x : f)
           x.setZero();
+        grid.fill(p);
         for (unsigned int i = 0; i < n; ++i)
-          for (unsigned int j = i + 1; j < n; ++j)
-            {
-              const Eigen::Vector3d d  = p[i] - p[j];
-              const double          r2 = d.squaredNorm();
-              if (r2 < range * range)
-                {
-                  const double r = std::sqrt(r2), w = (range - r) / range;
-                  f[i] += w * w * d / r;
-                  f[j] -= w * w * d / r;
-                }
-            }
+          {
+            // Only pairs within the range add a force; visiting the partners in ascending order,
+            // as the all-pairs loop did, adds the same terms in the same order (bit-identical
+            // meshes, O(N) instead of O(N^2) per step).
+            grid.candidates_after(i, candidates);
+            for (const auto j : candidates)
+              {
+                const Eigen::Vector3d d  = p[i] - p[j];
+                const double          r2 = d.squaredNorm();
+                if (r2 < range * range)
+                  {
+                    const double r = std::sqrt(r2), w = (range - r) / range;
+                    f[i] += w * w * d / r;
+                    f[j] -= w * w * d / r;
+                  }
+              }
+          }
         for (unsigned int i = 0; i < n; ++i)
           {
             const Eigen::Vector3d t = f[i] - f[i].dot(p[i]) * p[i];

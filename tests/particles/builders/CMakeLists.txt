@@ -2,3 +2,8 @@
 cellmech_add_gtest(test_particles_builders
   SOURCES test_builders.cc
   LIBRARIES cellmech_particles)
+
+# The particle patch of a whole cell (coupled runs): open meshes, the fine cap, the region's network.
+cellmech_add_gtest(test_particles_cell_patch
+  SOURCES test_cell_patch.cc
+  LIBRARIES cellmech_particles)
