@@ -239,55 +239,64 @@ namespace cellmech::particles
   void
   install(WholeCell &cell, Engine &engine, const WholeCellParameters &p)
   {
+    install_cell_terms(cell, engine, p, CellSurface::closed);
+  }
+
+  CellTerms
+  install_cell_terms(WholeCell                 &cell,
+                     Engine                    &engine,
+                     const WholeCellParameters &p,
+                     const CellSurface          surface)
+  {
     ParticleSystem &system = engine.system();
     const Box      &box    = engine.box();
+    CellTerms       made;
+    // The engine owns each term; keep its address for the caller before handing it over.
+    auto add = [&engine](auto term) {
+      auto *raw = term.get();
+      engine.add_force_term(std::move(term));
+      return raw;
+    };
 
     MembraneWlcPow::Parameters wp = p.wlc;
     wp.kBT                        = p.kBT;
     if (p.max_length > 0)
       wp.x0 = cell.mean_edge_length / p.max_length;
     wp.stress_free = true;
-    auto wlc       = std::make_unique<MembraneWlcPow>(cell.mesh, system, box, wp);
-    cell.wlc       = wlc.get();
-    engine.add_force_term(std::move(wlc));
+    made.wlc = cell.wlc = add(std::make_unique<MembraneWlcPow>(cell.mesh, system, box, wp));
 
     MembraneBendingKantor::Parameters bp = p.bending;
     bp.stress_free                       = true;
-    engine.add_force_term(std::make_unique<MembraneBendingKantor>(cell.mesh, system, box, bp));
+    made.bending = add(std::make_unique<MembraneBendingKantor>(cell.mesh, system, box, bp));
 
-    auto area = std::make_unique<MembraneArea>(cell.mesh, system, box, p.area);
-    cell.area = area.get();
-    engine.add_force_term(std::move(area));
-
-    auto volume = std::make_unique<MembraneVolume>(cell.mesh, system, box, p.volume);
-    cell.volume = volume.get();
-    engine.add_force_term(std::move(volume));
+    if (surface == CellSurface::closed)
+      {
+        made.area = cell.area = add(std::make_unique<MembraneArea>(cell.mesh, system, box, p.area));
+        made.volume           = cell.volume =
+            add(std::make_unique<MembraneVolume>(cell.mesh, system, box, p.volume));
+      }
 
     if (p.viscous.eta_m > 0)
       {
         MembraneViscousBonds::Parameters vb = p.viscous;
         vb.kBT                              = p.kBT;
-        auto viscous = std::make_unique<MembraneViscousBonds>(cell.mesh, system, vb);
-        cell.viscous = viscous.get();
-        engine.add_force_term(std::move(viscous));
+        made.viscous                        = cell.viscous =
+            add(std::make_unique<MembraneViscousBonds>(cell.mesh, system, vb));
       }
 
     auto rupture = std::make_unique<MembraneRupture>(*cell.wlc, cell.viscous, p.rupture);
-    cell.rupture = rupture.get();
+    made.rupture = cell.rupture = rupture.get();
     engine.add_plugin(std::move(rupture));
 
     if (!cell.network)
-      return;
-    Network &net                = *cell.network;
-    auto     terms              = make_network_terms(net, p.network, p.max_bond_length);
-    cell.acp_bonds              = terms.acp_bonds.get();
-    AngleHarmonic   *acp_angles = terms.acp_angles.get();
-    DihedralTorsion *torsion    = terms.torsion.get();
-    engine.add_force_term(std::move(terms.filament_bonds));
-    engine.add_force_term(std::move(terms.filament_angles));
-    engine.add_force_term(std::move(terms.acp_bonds));
-    engine.add_force_term(std::move(terms.acp_angles));
-    engine.add_force_term(std::move(terms.torsion));
+      return made;
+    Network &net         = *cell.network;
+    auto     terms       = make_network_terms(net, p.network, p.max_bond_length);
+    made.filament_bonds  = add(std::move(terms.filament_bonds));
+    made.filament_angles = add(std::move(terms.filament_angles));
+    made.acp_bonds = cell.acp_bonds = add(std::move(terms.acp_bonds));
+    made.acp_angles                 = add(std::move(terms.acp_angles));
+    made.torsion                    = add(std::move(terms.torsion));
 
     // Links start at their built length (force-free), and may stretch to twice the reach before
     // the run counts them as over-stretched.
@@ -299,26 +308,34 @@ namespace cellmech::particles
       add_links_at_current_length(cell, system);
     else
       cell.links.clear();
-    engine.add_force_term(std::move(links));
+    made.link_bonds = add(std::move(links));
 
     if (p.acp_kinetics)
       {
         BellDemboParameters b = p.acp_binding;
         b.kBT                 = p.kBT;
-        engine.add_plugin(std::make_unique<BellDemboKinetics>(
-            "acp kinetics", b, net.acps, net.beads, net.map, *cell.acp_bonds, acp_angles, torsion));
+        made.acp_kinetics     = engine.attach(std::make_unique<BellDemboKinetics>("acp kinetics",
+                                                                              b,
+                                                                              net.acps,
+                                                                              net.beads,
+                                                                              net.map,
+                                                                              *cell.acp_bonds,
+                                                                              made.acp_angles,
+                                                                              made.torsion));
       }
     if (p.link_kinetics)
       {
         BellDemboParameters b = p.link_binding;
         b.kBT                 = p.kBT;
-        engine.add_plugin(std::make_unique<BellDemboKinetics>("membrane link kinetics",
+        made.link_kinetics =
+            engine.attach(std::make_unique<BellDemboKinetics>("membrane link kinetics",
                                                               b,
                                                               cell.mesh.particle_id,
                                                               net.beads,
                                                               net.map,
                                                               *cell.link_bonds));
       }
+    return made;
   }
 
   CellAssembly::CellAssembly(WholeCell                 &cell,

@@ -138,6 +138,42 @@ namespace cellmech::particles
   void
   install(WholeCell &cell, Engine &engine, const WholeCellParameters &parameters);
 
+  /// The terms and hooks install_cell_terms() created, owned by the engine (nullptr: not created),
+  /// for a caller that adjusts them later (e.g. the coupling's per-interaction weights).
+  struct CellTerms
+  {
+    MembraneWlcPow                  *wlc             = nullptr;
+    MembraneBendingKantor           *bending         = nullptr;
+    MembraneArea                    *area            = nullptr;
+    MembraneVolume                  *volume          = nullptr;
+    MembraneViscousBonds            *viscous         = nullptr;
+    MembraneRupture                 *rupture         = nullptr;
+    cytoskeleton::BondHarmonic      *filament_bonds  = nullptr;
+    cytoskeleton::AngleHarmonic     *filament_angles = nullptr;
+    cytoskeleton::BondHarmonic      *acp_bonds       = nullptr;
+    cytoskeleton::AngleHarmonic     *acp_angles      = nullptr;
+    cytoskeleton::DihedralTorsion   *torsion         = nullptr;
+    cytoskeleton::BondHarmonic      *link_bonds      = nullptr;
+    cytoskeleton::BellDemboKinetics *acp_kinetics    = nullptr;
+    cytoskeleton::BellDemboKinetics *link_kinetics   = nullptr;
+  };
+
+  /// A closed membrane encloses a volume and has a total area to hold; an open one (a patch of
+  /// the membrane, the rest of the cell elsewhere) has neither.
+  enum class CellSurface
+  {
+    closed,
+    open
+  };
+
+  /// install() with the created terms returned; for an open surface without the global area and
+  /// volume terms (every other term is local: bonds, dihedrals, links, the network).
+  CellTerms
+  install_cell_terms(WholeCell                 &cell,
+                     Engine                    &engine,
+                     const WholeCellParameters &parameters,
+                     CellSurface                surface);
+
   /// The cell's assembly as a plugin: at setup and after every step until it is done, the as-built
   /// ACP bonds shrink by `shrink_rate` towards the ACP rest length; once none is above it, the
   /// membrane is linked to the network at the current positions (force-free) if the scene

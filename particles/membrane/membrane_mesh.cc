@@ -177,10 +177,12 @@ namespace cellmech::particles
   } // namespace
 
   void
-  MembraneMesh::build_topology()
+  MembraneMesh::build_topology(const bool allow_boundary)
   {
     edges.clear();
     dihedrals.clear();
+    boundary_edges.clear();
+    on_boundary.assign(positions.size(), false);
     // For each undirected edge: the two (directed edge, opposite vertex) of its triangles.
     struct Side
     {
@@ -192,16 +194,181 @@ namespace cellmech::particles
         sides[edge_key(t[e], t[(e + 1) % 3])].push_back({t[e], t[(e + 1) % 3], t[(e + 2) % 3]});
     for (const auto &[key, s] : sides)
       {
+        const Edge edge = {
+            {static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key & 0xffffffffu)}};
+        if (allow_boundary && s.size() == 1)
+          {
+            edges.push_back(edge);
+            boundary_edges.push_back({{s[0].from, s[0].to}});
+            on_boundary[s[0].from] = on_boundary[s[0].to] = true;
+            continue;
+          }
         if (s.size() != 2 || s[0].from != s[1].to || s[0].to != s[1].from)
           throw std::runtime_error("membrane mesh: edge " + std::to_string(key >> 32) + "-" +
                                    std::to_string(key & 0xffffffffu) + " has " +
                                    std::to_string(s.size()) +
                                    " triangles or inconsistent orientation");
-        edges.push_back({{static_cast<std::uint32_t>(key >> 32),
-                          static_cast<std::uint32_t>(key & 0xffffffffu)}});
+        edges.push_back(edge);
         // Triangle (a, b, c) holds the directed edge b -> c, triangle (d, c, b) the edge c -> b.
         dihedrals.push_back({{s[0].opposite, s[0].from, s[0].to, s[1].opposite}});
       }
+    // Two boundary edges leaving one vertex: two fans touch there, and the loops are not simple.
+    std::vector<unsigned char> leaving(positions.size(), 0);
+    for (const auto &e : boundary_edges)
+      if (++leaving[e[0]] > 1)
+        throw std::runtime_error("membrane mesh: vertex " + std::to_string(e[0]) +
+                                 " joins two boundary loops (not a manifold)");
+  }
+
+  MembraneMesh
+  MembraneMesh::cut(const std::function<bool(const Eigen::Vector3d &)> &keep,
+                    std::vector<std::uint32_t>                         *original) const
+  {
+    std::vector<char> inside(positions.size());
+    for (std::size_t v = 0; v < positions.size(); ++v)
+      inside[v] = keep(positions[v]) ? 1 : 0;
+    std::vector<Triangle> kept;
+    for (const auto &t : triangles)
+      if (inside[t[0]] && inside[t[1]] && inside[t[2]])
+        kept.push_back(t);
+
+    std::vector<std::uint32_t> parent;
+    auto                       find = [&](std::uint32_t a) {
+      while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
+      return a;
+    };
+    auto unite = [&](std::uint32_t a, std::uint32_t b) {
+      a = find(a), b = find(b);
+      if (a != b)
+        parent[std::max(a, b)] = std::min(a, b);
+    };
+    // A ragged cut leaves vertices where fans of triangles meet at a point only: drop all but
+    // the largest fan there, until none is left (dropping a fan can leave a new such vertex).
+    for (bool changed = true; changed;)
+      {
+        changed = false;
+        std::map<std::uint64_t, std::uint32_t> holding; // directed edge -> triangle
+        for (std::uint32_t k = 0; k < kept.size(); ++k)
+          for (int e = 0; e < 3; ++e)
+            holding[directed_key(kept[k][e], kept[k][(e + 1) % 3])] = k;
+        std::vector<std::vector<std::uint32_t>> around(positions.size());
+        for (std::uint32_t k = 0; k < kept.size(); ++k)
+          for (int c = 0; c < 3; ++c)
+            around[kept[k][c]].push_back(k);
+        std::vector<char> drop(kept.size(), 0);
+        parent.resize(kept.size());
+        for (std::uint32_t v = 0; v < positions.size(); ++v)
+          {
+            if (around[v].size() < 2)
+              continue;
+            for (const auto k : around[v])
+              parent[k] = k;
+            // Triangle (v, a, b) and the one holding v -> b share the edge v-b: same fan.
+            for (const auto k : around[v])
+              {
+                const auto &t  = kept[k];
+                const int   c  = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+                const auto  it = holding.find(directed_key(v, t[(c + 2) % 3]));
+                if (it != holding.end())
+                  unite(k, it->second);
+              }
+            std::map<std::uint32_t, std::size_t> fan_size;
+            for (const auto k : around[v])
+              ++fan_size[find(k)];
+            if (fan_size.size() < 2)
+              continue;
+            // The largest fan stays (ties: the one of the lowest triangle, for a fixed result).
+            std::uint32_t best = fan_size.begin()->first;
+            for (const auto &[root, size] : fan_size)
+              if (size > fan_size[best])
+                best = root;
+            for (const auto k : around[v])
+              if (find(k) != best)
+                drop[k] = 1, changed = true;
+          }
+        if (changed)
+          {
+            std::vector<Triangle> next;
+            for (std::uint32_t k = 0; k < kept.size(); ++k)
+              if (!drop[k])
+                next.push_back(kept[k]);
+            kept = std::move(next);
+          }
+      }
+
+    // The largest edge-connected piece.
+    parent.resize(kept.size());
+    for (std::uint32_t k = 0; k < kept.size(); ++k)
+      parent[k] = k;
+    {
+      std::map<std::uint64_t, std::uint32_t> first_of_edge;
+      for (std::uint32_t k = 0; k < kept.size(); ++k)
+        for (int e = 0; e < 3; ++e)
+          {
+            const auto [it, fresh] =
+                first_of_edge.emplace(edge_key(kept[k][e], kept[k][(e + 1) % 3]), k);
+            if (!fresh)
+              unite(k, it->second);
+          }
+    }
+    std::map<std::uint32_t, std::size_t> piece_size;
+    for (std::uint32_t k = 0; k < kept.size(); ++k)
+      ++piece_size[find(k)];
+    std::uint32_t largest = 0;
+    for (const auto &[root, size] : piece_size)
+      if (size > piece_size[largest])
+        largest = root;
+
+    MembraneMesh               out;
+    std::vector<std::uint32_t> renumber(positions.size(), ~0u), used;
+    for (std::uint32_t k = 0; k < kept.size(); ++k)
+      if (find(k) == largest)
+        for (const auto v : kept[k])
+          renumber[v] = 0;
+    for (std::uint32_t v = 0; v < positions.size(); ++v)
+      if (renumber[v] == 0)
+        {
+          renumber[v] = static_cast<std::uint32_t>(out.positions.size());
+          out.positions.push_back(positions[v]);
+          used.push_back(v);
+        }
+    for (std::uint32_t k = 0; k < kept.size(); ++k)
+      if (find(k) == largest)
+        out.triangles.push_back(
+            {{renumber[kept[k][0]], renumber[kept[k][1]], renumber[kept[k][2]]}});
+    out.build_topology(true);
+    if (original)
+      *original = std::move(used);
+    return out;
+  }
+
+  std::vector<std::vector<std::uint32_t>>
+  MembraneMesh::boundary_loops() const
+  {
+    std::map<std::uint32_t, std::uint32_t> next;
+    for (const auto &e : boundary_edges)
+      next[e[0]] = e[1];
+    std::vector<std::vector<std::uint32_t>> loops;
+    std::set<std::uint32_t>                 seen;
+    for (const auto &[start, unused] : next)
+      {
+        if (seen.count(start))
+          continue;
+        std::vector<std::uint32_t> loop;
+        for (std::uint32_t v = start; !seen.count(v);)
+          {
+            seen.insert(v);
+            loop.push_back(v);
+            const auto it = next.find(v);
+            if (it == next.end())
+              throw std::runtime_error("membrane mesh: the boundary is not closed at vertex " +
+                                       std::to_string(v));
+            v = it->second;
+          }
+        loops.push_back(std::move(loop));
+      }
+    return loops;
   }
 
   void
@@ -452,12 +619,18 @@ namespace cellmech::particles
           s2 += (x - q.edge_mean) * (x - q.edge_mean);
         q.edge_std = std::sqrt(s2 / l.size());
       }
-    q.area_min = 1e300;
+    q.area_min  = 1e300;
+    q.angle_min = M_PI;
     for (const auto &t : mesh.triangles)
       {
         const double a = 0.5 * sep(t[1], t[0]).cross(sep(t[2], t[0])).norm();
-        q.area_min     = std::min(q.area_min, a);
-        q.area_max     = std::max(q.area_max, a);
+        for (int c = 0; c < 3; ++c)
+          {
+            const Eigen::Vector3d u = sep(t[(c + 1) % 3], t[c]), w = sep(t[(c + 2) % 3], t[c]);
+            q.angle_min = std::min(q.angle_min, std::atan2(u.cross(w).norm(), u.dot(w)));
+          }
+        q.area_min = std::min(q.area_min, a);
+        q.area_max = std::max(q.area_max, a);
         q.area_mean += a / mesh.triangles.size();
       }
     return q;
@@ -470,7 +643,8 @@ namespace cellmech::particles
     out << n_vertices << " vertices, " << n_edges << " edges, " << n_triangles
         << " triangles; edge length mean " << edge_mean << ", std " << edge_std << ", min "
         << edge_min << ", max " << edge_max << " (spread " << edge_spread()
-        << "); triangle area mean " << area_mean << ", min " << area_min << ", max " << area_max;
+        << "); triangle area mean " << area_mean << ", min " << area_min << ", max " << area_max
+        << "; smallest angle " << angle_min * 180 / M_PI << " deg";
     return out.str();
   }
 } // namespace cellmech::particles

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,11 +34,41 @@ namespace cellmech::particles
     std::vector<Edge>            edges;
     std::vector<Quad>            dihedrals;
     std::vector<std::uint32_t>   particle_id; ///< id of each vertex once add_to_system() ran
+    /// Per vertex: on a boundary edge (an edge of one triangle). All false on a closed mesh.
+    std::vector<bool> on_boundary;
+    /// The boundary edges, directed as in their triangle (empty on a closed mesh); also in edges.
+    std::vector<Edge> boundary_edges;
 
     /// Edges and dihedrals from the triangles; throws std::runtime_error if the surface is not a
-    /// consistently oriented manifold (an edge used by more or fewer than two triangles).
+    /// consistently oriented manifold (an edge used by more or fewer than two triangles). With
+    /// `allow_boundary` (an open mesh, e.g. a cut()) an edge may belong to one triangle: it is a
+    /// bond (in edges) without a dihedral; an edge of three or more triangles, an inconsistent
+    /// orientation, or a vertex where two boundary loops touch (two fans joined at one vertex)
+    /// still throws.
     void
-    build_topology();
+    build_topology(bool allow_boundary = false);
+
+    /// The triangles whose three vertices satisfy `keep`, as an open mesh (topology built with
+    /// boundaries, vertices renumbered in their old order, unused ones dropped, no particle ids).
+    /// Made a manifold with boundary so that the membrane terms see a clean surface: at a vertex
+    /// where several triangle fans meet only the largest fan stays, and only the largest
+    /// edge-connected piece. `original` (if given) receives each new vertex's old number.
+    MembraneMesh
+    cut(const std::function<bool(const Eigen::Vector3d &)> &keep,
+        std::vector<std::uint32_t>                         *original = nullptr) const;
+
+    /// The boundary as closed loops of vertices, each in the direction of its boundary edges;
+    /// empty on a closed mesh (after build_topology()).
+    std::vector<std::vector<std::uint32_t>>
+    boundary_loops() const;
+
+    /// V - E + F: 2 for a closed sphere, 1 for a disc (after build_topology()).
+    long
+    euler_characteristic() const
+    {
+      return static_cast<long>(positions.size()) - static_cast<long>(edges.size()) +
+             static_cast<long>(triangles.size());
+    }
 
     /// Create one particle of species `s` per vertex (at rest) and record their ids.
     void
@@ -88,6 +119,7 @@ namespace cellmech::particles
     std::size_t n_vertices = 0, n_edges = 0, n_triangles = 0;
     double      edge_min = 0, edge_max = 0, edge_mean = 0, edge_std = 0;
     double      area_min = 0, area_max = 0, area_mean = 0;
+    double      angle_min = 0; ///< [rad] smallest interior angle of any triangle
     /// (max - min) / mean of the edge lengths.
     double
     edge_spread() const
