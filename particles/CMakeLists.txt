@@ -48,8 +48,10 @@ foreach(room membrane cytoskeleton)
   endif()
 endforeach()
 
-# Whole-cell builders: cone probe, pipettes, substrate, the linked membrane and cytoskeleton.
+# Whole-cell builders: cone probe, pipettes, substrate, the linked membrane and cytoskeleton, and
+# the particle patch of a coupled run.
 target_sources(cellmech_particles PRIVATE
+  builders/cell_patch.cc
   builders/cone_probe.cc
   builders/pipette.cc
   builders/substrate.cc

@@ -1,0 +1,253 @@
+#include "particles/builders/cell_patch.h"
+
+#include "particles/core/parameter_error.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cellmech::particles
+{
+  using namespace cytoskeleton;
+  using Vec = Eigen::Vector3d;
+
+  void
+  CellPatchParameters::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using dealii::Patterns::Double;
+    prm.enter_subsection("Coupling");
+    prm.declare_entry("Patch radius",
+                      "3",
+                      Double(0.0),
+                      "[length] R_patch: particles stand for the cell within this distance of "
+                      "the point of the cell surface on the tool axis.");
+    prm.declare_entry("Handshake width",
+                      "1",
+                      Double(0.0),
+                      "[length] w: the shell R_patch < d < R_patch + w in which particles and "
+                      "finite elements overlap and hand the load over; the patch's particles "
+                      "fill d < R_patch + w.");
+    prm.declare_entry("Patch edge length",
+                      "0.35",
+                      Double(0.0),
+                      "[length] Target mean edge of the patch's membrane (at most this; the "
+                      "cap is cut from a sphere that fine). The tip needs <= 0.35 on radius 8; "
+                      "the whole-cell mesh of 1500 vertices has ~0.79.");
+    prm.leave_subsection();
+  }
+
+  void
+  CellPatchParameters::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Coupling");
+    patch_radius = prm.get_double("Patch radius");
+    shell_width  = prm.get_double("Handshake width");
+    edge_length  = prm.get_double("Patch edge length");
+    prm.leave_subsection();
+  }
+
+  void
+  CellPatchParameters::validate(const double radius) const
+  {
+    if (!(patch_radius > 0))
+      throw ParameterError("Coupling/Patch radius", "must be positive");
+    if (!(shell_width >= 0))
+      throw ParameterError("Coupling/Handshake width", "must not be negative");
+    if (!(edge_length > 0))
+      throw ParameterError("Coupling/Patch edge length", "must be positive");
+    // A region reaching the far side would hold the whole cell: no cap, no continuum part.
+    if (!(patch_radius + shell_width < 2 * radius))
+      throw ParameterError("Coupling/Patch radius",
+                           "R_patch + handshake width must be below the cell's diameter " +
+                               std::to_string(2 * radius));
+    // A cap only a few edges across has no interior vertices to speak of.
+    if (!(patch_radius + shell_width > 3 * edge_length))
+      throw ParameterError("Coupling/Patch edge length",
+                           "must be below a third of R_patch + handshake width");
+    if (!(centre_direction.norm() > 0))
+      throw std::invalid_argument("cell patch: the centre direction must not be zero");
+  }
+
+  unsigned int
+  sphere_vertices_for_edge(const double radius, const double edge_length)
+  {
+    // 2V - 4 equilateral triangles of edge l cover the area; the 1 % margin covers the relaxed
+    // sphere's mean edge lying ~0.7 % above l (7582 vertices on radius 8: 0.3525 for 0.350).
+    const double l    = 0.99 * edge_length;
+    const double area = 4 * M_PI * radius * radius;
+    const double v    = 2 * area / (std::sqrt(3.0) * l * l) + 2;
+    return std::max(12u, static_cast<unsigned int>(std::ceil(v)));
+  }
+
+  namespace
+  {
+    Vec
+    position(const ParticleSystem &system, std::uint32_t id)
+    {
+      const auto i = system.index(id);
+      return Vec(system.x[i], system.y[i], system.z[i]);
+    }
+
+    /// The part of `whole` (particles in `scratch`) that `keep` selects, created in `system`:
+    /// each filament's runs of kept beads become filaments (a lone bead, with no bond to hold it,
+    /// is dropped), the kept ACPs stay, and every bond, angle and torsion whose particles all
+    /// stay is kept with its rest value.
+    Network
+    cut_network(const Network                          &whole,
+                const ParticleSystem                   &scratch,
+                ParticleSystem                         &system,
+                const std::function<bool(const Vec &)> &keep,
+                SpeciesIndex                            actin,
+                SpeciesIndex                            acp)
+    {
+      Network                    out;
+      std::vector<std::uint32_t> new_id(scratch.size(), no_particle);
+      std::vector<std::uint32_t> run;
+      auto                       flush = [&]() {
+        if (run.size() >= 2)
+          {
+            std::vector<std::uint32_t> ids;
+            for (const auto b : run)
+              {
+                const Vec x = position(scratch, b);
+                new_id[b]   = system.add_particle(actin, x[0], x[1], x[2]);
+                ids.push_back(new_id[b]);
+                out.beads.push_back(new_id[b]);
+              }
+            out.filaments.push_back(std::move(ids));
+          }
+        run.clear();
+      };
+      for (const auto &filament : whole.filaments)
+        {
+          for (const auto b : filament)
+            if (keep(position(scratch, b)))
+              run.push_back(b);
+            else
+              flush();
+          flush();
+        }
+      for (const auto a : whole.acps)
+        {
+          const Vec x = position(scratch, a);
+          if (keep(x))
+            {
+              new_id[a] = system.add_particle(acp, x[0], x[1], x[2]);
+              out.acps.push_back(new_id[a]);
+            }
+        }
+      auto kept = [&](auto ids) {
+        for (auto &id : ids)
+          if ((id = new_id[id]) == no_particle)
+            return std::optional<decltype(ids)>();
+        return std::optional<decltype(ids)>(ids);
+      };
+      for (std::size_t k = 0; k < whole.acp_bonds.size(); ++k)
+        if (const auto ids = kept(whole.acp_bonds[k]))
+          {
+            out.acp_bonds.push_back(*ids);
+            out.acp_bond_rest.push_back(whole.acp_bond_rest[k]);
+          }
+      // A torsion's neighbour beads are those of the whole filament; one cut away drops it.
+      for (std::size_t k = 0; k < whole.torsions.size(); ++k)
+        if (const auto ids = kept(whole.torsions[k]))
+          {
+            out.torsions.push_back(*ids);
+            out.torsion_rest.push_back(whole.torsion_rest[k]);
+          }
+      out.map.resize(system.size());
+      for (std::size_t f = 0; f < out.filaments.size(); ++f)
+        {
+          const auto &ids = out.filaments[f];
+          for (std::size_t k = 0; k < ids.size(); ++k)
+            {
+              out.map.filament_of[ids[k]] = static_cast<std::uint32_t>(f);
+              if (k > 0)
+                out.map.previous[ids[k]] = ids[k - 1];
+              if (k + 1 < ids.size())
+                out.map.next[ids[k]] = ids[k + 1];
+            }
+        }
+      return out;
+    }
+  } // namespace
+
+  CellPatch
+  build_cell_patch(ParticleSystem            &system,
+                   const WholeCellParameters &p,
+                   const CellPatchParameters &pp)
+  {
+    pp.validate(p.radius);
+    const auto &species = system.species_table();
+    for (const char *name : {"membrane", "actin", "acp"})
+      if (!species.contains(name))
+        throw std::invalid_argument(std::string("cell patch: the species table lacks '") + name +
+                                    "'");
+    CellPatch patch;
+    patch.centre       = p.centre + p.radius * pp.centre_direction.normalized();
+    patch.patch_radius = pp.patch_radius;
+    patch.shell_width  = pp.shell_width;
+    const double outer = pp.patch_radius + pp.shell_width;
+    const auto   keep  = [&](const Vec &x) { return (x - patch.centre).norm() < outer; };
+
+    // The fine sphere is built whole and cut: its relaxed triangles are as even at the cap as
+    // anywhere, and the cut's boundary needs no stitching.
+    WholeCell &cell = patch.cell;
+    cell.mesh = sphere_mesh(p.radius, sphere_vertices_for_edge(p.radius, pp.edge_length), p.centre)
+                    .cut(keep);
+    const auto loops = cell.mesh.boundary_loops();
+    if (loops.size() != 1 || cell.mesh.euler_characteristic() != 1)
+      throw std::runtime_error("cell patch: the membrane cap is not a disc (" +
+                               std::to_string(loops.size()) + " boundary loops, Euler " +
+                               std::to_string(cell.mesh.euler_characteristic()) + ")");
+    cell.mesh.add_to_system(system, species.index("membrane"));
+    double sum = 0;
+    for (const auto &e : cell.mesh.edges)
+      sum += (cell.mesh.positions[e[0]] - cell.mesh.positions[e[1]]).norm();
+    cell.mean_edge_length = sum / static_cast<double>(cell.mesh.edges.size());
+
+    if (p.cytoskeleton)
+      {
+        // The whole cell's network, generated as build_whole_cell() does (same seed, density
+        // and arrangement), in a scratch system: only the region's part becomes particles.
+        ParticleSystem scratch(species);
+        Network        whole;
+        try
+          {
+            whole = assemble_in_cell(scratch,
+                                     species.index("actin"),
+                                     species.index("acp"),
+                                     p.network,
+                                     p.centre,
+                                     p.radius,
+                                     p.margin);
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw ParameterError("Cytoskeleton/Actin number", e.what());
+          }
+        patch.network_beads     = whole.beads.size();
+        patch.network_acps      = whole.acps.size();
+        patch.network_filaments = whole.filaments.size();
+        cell.network =
+            cut_network(whole, scratch, system, keep, species.index("actin"), species.index("acp"));
+        cell.links = link_to_membrane(system, *cell.network, cell.mesh.particle_id, p.link_reach);
+      }
+
+    patch.ids = cell.all_ids();
+    for (const auto id : patch.ids)
+      {
+        patch.reference_positions.push_back(position(system, id));
+        patch.distance.push_back((patch.reference_positions.back() - patch.centre).norm());
+      }
+    return patch;
+  }
+
+  CellTerms
+  install_patch(CellPatch &patch, Engine &engine, const WholeCellParameters &p)
+  {
+    return install_cell_terms(patch.cell, engine, p, CellSurface::open);
+  }
+} // namespace cellmech::particles
