@@ -4,6 +4,9 @@
 // once, in local vertex numbers; add_to_system() creates the particles and records their ids, which
 // is all the force terms keep (particles are reordered in memory at every list build).
 //
+// Closed meshes (the cell) must be manifolds without boundary; open ones (the patch of a coupled
+// run, cut() from a sphere) may have boundary edges, which are bonds without a dihedral.
+//
 // Builders: an icosahedral sphere (10 * 4^k + 2 vertices), a sphere with any vertex count (points
 // relaxed by repulsion on the sphere, then triangulated as their convex hull: on a sphere the hull
 // is the Delaunay triangulation), and a flat periodic hexagonal sheet (shear and area moduli).
