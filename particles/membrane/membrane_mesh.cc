@@ -81,6 +81,7 @@ namespace cellmech::particles
       add_oriented(1, 2, i3);
       std::set<std::uint64_t>    visible_edges;
       std::vector<std::uint32_t> visible;
+      std::size_t                dead = 0;
       for (std::size_t k = 4; k < order.size(); ++k)
         {
           const std::uint32_t q = order[k];
@@ -106,6 +107,16 @@ namespace cellmech::particles
                   if (!visible_edges.count(directed_key(b, a)))
                     make(a, b, q);
                 }
+            }
+          // Dead faces only lengthen the visibility scan; dropping them keeps the live ones in
+          // their order, so the scan finds the same faces in the same order: the same hull.
+          dead += visible.size();
+          if (2 * dead > faces.size())
+            {
+              faces.erase(std::remove_if(
+                              faces.begin(), faces.end(), [](const Face &f) { return !f.alive; }),
+                          faces.end());
+              dead = 0;
             }
         }
       std::vector<MembraneMesh::Triangle> out;
