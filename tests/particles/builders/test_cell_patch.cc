@@ -377,3 +377,30 @@ TEST(CellPatchParameters, DeclaredParsedAndValidated)
   // more.
   EXPECT_GT(sphere_vertices_for_edge(8.0, 0.35), 7582u * 1.015);
 }
+
+TEST(CellPatch, OffAxisPatchOfABareMembraneIsADiscInItsRegion)
+{
+  ParticleSystem      system(cell_species());
+  WholeCellParameters p;
+  p.radius       = 4.0;
+  p.centre       = Eigen::Vector3d(6, 6, 6);
+  p.cytoskeleton = false;
+  CellPatchParameters pp;
+  pp.centre_direction   = Eigen::Vector3d(1, 1, -1); // normalised by the builder
+  pp.patch_radius       = 1.5;
+  pp.shell_width        = 0.5;
+  const CellPatch patch = build_cell_patch(system, p, pp);
+  EXPECT_FALSE(patch.cell.network.has_value());
+  EXPECT_NEAR((patch.centre - p.centre).norm(), p.radius, 1e-12);
+  EXPECT_NEAR((patch.centre - p.centre).normalized().dot(Eigen::Vector3d(1, 1, -1).normalized()),
+              1.0,
+              1e-12);
+  EXPECT_EQ(patch.cell.mesh.boundary_loops().size(), 1u);
+  EXPECT_EQ(patch.cell.mesh.euler_characteristic(), 1);
+  EXPECT_LE(patch.cell.mean_edge_length, 0.35);
+  EXPECT_EQ(patch.ids.size(), patch.cell.mesh.n_vertices());
+  for (const double d : patch.distance)
+    EXPECT_LT(d, patch.outer_radius());
+  std::cout << "off-axis bare patch: " << patch.cell.mesh.n_vertices() << " vertices, mean edge "
+            << patch.cell.mean_edge_length << "\n";
+}
