@@ -49,6 +49,12 @@ add_library(cellmech_continuum_case_setup STATIC common/continuum_setup.cc)
 target_link_libraries(cellmech_continuum_case_setup
   PUBLIC cellmech_continuum cellmech_cases_common PRIVATE cellmech_warnings)
 
+# A whole-cell case run coupled: the particle patch, the finite-element ball, the handshake.
+add_library(cellmech_coupled_case STATIC common/coupled_cell.cc)
+target_link_libraries(cellmech_coupled_case
+  PUBLIC cellmech_coupling cellmech_continuum_case_setup cellmech_cases_common
+  PRIVATE cellmech_warnings)
+
 # Every case folder with a CMakeLists.txt (common/ is the library above).
 file(GLOB case_folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT case_folders)

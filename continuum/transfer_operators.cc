@@ -248,6 +248,7 @@ namespace cellmech::continuum
     const auto                          &located = spring_map.locate(spring_points);
     const unsigned int                   n       = fe.n_dofs_per_cell();
     Vector<double>                       local(n);
+    std::vector<double>                  phi(n);
     std::vector<types::global_dof_index> dofs(n);
     for (std::size_t p = 0; p < spring_points.size(); ++p)
       if (located[p].owned)
@@ -257,13 +258,14 @@ namespace cellmech::continuum
           cell->get_dof_indices(dofs);
           Vec3 u{0, 0, 0};
           for (unsigned int i = 0; i < n; ++i)
-            u[fe.system_to_component_index(i).first] +=
-                fe.shape_value(i, located[p].reference) * ghost_a[dofs[i]];
+            {
+              phi[i] = fe.shape_value(i, located[p].reference);
+              u[fe.system_to_component_index(i).first] += phi[i] * ghost_a[dofs[i]];
+            }
           for (unsigned int i = 0; i < n; ++i)
             {
               const unsigned int c = fe.system_to_component_index(i).first;
-              local(i)             = spring_stiffness[p] * fe.shape_value(i, located[p].reference) *
-                         (u[c] - spring_anchors[p][c]);
+              local(i)             = spring_stiffness[p] * phi[i] * (u[c] - spring_anchors[p][c]);
             }
           homogeneous.distribute_local_to_global(local, dofs, res);
         }
@@ -276,6 +278,7 @@ namespace cellmech::continuum
     const auto                          &located = spring_map.locate(spring_points);
     const unsigned int                   n       = fe.n_dofs_per_cell();
     FullMatrix<double>                   km(n, n);
+    std::vector<double>                  phi(n);
     std::vector<types::global_dof_index> dofs(n);
     for (std::size_t p = 0; p < spring_points.size(); ++p)
       if (located[p].owned)
@@ -284,11 +287,12 @@ namespace cellmech::continuum
               &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
           cell->get_dof_indices(dofs);
           for (unsigned int i = 0; i < n; ++i)
+            phi[i] = fe.shape_value(i, located[p].reference);
+          for (unsigned int i = 0; i < n; ++i)
             for (unsigned int j = 0; j < n; ++j)
               km(i, j) =
                   fe.system_to_component_index(i).first == fe.system_to_component_index(j).first
-                      ? spring_stiffness[p] * fe.shape_value(i, located[p].reference) *
-                            fe.shape_value(j, located[p].reference)
+                      ? spring_stiffness[p] * phi[i] * phi[j]
                       : 0.0;
           homogeneous.distribute_local_to_global(km, dofs, system_matrix);
         }

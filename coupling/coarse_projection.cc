@@ -6,7 +6,8 @@
 
 namespace cellmech::coupling
 {
-  CoarseProjection::CoarseProjection(const std::vector<continuum::InterpolationRow> &rows)
+  CoarseProjection::CoarseProjection(const std::vector<continuum::InterpolationRow> &rows,
+                                     const double                                    ridge)
   {
     std::unordered_map<std::uint64_t, int> column_of;
     std::vector<Eigen::Triplet<double>>    entries;
@@ -26,7 +27,13 @@ namespace cellmech::coupling
       }
     N.resize(static_cast<int>(rows.size()), static_cast<int>(node_names.size()));
     N.setFromTriplets(entries.begin(), entries.end());
-    const Eigen::SparseMatrix<double> M = N.transpose() * N;
+    Eigen::SparseMatrix<double> M = N.transpose() * N;
+    if (ridge > 0)
+      {
+        const double shift = ridge * M.diagonal().mean();
+        for (int i = 0; i < M.rows(); ++i)
+          M.coeffRef(i, i) += shift;
+      }
     mass.compute(M);
     // M is positive definite exactly when every node's shape function is resolved by the
     // particles (N has full column rank); a pivot near zero means a node the handshake cannot

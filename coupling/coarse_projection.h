@@ -30,7 +30,13 @@ namespace cellmech::coupling
     /// `rows`: N at the handshake particles. Throws std::invalid_argument for a row without
     /// nodes (a point outside the mesh) and std::runtime_error when N^T N is singular (a node
     /// that too few particles see).
-    explicit CoarseProjection(const std::vector<continuum::InterpolationRow> &rows);
+    /// With `ridge` > 0 the normal matrix is N^T N + ridge * mean(diag N^T N) I: the nodes the
+    /// particles hardly see (a membrane patch is a surface inside three-dimensional cells) are
+    /// then pulled to zero instead of making the matrix singular. Used on a mismatch u - N u_h
+    /// (HandshakeTether), a ridge keeps every field of the finite-element space that the
+    /// continuum itself holds exact.
+    explicit CoarseProjection(const std::vector<continuum::InterpolationRow> &rows,
+                              double                                          ridge = 0);
 
     std::size_t
     n_points() const

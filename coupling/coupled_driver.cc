@@ -107,7 +107,7 @@ namespace cellmech::coupling
     std::vector<double> stiffness;
     for (const double beta : tether.beta())
       stiffness.push_back(beta * tether.parameters().stiffness);
-    solid.set_point_springs(tether.reference_points(), stiffness);
+    solid.set_point_springs(tether.anchor_points(), stiffness);
   }
 
   double
@@ -120,19 +120,19 @@ namespace cellmech::coupling
   CoupledDriver::refresh_targets()
   {
     dealii::TimerOutput::Scope scope(timings, "transfer");
-    const auto                 values = solid.evaluate(tether.reference_points());
+    const auto                 values = solid.evaluate(tether.anchor_points());
     tether.set_targets(values.displacement, values.velocity, solid.time(), extrapolate);
   }
 
   std::optional<std::string>
-  CoupledDriver::advance_window()
+  CoupledDriver::advance_window(unsigned int steps)
   {
     average.reset();
     const double                 start = engine.system().time;
     particles::Engine::RunResult result;
     {
       dealii::TimerOutput::Scope scope(timings, "particles");
-      result = engine.run(substeps);
+      result = engine.run(steps == 0 ? substeps : steps);
     }
     const double elapsed = engine.system().time - start;
     {

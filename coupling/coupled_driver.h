@@ -71,10 +71,15 @@ namespace cellmech::coupling
     void
     refresh_targets();
 
-    /// One coupling window; the reason when a plugin stopped the particles early (the continuum
-    /// then advances over the steps taken).
+    /// One coupling window of `steps` particle steps (0: N_sub); the reason when a plugin
+    /// stopped the particles early (the continuum then advances over the steps taken).
     std::optional<std::string>
-    advance_window();
+    advance_window(unsigned int steps = 0);
+    unsigned int
+    substeps_per_window() const
+    {
+      return substeps;
+    }
 
     double
     window_length() const;

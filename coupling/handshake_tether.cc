@@ -27,6 +27,13 @@ namespace cellmech::coupling
                       "10",
                       Double(0),
                       "[force time/length] c: the same tie on the velocities.");
+    prm.declare_entry("Projection ridge",
+                      "1e-2",
+                      Double(0),
+                      "[-] Ridge of the projection onto the finite-element space, relative to "
+                      "the mean diagonal of N^T N: keeps the projection defined for nodes the "
+                      "handshake particles hardly see (a membrane is a surface inside 3D cells). "
+                      "0: the exact least-squares projection (every node must be resolved).");
     prm.declare_entry("Fine friction",
                       "5",
                       Double(0),
@@ -41,6 +48,7 @@ namespace cellmech::coupling
     stiffness     = prm.get_double("Tether stiffness");
     damping       = prm.get_double("Tether damping");
     fine_friction = prm.get_double("Fine friction");
+    ridge         = prm.get_double("Projection ridge");
   }
 
   namespace
@@ -68,15 +76,18 @@ namespace cellmech::coupling
                                    const particles::Box                           &box,
                                    const HandshakeZone                            &zone,
                                    std::vector<std::uint32_t>                      ids,
+                                   std::vector<continuum::Vec3>                    anchor_points,
                                    const std::vector<continuum::InterpolationRow> &rows,
                                    const TetherParameters                         &parameters)
       : particle_ids(std::move(ids))
       , reference(unwrapped_positions(system, box, particle_ids))
-      , coarse(rows)
+      , anchors(anchor_points.empty() ? reference : std::move(anchor_points))
+      , coarse(rows, parameters.ridge)
       , prm(parameters)
   {
-    if (rows.size() != particle_ids.size())
-      throw std::invalid_argument("handshake tether: one interpolation row per particle needed");
+    if (rows.size() != particle_ids.size() || anchors.size() != particle_ids.size())
+      throw std::invalid_argument(
+          "handshake tether: one anchor and one interpolation row per particle needed");
     if (box.lees_edwards_mode() != particles::LeesEdwardsMode::none)
       throw std::invalid_argument("handshake tether: no Lees-Edwards box in a coupled run");
     tether_weight.reserve(reference.size());
@@ -131,12 +142,17 @@ namespace cellmech::coupling
         uv(a, 4)            = v[1];
         uv(a, 5)            = v[2];
       }
-    const Eigen::MatrixXd coarse_uv = coarse.interpolate(coarse.project(uv));
-
-    const double lead    = extrapolate ? context.time - target_time : 0.0;
-    const Field3 delta_u = coarse_uv.leftCols<3>() - (target_u + lead * target_v);
-    const Field3 delta_v = coarse_uv.rightCols<3>() - target_v;
-    coarse_displacement  = coarse_uv.leftCols<3>();
+    // The mismatch with the continuum, projected: with a ridge the projection is not exact, but
+    // on u - ubar it leaves the continuum's own field alone.
+    const double    lead = extrapolate ? context.time - target_time : 0.0;
+    Eigen::MatrixXd mismatch(n, 6);
+    mismatch.leftCols<3>()                = uv.leftCols<3>() - (target_u + lead * target_v);
+    mismatch.rightCols<3>()               = uv.rightCols<3>() - target_v;
+    const Eigen::MatrixXd coarse_mismatch = coarse.interpolate(coarse.project(mismatch));
+    const Field3          delta_u         = coarse_mismatch.leftCols<3>();
+    const Field3          delta_v         = coarse_mismatch.rightCols<3>();
+    const Field3          fine_v          = mismatch.rightCols<3>() - delta_v;
+    coarse_displacement                   = target_u + lead * target_v + delta_u;
 
     // Columns: the load g, the coarse noise of the tether damping, z of the fine friction.
     const bool      thermal      = prm.kBT > 0 && context.time_step > 0;
@@ -178,7 +194,7 @@ namespace cellmech::coupling
                     static_cast<double>(particles::unit_variance_uniform(coarse_bits[c]));
                 if (fine)
                   rhs(a, 6 + c) =
-                      -prm.fine_friction * beta * (uv(a, 3 + c) - coarse_uv(a, 3 + c)) +
+                      -prm.fine_friction * beta * fine_v(a, c) +
                       sigma_f * std::sqrt(beta) *
                           static_cast<double>(particles::unit_variance_uniform(fine_bits[c]));
               }

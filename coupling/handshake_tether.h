@@ -5,7 +5,8 @@
 // velocity at their reference positions (targets ubar_a, vbar_a, set by the coupled driver from
 // the continuum's evaluate):
 //
-//   coarse mismatch   delta  = N P u - ubar,        delta' = N P v - vbar
+//   coarse mismatch   delta  = N P (u - ubar),      delta' = N P (v - vbar)
+//                     (= N P u - ubar when P is exact: P reproduces the FE field ubar = N u_h)
 //   FE-side load      g_a    = beta_a (k delta_a + c delta'_a),    beta_a = 1 - alpha(X_a)
 //   tether force      f      = -N (N^T N)^-1 N^T g        (= -P^T N^T g: the tether energy
 //                                                          0.5 k sum_a beta_a |delta_a|^2 is
@@ -44,9 +45,11 @@ namespace cellmech::coupling
     double stiffness     = 100; ///< k [force/length] per particle at beta = 1
     double damping       = 10;  ///< c [force time/length] per particle at beta = 1
     double fine_friction = 5;   ///< gamma [force time/length] at beta = 1
+    double ridge         = 0;   ///< of the projection (CoarseProjection); 0: exact
     double kBT           = 1;   ///< set by the case from the scene's temperature
 
-    /// Declares "Tether stiffness", "Tether damping" and "Fine friction" in the current
+    /// Declares "Tether stiffness", "Tether damping", "Fine friction" and "Projection ridge" in
+    /// the current
     /// subsection (the scene's `Coupling`).
     static void
     declare_parameters(dealii::ParameterHandler &prm);
@@ -58,11 +61,14 @@ namespace cellmech::coupling
   {
   public:
     /// `ids`: the handshake particles, whose current (unwrapped) positions are their reference
-    /// positions; `rows`: N at those positions, in the same order.
+    /// positions; `anchors`: where the continuum meets each of them (its points for N, the
+    /// targets and the loads: the reference positions, or those pulled just inside a mesh whose
+    /// faces are chords of a curved surface); `rows`: N at the anchors, in the same order.
     HandshakeTether(const particles::ParticleSystem                &system,
                     const particles::Box                           &box,
                     const HandshakeZone                            &zone,
                     std::vector<std::uint32_t>                      ids,
+                    std::vector<continuum::Vec3>                    anchors,
                     const std::vector<continuum::InterpolationRow> &rows,
                     const TetherParameters                         &parameters);
 
@@ -109,6 +115,12 @@ namespace cellmech::coupling
     reference_points() const
     {
       return reference;
+    }
+    /// The continuum's points of the handshake particles (evaluate, point springs).
+    const std::vector<continuum::Vec3> &
+    anchor_points() const
+    {
+      return anchors;
     }
     const std::vector<double> &
     beta() const
@@ -159,6 +171,7 @@ namespace cellmech::coupling
   private:
     std::vector<std::uint32_t>   particle_ids;
     std::vector<continuum::Vec3> reference;
+    std::vector<continuum::Vec3> anchors;
     std::vector<double>          tether_weight; ///< beta_a
     CoarseProjection             coarse;
     TetherParameters             prm;

@@ -29,6 +29,12 @@ namespace cellmech::coupling
                       Selection("linear|smooth"),
                       "[-] How alpha falls across the shell: linear in the distance, or the C1 "
                       "smoothstep 3 s^2 - 2 s^3.");
+    prm.declare_entry("Particle weight floor",
+                      "0.3",
+                      Double(0, 1),
+                      "[-] alpha at the outer edge of the shell, where the particles end. With 0 "
+                      "the outermost particles keep no stiffness against motion the elements "
+                      "cannot represent, and a membrane's bonds there tear by thermal motion.");
   }
 
   void
@@ -37,6 +43,7 @@ namespace cellmech::coupling
     patch_radius = prm.get_double("Patch radius");
     width        = prm.get_double("Handshake width");
     profile      = prm.get("Weight profile") == "smooth" ? Profile::smooth : Profile::linear;
+    floor        = prm.get_double("Particle weight floor");
     if (!(patch_radius > 0))
       throw particles::ParameterError("Coupling/Patch radius", "must be positive");
     if (!(width > 0))
@@ -55,7 +62,11 @@ namespace cellmech::coupling
   double
   HandshakeZone::alpha(const Eigen::Vector3d &X) const
   {
-    const double s = std::clamp((distance(X) - patch_radius) / width, 0.0, 1.0);
-    return profile == Profile::linear ? 1 - s : 1 - s * s * (3 - 2 * s);
+    const double d = distance(X);
+    if (d >= outer_radius())
+      return 0.0;
+    const double s    = std::clamp((d - patch_radius) / width, 0.0, 1.0);
+    const double fall = profile == Profile::linear ? s : s * s * (3 - 2 * s);
+    return 1 - (1 - floor) * fall;
   }
 } // namespace cellmech::coupling

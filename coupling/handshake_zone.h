@@ -6,7 +6,7 @@
 // beyond. The weight alpha(X) of a reference position X is 1 in P, 0 in C and falls across H
 // linearly or as a C1 smoothstep of d = |X - centre|. Particle terms are scaled by alpha, the
 // finite-element material by 1 - alpha (with a floor), so that every piece of the cell is counted
-// once.
+// once. With a floor alpha_f the weight falls from 1 to alpha_f across H and is 0 beyond.
 
 #include <Eigen/Core>
 
@@ -38,9 +38,13 @@ namespace cellmech::coupling
     double          patch_radius = 3.0;                     ///< R_P
     double          width        = 2.0;                     ///< w
     Profile         profile      = Profile::linear;
+    /// alpha at the outer edge of H: the particles end there with this weight (and the
+    /// elements take 1 - floor). 0: alpha falls to 0; then the outermost particles' fine motion
+    /// has no stiffness at all and diffuses.
+    double floor = 0;
 
-    /// Declares "Patch radius", "Handshake width" and "Weight profile" in the current subsection
-    /// (the scene's `Coupling`).
+    /// Declares "Patch radius", "Handshake width", "Weight profile" and "Particle weight floor" in
+    /// the current subsection (the scene's `Coupling`).
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     /// Throws ParameterError for a non-positive radius or width.

@@ -59,13 +59,18 @@ namespace cellmech
     cell.kBT = pair.kBT;
   }
 
-  WholeCellRun::WholeCellRun(RunContext &context, const WholeCellScene &scene)
+  WholeCellRun::WholeCellRun(RunContext                &context,
+                             const WholeCellScene      &scene,
+                             const CellPatchParameters *patch_parameters)
       : run_context(context)
       , scene(scene)
       , species_table(scene.species())
       , particle_system(species_table)
-      , whole_cell(build_whole_cell(particle_system, scene.cell))
   {
+    if (patch_parameters)
+      patch = build_cell_patch(particle_system, scene.cell, *patch_parameters);
+    else
+      whole_cell = build_whole_cell(particle_system, scene.cell);
   }
 
   std::vector<std::uint32_t>
@@ -83,8 +88,11 @@ namespace cellmech
     Engine &eng = *particle_engine;
     eng.set_timer(&run_context.timer);
     eng.set_failure_state_path(run_context.results.directory() / "last_good_state.h5");
-    eng.add_force_term(std::make_unique<PairDpd>(scene.pair, particle_system.species_table()));
-    install(whole_cell, eng, scene.cell);
+    auto pair_dpd = std::make_unique<PairDpd>(scene.pair, particle_system.species_table());
+    pair          = pair_dpd.get();
+    eng.add_force_term(std::move(pair_dpd));
+    terms = patch ? install_patch(*patch, eng, scene.cell)
+                  : install_cell_terms(whole_cell, eng, scene.cell, CellSurface::closed);
     relaxation_damping =
         add_relaxation_damping(eng, species_table, assembly.friction, scene.pair.kBT);
     return eng;
@@ -94,9 +102,15 @@ namespace cellmech
   WholeCellRun::run_phase(const std::string &name, const unsigned long long max_steps)
   {
     run_context.progress.begin_phase(name, max_steps);
-    unsigned long long done   = 0;
-    const auto         result = particle_engine->run(
-        max_steps, [&](Engine &e) { run_context.progress.update(++done, e.system().time); });
+    unsigned long long done = 0;
+    const auto         result =
+        window_runner ? window_runner(max_steps,
+                                      [&](unsigned long long steps) {
+                                        run_context.progress.update(steps, particle_system.time);
+                                      })
+                              : particle_engine->run(max_steps, [&](Engine &e) {
+                          run_context.progress.update(++done, e.system().time);
+                        });
     run_context.progress.end_phase();
     steps_done += result.steps;
     return result;

@@ -5,6 +5,7 @@
 // points do the rest (CellAssembly, PlateauWatch, RigidBodyForceSampler, MembranePenetration).
 
 #include "cases/common/experiment.h"
+#include "particles/builders/cell_patch.h"
 #include "particles/builders/whole_cell.h"
 #include "particles/core/units.h"
 #include "particles/engine.h"
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,7 +64,12 @@ namespace cellmech
   class WholeCellRun
   {
   public:
-    WholeCellRun(RunContext &context, const WholeCellScene &scene);
+    /// With `patch` the run's particles are only the patch of the cell around a tool
+    /// (build_cell_patch: a fine membrane cap and the network under it), the rest being a
+    /// continuum the case couples in (set_window_runner).
+    WholeCellRun(RunContext                           &context,
+                 const WholeCellScene                 &scene,
+                 const particles::CellPatchParameters *patch = nullptr);
     WholeCellRun(const WholeCellRun &) = delete;
     WholeCellRun &
     operator=(const WholeCellRun &) = delete;
@@ -83,8 +90,20 @@ namespace cellmech
     start_engine(const std::array<double, 3>             &box_lengths,
                  const particles::CellAssemblyParameters &assembly);
 
-    /// Up to `max_steps` steps as the progress phase `name` (fewer when a plugin stops the run);
-    /// counts the steps of the run.
+    /// What advances a coupled run by about `steps` particle steps (whole coupling windows);
+    /// `tick(steps done)` after each window.
+    using WindowRunner = std::function<particles::Engine::RunResult(
+        unsigned long long                             steps,
+        const std::function<void(unsigned long long)> &tick)>;
+    /// From now on the phases advance through `runner` (a coupled run's windows).
+    void
+    set_window_runner(WindowRunner runner)
+    {
+      window_runner = std::move(runner);
+    }
+
+    /// Up to `max_steps` steps as the progress phase `name` (fewer when a plugin stops the run;
+    /// in a coupled run whole windows, so up to one window more); counts the steps of the run.
     particles::Engine::RunResult
     run_phase(const std::string &name, unsigned long long max_steps);
 
@@ -114,7 +133,24 @@ namespace cellmech
     particles::WholeCell &
     cell()
     {
-      return whole_cell;
+      return patch ? patch->cell : whole_cell;
+    }
+    /// The particle patch of a coupled run (null for a whole-cell run).
+    particles::CellPatch *
+    cell_patch()
+    {
+      return patch ? &*patch : nullptr;
+    }
+    /// The terms start_engine created for the cell, and its DPD pair term.
+    const particles::CellTerms &
+    cell_terms() const
+    {
+      return terms;
+    }
+    particles::PairDpd *
+    pair_term() const
+    {
+      return pair;
     }
     particles::Engine &
     engine()
@@ -133,14 +169,18 @@ namespace cellmech
     }
 
   private:
-    RunContext                        &run_context;
-    const WholeCellScene              &scene;
-    particles::SpeciesTable            species_table;
-    particles::ParticleSystem          particle_system;
-    particles::WholeCell               whole_cell;
-    std::unique_ptr<particles::Engine> particle_engine;
-    particles::LangevinThermostat     *relaxation_damping = nullptr;
-    unsigned long long                 steps_done         = 0;
+    RunContext                         &run_context;
+    const WholeCellScene               &scene;
+    particles::SpeciesTable             species_table;
+    particles::ParticleSystem           particle_system;
+    std::optional<particles::CellPatch> patch;
+    particles::WholeCell                whole_cell;
+    std::unique_ptr<particles::Engine>  particle_engine;
+    particles::CellTerms                terms;
+    particles::PairDpd                 *pair = nullptr;
+    WindowRunner                        window_runner;
+    particles::LangevinThermostat      *relaxation_damping = nullptr;
+    unsigned long long                  steps_done         = 0;
   };
 
   /// Runs `protocol`; a numerical instability inside it (particles::InstabilityError, the last

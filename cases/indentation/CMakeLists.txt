@@ -1,5 +1,5 @@
 # AFM indentation of the whole pure-particle cell (paper sections 2.2.1, 3.3; Figures 3-4).
-cellmech_add_case(indentation SOURCES indentation.cc)
+cellmech_add_case(indentation SOURCES indentation.cc LIBRARIES cellmech_coupled_case)
 target_compile_definitions(cellmech_case_indentation PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # A small cell (radius 4, coarse mesh, few filaments), a short relaxation and a fast probe: the
@@ -7,6 +7,14 @@ target_compile_definitions(cellmech_case_indentation PRIVATE CELLMECH_SOURCE_DIR
 cellmech_add_regression(indentation_small
   SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small.prm
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small_reference.json
+  TIMEOUT 600)
+
+# The coupled pipeline (Model = coupled) end to end on the small cell: set-up, windows, analysis
+# and the coupled keys (particles, FE dofs, handshake particles per cell); under two minutes.
+cellmech_add_regression(indentation_coupled_small
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_reference.json
+  ARGS --threads 1
   TIMEOUT 600)
 
 # Verification against an analytic result: a cold, stiff bare membrane shell indented by the cone;

@@ -9,6 +9,7 @@
 
 #include "cases/analysis/shell_indentation.h"
 #include "cases/analysis/sneddon_fit.h"
+#include "cases/common/coupled_cell.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
@@ -133,10 +134,11 @@ namespace cellmech
     struct Run : WholeCellRun
     {
       using WholeCellRun::WholeCellRun;
-      std::vector<std::uint32_t> probe_ids, membrane_ids;
-      Eigen::Vector3d            pivot = Eigen::Vector3d::Zero(); ///< of the probe
-      std::vector<double>        travel, force;                   ///< the sampled curve
-      double                     puncture_travel = std::numeric_limits<double>::quiet_NaN();
+      std::vector<std::uint32_t>   probe_ids, membrane_ids;
+      Eigen::Vector3d              pivot = Eigen::Vector3d::Zero(); ///< of the probe
+      std::vector<double>          travel, force;                   ///< the sampled curve
+      double                       puncture_travel = std::numeric_limits<double>::quiet_NaN();
+      std::unique_ptr<CoupledCell> coupled; ///< Model = coupled: the ball and the handshake
     };
 
     // The phases of a run, in order.
@@ -152,6 +154,8 @@ namespace cellmech
     analyse(Run &run) const;
 
     WholeCellScene                    scene;
+    CellModel                         model = CellModel::particles;
+    CoupledCellScene                  coupled_scene;
     ConeProbeGeometry                 probe;
     SubstrateGeometry                 substrate;
     double                            gap = 0.5, speed = 0.05, max_depth = 1.2;
@@ -178,6 +182,8 @@ namespace cellmech
         {{"probe", "100/65/0.25", "100/65/0.25", "100/65/0.25"},
          {"substrate", "100/65/0.25", "100/65/0.25", "100/65/0.25"}});
 
+    declare_cell_model(prm);
+    CoupledCellScene::declare_parameters(prm);
     prm.enter_subsection("Probe");
     prm.declare_entry("Half angle", "18", Double(0.0, 90.0), "[deg] Half-angle of the cone.");
     prm.declare_entry("Height",
@@ -264,6 +270,14 @@ namespace cellmech
   {
     scene.tool_species = {"probe", "substrate"};
     scene.parse_parameters(prm);
+    model = parse_cell_model(prm);
+    if (model == CellModel::continuum)
+      throw InputError("Model: continuum is not run from this scene; the finite-element cell "
+                       "alone is cases/continuum_indentation (its own scene)");
+    coupled_scene.parse_parameters(prm);
+    coupled_scene.patch.centre_direction = Eigen::Vector3d::UnitZ();
+    if (model == CellModel::coupled)
+      coupled_scene.patch.validate(scene.cell.radius);
     prm.enter_subsection("Probe");
     probe.half_angle = prm.get_double("Half angle") * M_PI / 180;
     probe.height     = prm.get_double("Height");
@@ -336,7 +350,7 @@ namespace cellmech
   void
   Indentation::run(RunContext &context)
   {
-    Run run(context, scene);
+    Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
     run_reporting_instability([&] {
       set_up(run);
       relax(run);
@@ -351,12 +365,16 @@ namespace cellmech
   void
   Indentation::set_up(Run &run) const
   {
+    // Coupled: the finite-element ball's clamped flat bottom is the dish, and the ball holds
+    // the cell's shape (no substrate particles, no settling force).
+    const bool coupled      = model == CellModel::coupled;
     const auto probe_points = cone_probe_points(probe);
     run.probe_ids           = run.add_tool("probe", probe_points);
-    const auto slab_ids     = run.add_tool("substrate", substrate_points(substrate));
+    const auto slab_ids     = coupled ? std::vector<std::uint32_t>{}
+                                      : run.add_tool("substrate", substrate_points(substrate));
     run.membrane_ids        = run.cell().membrane_ids();
     Engine &eng             = run.start_engine(box_lengths, assembly);
-    if (settling_force > 0)
+    if (settling_force > 0 && !coupled)
       eng.add_force_term(std::make_unique<ExternalField>(whole_cell_mask(run.species()),
                                                          Region::everywhere(),
                                                          ExternalField::Shape::uniform,
@@ -368,15 +386,18 @@ namespace cellmech
     ParticleSystem &system = run.system();
     eng.add_rigid_body(
         RigidBody("probe", run.probe_ids, system, PrescribedMotion::fixed(), run.pivot));
-    eng.add_rigid_body(RigidBody("substrate",
-                                 slab_ids,
-                                 system,
-                                 PrescribedMotion::fixed(),
-                                 Eigen::Vector3d(substrate.lower.x(), substrate.lower.y(), 0)));
+    if (!coupled)
+      eng.add_rigid_body(RigidBody("substrate",
+                                   slab_ids,
+                                   system,
+                                   PrescribedMotion::fixed(),
+                                   Eigen::Vector3d(substrate.lower.x(), substrate.lower.y(), 0)));
     auto &results = run.context().results;
     results.set_particle_count(system.size());
     results.set_result("probe_particles", static_cast<double>(run.probe_ids.size()));
     results.set_result("mean_edge_length_um", scene.units.length_um(run.cell().mean_edge_length));
+    if (coupled)
+      run.coupled = std::make_unique<CoupledCell>(coupled_scene, scene.cell, run);
   }
 
   void
@@ -463,6 +484,8 @@ namespace cellmech
     run.end_relaxation();
     // The relaxed cell, the reference a user compares the indented state with.
     run.save_state("relaxed_state.h5");
+    if (run.coupled)
+      run.coupled->output(results.directory().string(), "relaxed_continuum");
   }
 
   void
@@ -517,14 +540,19 @@ namespace cellmech
       const double d = speed * (system.time - t0 - 0.5 * (sample_interval - 1) * ctx.time_step);
       run.travel.push_back(d);
       run.force.push_back(mean[0].z());
+      // An open membrane patch has no inside: no puncture test in a coupled run.
       const auto   a = ctx.system.index(apex);
       const double w =
-          membrane_winding_numbers(
-              wc.mesh,
-              ctx.system,
-              ctx.box,
-              {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
-              .front();
+          run.coupled
+              ? 0.0
+              : membrane_winding_numbers(
+                    wc.mesh,
+                    ctx.system,
+                    ctx.box,
+                    {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
+                    .front();
+      // The dish's reaction: the substrate's particles, or the ball's clamped face.
+      const double dish = run.coupled ? -run.coupled->solid().boundary_reaction(1)[2] : mean[1].z();
       if (w > 0.5 && std::isnan(run.puncture_travel))
         run.puncture_travel = d;
       curve_csv.add_row({system.time,
@@ -532,16 +560,21 @@ namespace cellmech
                          mean[0].z(),
                          scene.units.length_um(d),
                          scene.units.force_nN(mean[0].z()),
-                         scene.units.force_nN(mean[1].z()),
+                         scene.units.force_nN(dish),
                          w});
     };
     auto *sampler = eng.attach(std::make_unique<RigidBodyForceSampler>(
-        std::vector<std::string>{"probe", "substrate"}, sample_interval, sample));
+        run.coupled ? std::vector<std::string>{"probe"}
+                    : std::vector<std::string>{"probe", "substrate"},
+        sample_interval,
+        sample));
     run.run_phase("indentation", total_steps);
     eng.remove_plugin(sampler);
     curve_csv.close();
     // The cell at the deepest indentation: where the membrane and the network carry the load.
     run.save_state("indented_state.h5");
+    if (run.coupled)
+      run.coupled->output(run.context().results.directory().string(), "indented_continuum");
   }
 
   void
@@ -628,6 +661,19 @@ namespace cellmech
     results.set_result("membrane_bonds_broken", static_cast<double>(run.cell().rupture->count()));
     const double puncture_depth_um = units.length_um(puncture_travel - contact->travel);
     results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
+    if (run.coupled)
+      {
+        Observables o;
+        run.engine().observe_now(o);
+        run.coupled->report(results, potential_energy(o));
+        std::ostringstream c;
+        c << "coupled: " << run.system().size() << " particles ("
+          << run.coupled->tether().ids().size() << " in the handshake, "
+          << run.coupled->particles_per_fe_cell() << " per FE cell), "
+          << run.coupled->solid().n_dofs() << " FE dofs, " << run.coupled->driver().windows()
+          << " windows";
+        results.add_headline(c.str());
+      }
     results.set_result("probe_puncture_depth_um", puncture_depth_um);
     std::ostringstream line;
     line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um

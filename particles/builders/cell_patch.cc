@@ -18,17 +18,8 @@ namespace cellmech::particles
   {
     using dealii::Patterns::Double;
     prm.enter_subsection("Coupling");
-    prm.declare_entry("Patch radius",
-                      "3",
-                      Double(0.0),
-                      "[length] R_patch: particles stand for the cell within this distance of "
-                      "the point of the cell surface on the tool axis.");
-    prm.declare_entry("Handshake width",
-                      "1",
-                      Double(0.0),
-                      "[length] w: the shell R_patch < d < R_patch + w in which particles and "
-                      "finite elements overlap and hand the load over; the patch's particles "
-                      "fill d < R_patch + w.");
+    // "Patch radius" and "Handshake width" of the same subsection belong to the coupling's
+    // handshake zone (coupling/handshake_zone.h), which declares them once for both.
     prm.declare_entry("Patch edge length",
                       "0.35",
                       Double(0.0),

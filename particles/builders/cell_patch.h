@@ -34,7 +34,8 @@ namespace cellmech::particles
     double          shell_width      = 1.0;  ///< [length] w, the handshake shell outside R_patch
     double          edge_length      = 0.35; ///< [length] target mean edge of the membrane cap
 
-    /// Declares the top-level subsection Coupling.
+    /// Declares "Patch edge length" in the top-level subsection Coupling; parse_parameters also
+    /// reads that section's "Patch radius" and "Handshake width", which the coupling declares.
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     void

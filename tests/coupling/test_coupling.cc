@@ -217,7 +217,8 @@ namespace
             tp.kBT, 1, std::vector<particles::DpdCoefficients>{{0.0, b.dpd_gamma, 0.8}}));
       const auto ids  = handshake_particles(ball.system, zone);
       const auto rows = solid.interpolation_rows(positions(ball.system, ids));
-      auto t = std::make_unique<HandshakeTether>(ball.system, engine->box(), zone, ids, rows, tp);
+      auto       t    = std::make_unique<HandshakeTether>(
+          ball.system, engine->box(), zone, ids, std::vector<continuum::Vec3>{}, rows, tp);
       tether = t.get();
       engine->add_force_term(std::move(t));
       average = engine->attach(std::make_unique<WindowLoadAverage>(*tether));
@@ -490,4 +491,105 @@ TEST(HandshakeAbsorption, OutgoingPulseLeavesLittleBehind)
               << ", w = 2.0: " << wide << "\n";
   EXPECT_LT(wide, 0.05);
   EXPECT_LT(wide, free_ball);
+}
+
+namespace
+{
+  // The patch test of the blended lattice: an affine field u = E X imposed on the block's faces,
+  // springs weighted by alpha at their midpoints, elements by 1 - alpha, the same material on
+  // both sides (nu = 1/4, G = k / a). Returns {largest spring-force imbalance of a particle at
+  // the affine state / k a |E|, largest deviation of the relaxed particles from E X / a |E|}.
+  struct PatchTestResult
+  {
+    double ghost = 0, deviation = 0, deviation_in_patch = 0;
+  };
+
+  PatchTestResult
+  patch_test(const Eigen::Matrix3d &E, double floor)
+  {
+    TetherParameters tp;
+    tp.stiffness     = 200;
+    tp.damping       = 20;
+    tp.fine_friction = 20;
+    tp.kBT           = 0;
+    BallSetup b;
+    b.spring_k = 100;
+    b.dt       = 2e-3;
+    b.spacing  = 0.5;
+    b.cells    = 4;
+    TetheredBall tb(tp, b);
+    auto        *springs = dynamic_cast<particles::cytoskeleton::BondHarmonic *>(
+        tb.engine->force_terms().front().get());
+    tb.zone.floor            = floor;
+    const HandshakeZone zone = tb.zone;
+    auto               &s    = tb.ball.system;
+    springs->set_weight_field(
+        [zone](const Eigen::Vector3d &X) { return zone.alpha(X); }, s, tb.engine->box());
+    auto affine = [E](const continuum::Vec3 &x, double) {
+      const Eigen::Vector3d u = E * Eigen::Vector3d(x[0], x[1], x[2]);
+      return continuum::Vec3{u[0], u[1], u[2]};
+    };
+    for (unsigned int face = 0; face < 6; ++face)
+      tb.solid.add_dirichlet(face, {true, true, true}, affine);
+    tb.solid.set_material_weight(material_weight(zone, 1e-3));
+    tb.solid.setup();
+    tb.solid.interpolate_displacement(affine);
+    std::vector<Eigen::Vector3d> X(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i)
+      {
+        X[s.id[i]]              = Eigen::Vector3d(s.x[i], s.y[i], s.z[i]);
+        const Eigen::Vector3d u = E * X[s.id[i]];
+        s.x[i] += u[0], s.y[i] += u[1], s.z[i] += u[2];
+      }
+    // The springs' forces at the affine state (the tether's are zero there).
+    tb.tether->set_targets(tb.solid.evaluate(tb.tether->anchor_points()).displacement,
+                           std::vector<continuum::Vec3>(tb.tether->ids().size(), {0, 0, 0}),
+                           0,
+                           false);
+    tb.engine->setup();
+    const double scale = b.spring_k * b.spacing * E.cwiseAbs().maxCoeff();
+    double       ghost = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      ghost =
+          std::max(ghost, Eigen::Vector3d(s.force.x(i), s.force.y(i), s.force.z(i)).norm() / scale);
+    CoupledDriver driver(*tb.engine, tb.solid, *tb.tether, *tb.average, 10, false);
+    driver.refresh_targets();
+    for (int w = 0; w < 600; ++w)
+      driver.advance_window();
+    PatchTestResult r;
+    r.ghost = ghost;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      {
+        const Eigen::Vector3d x = X[s.id[i]] + E * X[s.id[i]];
+        const double          d = (Eigen::Vector3d(s.x[i], s.y[i], s.z[i]) - x).norm() /
+                         (b.spacing * E.cwiseAbs().maxCoeff());
+        r.deviation = std::max(r.deviation, d);
+        if (zone.region(X[s.id[i]]) == ZoneRegion::patch)
+          r.deviation_in_patch = std::max(r.deviation_in_patch, d);
+      }
+    return r;
+  }
+} // namespace
+
+// Not the 1e-10 of a force-based blending: the energy-based one (alpha on the springs, 1 - alpha
+// on the elements) has ghost forces where alpha varies (Badia et al. 2008); this measures them
+// and bounds their effect.
+TEST(HandshakePatch, AffineStretchAndShear)
+{
+  Eigen::Matrix3d stretch = Eigen::Matrix3d::Zero();
+  stretch(0, 0)           = 0.01;
+  Eigen::Matrix3d shear   = Eigen::Matrix3d::Zero();
+  shear(0, 1)             = 0.01;
+  for (const double floor : {0.0, 0.3})
+    for (const auto &[name, E] : {std::pair{"stretch", stretch}, std::pair{"shear", shear}})
+      {
+        const auto r = patch_test(E, floor);
+        if (rank0())
+          std::cout << "[measure] patch test (" << name << ", weight floor " << floor
+                    << "): ghost force / (k a |E|) " << r.ghost
+                    << "; relaxed deviation from the affine field / (a |E|): everywhere "
+                    << r.deviation << ", in the patch " << r.deviation_in_patch << "\n";
+        // A guard on the measured values, not the 1e-10 of an exact patch test (see above).
+        EXPECT_LT(r.deviation_in_patch, 1.0);
+      }
 }

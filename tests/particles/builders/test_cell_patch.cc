@@ -345,7 +345,10 @@ TEST(CellPatchParameters, DeclaredParsedAndValidated)
 {
   dealii::ParameterHandler prm;
   CellPatchParameters::declare_parameters(prm);
+  // The coupling's handshake zone declares these two (coupling/handshake_zone.h).
   prm.enter_subsection("Coupling");
+  prm.declare_entry("Patch radius", "3", dealii::Patterns::Double(0));
+  prm.declare_entry("Handshake width", "2", dealii::Patterns::Double(0));
   prm.set("Patch radius", "2.5");
   prm.set("Handshake width", "0.75");
   prm.set("Patch edge length", "0.3");

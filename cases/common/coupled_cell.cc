@@ -1,0 +1,263 @@
+#include "cases/common/coupled_cell.h"
+
+#include "cases/common/continuum_setup.h"
+#include "cases/common/errors.h"
+#include "cases/common/experiment.h"
+#include "cases/common/result_sink.h"
+#include "continuum/mpi_environment.h"
+#include "particles/forces/pair_dpd.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace cellmech
+{
+  using namespace particles;
+
+  void
+  declare_cell_model(dealii::ParameterHandler &prm)
+  {
+    prm.declare_entry(
+        "Model",
+        "particles",
+        dealii::Patterns::Selection("particles|coupled|continuum"),
+        "[-] The cell as particles only; coupled: particles in the patch around the tool, a "
+        "finite-element viscoelastic cell elsewhere (section Coupling, docs/coupling.md); "
+        "continuum: finite elements only (cases/continuum_indentation, "
+        "cases/continuum_aspiration).");
+  }
+
+  CellModel
+  parse_cell_model(const dealii::ParameterHandler &prm)
+  {
+    const std::string m = prm.get("Model");
+    return m == "coupled" ? CellModel::coupled
+                          : (m == "continuum" ? CellModel::continuum : CellModel::particles);
+  }
+
+  void
+  CoupledCellScene::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    coupling::CouplingParameters::declare_parameters(prm);
+    CellPatchParameters::declare_parameters(prm);
+    prm.enter_subsection("Coupling");
+    prm.declare_entry("Flattening fraction",
+                      "0.3",
+                      dealii::Patterns::Double(0, 0.95),
+                      "[-] Radius of the finite-element cell's flat contact with the dish, over "
+                      "the cell radius; the flat face is clamped (the substrate).");
+    prm.leave_subsection();
+    continuum::Parameters::declare_parameters(prm);
+    // The bulk defaults to the particle cytoskeleton's measured moduli (docs/coupling.md:
+    // G_inf from the static network, one Maxwell branch through G', G'' at f = 2), the mesh to
+    // one refinement around the patch.
+    prm.enter_subsection("Continuum");
+    prm.enter_subsection("Material");
+    prm.set("Long-term shear modulus", "74.5");
+    prm.set("Branch shear moduli", "98.6");
+    prm.set("Branch relaxation times", "0.103");
+    prm.leave_subsection();
+    prm.enter_subsection("Geometry");
+    prm.set("Global refinements", "1");
+    prm.set("Local refinements", "2");
+    prm.leave_subsection();
+    // One window is one IDA step or two: each window's new loads restart the integrator, and
+    // tighter tolerances only shorten its steps below the window's own error.
+    prm.enter_subsection("Linear solver");
+    prm.set("Tolerance", "1e-8");
+    prm.leave_subsection();
+    prm.enter_subsection("Time integration");
+    prm.set("Initial step", "5e-3");
+    prm.set("Relative tolerance", "1e-3");
+    prm.set("Absolute tolerance", "1e-6");
+    prm.leave_subsection();
+    prm.leave_subsection();
+  }
+
+  void
+  CoupledCellScene::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    coupling.parse_parameters(prm);
+    patch.parse_parameters(prm);
+    prm.enter_subsection("Coupling");
+    flattening = prm.get_double("Flattening fraction");
+    prm.leave_subsection();
+    continuum_setup::parse_solid(prm, continuum);
+  }
+
+  namespace
+  {
+    continuum::Vec3
+    zero_displacement(const continuum::Vec3 &, double)
+    {
+      return {0, 0, 0};
+    }
+  } // namespace
+
+  CoupledCell::CoupledCell(const CoupledCellScene    &scene,
+                           const WholeCellParameters &cell,
+                           WholeCellRun              &run)
+  {
+    CellPatch *patch = run.cell_patch();
+    if (!patch)
+      throw std::logic_error("CoupledCell: the run was not built as a patch");
+    Engine         &engine = run.engine();
+    ParticleSystem &system = run.system();
+    handshake              = scene.coupling.zone;
+    handshake.centre       = patch->centre;
+
+    // Every piece of the cell once: the patch's terms scaled by alpha (bonded ones at their
+    // centres as built, pairs by the mean of their particles' weights)...
+    const auto        zone  = handshake;
+    const WeightField alpha = [zone](const Eigen::Vector3d &X) { return zone.alpha(X); };
+    const auto       &terms = run.cell_terms();
+    const Box        &box   = engine.box();
+    if (terms.wlc)
+      terms.wlc->set_weight_field(alpha, system, box);
+    if (terms.bending)
+      terms.bending->set_weight_field(alpha, system, box);
+    if (terms.viscous)
+      terms.viscous->set_weight_field(alpha, system, box);
+    for (auto *bonds : {terms.filament_bonds, terms.acp_bonds, terms.link_bonds})
+      if (bonds)
+        bonds->set_weight_field(alpha, system, box);
+    for (auto *angles : {terms.filament_angles, terms.acp_angles})
+      if (angles)
+        angles->set_weight_field(alpha, system, box);
+    const auto          cell_species = whole_cell_mask(system.species_table());
+    std::vector<double> pair_weight(system.size(), 1.0);
+    for (std::size_t i = 0; i < system.size(); ++i)
+      if (cell_species[system.species[i]])
+        pair_weight[system.id[i]] =
+            handshake.alpha(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]));
+    run.pair_term()->set_particle_weights(pair_weight);
+
+    // ... the ball's material by 1 - alpha, its surface membrane (the particle membrane's
+    // continuum moduli) by 1 - alpha as well.
+    continuum::Parameters p        = scene.continuum;
+    p.geometry.shape               = "ball";
+    p.geometry.ball_center         = {cell.centre.x(), cell.centre.y(), cell.centre.z()};
+    p.geometry.ball_radius         = cell.radius;
+    p.geometry.flattening_fraction = scene.flattening;
+    p.geometry.refinement_center   = {patch->centre.x(), patch->centre.y(), patch->centre.z()};
+    if (!(p.geometry.refinement_radius > 0))
+      p.geometry.refinement_radius = handshake.outer_radius() + 1.0;
+    continuum::ensure_mpi_initialized();
+    ball = std::make_unique<continuum::ViscoelasticSolid>(p, MPI_COMM_WORLD);
+    ball->add_dirichlet(1, {true, true, true}, zero_displacement);
+    ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
+    const double mu0 = cell.wlc.mu0;
+    ball->set_surface_membrane(
+        0, mu0, 2 * mu0 + cell.area.ka + cell.area.kd, [zone](const continuum::Vec3 &x) {
+          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
+        });
+    ball->setup();
+
+    // The handshake particles, tied to the ball where they meet it: membrane vertices lie on
+    // the sphere, outside the mesh's faces (bilinear patches between vertices on the sphere) by
+    // up to about h^2 / (8 R); their anchors are pulled in by that, doubled until every one
+    // lies in the mesh.
+    const auto ids = coupling::handshake_particles(
+        system, handshake, [&](std::size_t i) { return cell_species[system.species[i]]; });
+    if (ids.empty())
+      throw InputError("Coupling/Handshake width: no particle of the cell lies in the handshake "
+                       "shell");
+    const double                             h     = p.geometry.finest_cell_size();
+    double                                   inset = h * h / (8 * cell.radius) + 1e-6;
+    std::vector<continuum::Vec3>             anchors;
+    std::vector<continuum::InterpolationRow> rows;
+    for (int attempt = 0;; ++attempt, inset *= 2)
+      {
+        anchors.clear();
+        for (const auto id : ids)
+          {
+            const std::size_t     i = system.index(id);
+            Eigen::Vector3d       X(system.x[i], system.y[i], system.z[i]);
+            const Eigen::Vector3d r = X - cell.centre;
+            if (r.norm() > cell.radius - inset)
+              X = cell.centre + (cell.radius - inset) * r.normalized();
+            anchors.push_back({X.x(), X.y(), X.z()});
+          }
+        try
+          {
+            rows = ball->interpolation_rows(anchors);
+            break;
+          }
+        catch (const std::invalid_argument &)
+          {
+            if (attempt == 8)
+              throw;
+          }
+      }
+    {
+      std::set<std::vector<std::uint64_t>> cells;
+      for (const auto &row : rows)
+        {
+          auto nodes = row.nodes;
+          std::sort(nodes.begin(), nodes.end());
+          cells.insert(nodes);
+        }
+      particles_per_cell = static_cast<double>(ids.size()) / static_cast<double>(cells.size());
+    }
+    coupling::TetherParameters tp = scene.coupling.tether;
+    tp.kBT                        = cell.kBT;
+    auto tether                   = std::make_unique<coupling::HandshakeTether>(
+        system, box, handshake, ids, std::move(anchors), rows, tp);
+    tether_term = tether.get();
+    engine.add_force_term(std::move(tether));
+    average       = engine.attach(std::make_unique<coupling::WindowLoadAverage>(*tether_term));
+    window_driver = std::make_unique<coupling::CoupledDriver>(
+        engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
+    window_driver->refresh_targets();
+
+    run.set_window_runner([this, &engine](unsigned long long                             steps,
+                                          const std::function<void(unsigned long long)> &tick) {
+      Engine::RunResult  result;
+      unsigned long long done = 0;
+      while (done < steps)
+        {
+          const auto start  = engine.system().step;
+          const auto window = static_cast<unsigned int>(
+              std::min<unsigned long long>(window_driver->substeps_per_window(), steps - done));
+          const auto reason = window_driver->advance_window(window);
+          done += engine.system().step - start;
+          tick(done);
+          if (reason)
+            {
+              result.stop_reason = reason;
+              break;
+            }
+        }
+      result.steps = done;
+      return result;
+    });
+  }
+
+  void
+  CoupledCell::report(ResultSink &results, double particle_potential_energy)
+  {
+    results.set_result("coupling_particles", static_cast<double>(tether_term->ids().size()));
+    results.set_result("coupling_fe_dofs", static_cast<double>(ball->n_dofs()));
+    results.set_result("handshake_particles_per_cell", particles_per_cell);
+    results.set_result("tether_energy_fraction",
+                       window_driver->last_tether_energy() /
+                           std::max(std::abs(particle_potential_energy), 1e-300));
+    const auto wall = window_driver->timer().get_summary_data(dealii::TimerOutput::total_wall_time);
+    for (const char *section : {"particles", "continuum", "transfer"})
+      {
+        const auto it = wall.find(section);
+        results.set_result(std::string("coupling_wall_time_") + section + "_s",
+                           it == wall.end() ? 0.0 : it->second);
+      }
+    results.set_result("coupling_windows", static_cast<double>(window_driver->windows()));
+  }
+
+  void
+  CoupledCell::output(const std::string &directory, const std::string &basename) const
+  {
+    ball->output_results(directory, basename);
+  }
+} // namespace cellmech

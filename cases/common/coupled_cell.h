@@ -1,0 +1,108 @@
+#pragma once
+// A whole-cell case run coupled (`Model = coupled`, docs/coupling.md): particles only in the
+// patch of the cell around the tool (WholeCellRun with a CellPatch), the whole cell a
+// finite-element viscoelastic ball (continuum/) whose surface carries the membrane's continuum
+// moduli where the membrane is not particles, the handshake shell between them (coupling/).
+// CoupledCell sets the blending weights on the patch's terms, builds the ball, the tether and
+// the window driver, and hands the run its window runner: the case's phases stay as they are.
+
+#include "cases/common/whole_cell_case.h"
+#include "continuum/parameters.h"
+#include "continuum/viscoelastic_solid.h"
+#include "coupling/coupled_driver.h"
+#include "particles/builders/cell_patch.h"
+
+#include <memory>
+#include <string>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace cellmech
+{
+  /// `Model`: which description of the cell a whole-cell case runs.
+  enum class CellModel
+  {
+    particles,
+    coupled,
+    continuum
+  };
+
+  /// Declares the top-level `Model` entry.
+  void
+  declare_cell_model(dealii::ParameterHandler &prm);
+  CellModel
+  parse_cell_model(const dealii::ParameterHandler &prm);
+
+  /// The scene blocks of a coupled run: `Coupling` (handshake, tether, windows, patch edge) and
+  /// `Continuum` (mesh, bulk material, solvers; the geometry is the cell's).
+  struct CoupledCellScene
+  {
+    coupling::CouplingParameters   coupling;
+    particles::CellPatchParameters patch;
+    continuum::Parameters          continuum;
+    double                         flattening = 0.3; ///< contact patch radius / R on the dish
+
+    /// Declares `Coupling` and `Continuum` (its bulk Prony series defaulting to the calibration
+    /// from the particle cytoskeleton, docs/coupling.md).
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  class CoupledCell
+  {
+  public:
+    /// After run.start_engine(): the patch's terms get their weights alpha, the ball of the
+    /// cell (centre and radius of `cell`, flat bottom clamped on the dish) its material weight
+    /// 1 - alpha and the surface membrane, the handshake particles their tether; the run then
+    /// advances in coupling windows.
+    CoupledCell(const CoupledCellScene               &scene,
+                const particles::WholeCellParameters &cell,
+                WholeCellRun                         &run);
+
+    continuum::ViscoelasticSolid &
+    solid()
+    {
+      return *ball;
+    }
+    coupling::CoupledDriver &
+    driver()
+    {
+      return *window_driver;
+    }
+    const coupling::HandshakeZone &
+    zone() const
+    {
+      return handshake;
+    }
+    const coupling::HandshakeTether &
+    tether() const
+    {
+      return *tether_term;
+    }
+    double
+    particles_per_fe_cell() const
+    {
+      return particles_per_cell;
+    }
+    /// The figures of a coupled run for summary.json: particles, FE dofs, handshake particles
+    /// per FE cell, the tether's share of the energy, the wall time of each half.
+    void
+    report(ResultSink &results, double particle_potential_energy);
+    /// The ball's state next to a particle checkpoint (HDF5 + XDMF, same instant).
+    void
+    output(const std::string &directory, const std::string &basename) const;
+
+  private:
+    coupling::HandshakeZone                       handshake;
+    std::unique_ptr<continuum::ViscoelasticSolid> ball;
+    coupling::HandshakeTether                    *tether_term = nullptr;
+    coupling::WindowLoadAverage                  *average     = nullptr;
+    std::unique_ptr<coupling::CoupledDriver>      window_driver;
+    double                                        particles_per_cell = 0;
+  };
+} // namespace cellmech
