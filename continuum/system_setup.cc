@@ -44,6 +44,10 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::make_grid()
   {
+    // A second setup() starts from an empty mesh: a distributed triangulation given a coarse grid
+    // twice would keep the first p4est forest alive (and unbalance p4est's memory at exit).
+    dof_handler.clear();
+    tria.clear();
     if (prm.geometry.shape == "block")
       {
         GridGenerator::subdivided_hyper_rectangle(
