@@ -132,28 +132,52 @@ namespace cellmech::continuum
   }
 
   // ---------------------------------------------------------------- solid side
+  namespace
+  {
+    /// f(p, dofs, phi) for each point this rank owns: its cell's dof indices and the shape
+    /// values at the point (what every transfer operator starts from).
+    template <class F>
+    void
+    for_each_owned_point(const Triangulation<3>          &tria,
+                         const DoFHandler<3>             &dof_handler,
+                         const FiniteElement<3>          &fe,
+                         const std::vector<LocatedPoint> &located,
+                         F                              &&f)
+    {
+      const unsigned int                   n = fe.n_dofs_per_cell();
+      std::vector<types::global_dof_index> dofs(n);
+      std::vector<double>                  phi(n);
+      for (std::size_t p = 0; p < located.size(); ++p)
+        if (located[p].owned)
+          {
+            const DoFHandler<3>::active_cell_iterator cell(
+                &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
+            cell->get_dof_indices(dofs);
+            for (unsigned int i = 0; i < n; ++i)
+              phi[i] = fe.shape_value(i, located[p].reference);
+            f(p, dofs, phi);
+          }
+    }
+  } // namespace
+
   void
   ViscoelasticSolid::Impl::apply_point_forces(const std::vector<Vec3> &points,
                                               const std::vector<Vec3> &forces)
   {
     if (points.size() != forces.size())
       throw std::invalid_argument("continuum: apply_point_forces needs one force per point");
-    const auto                          &located = point_map.locate(points);
-    const unsigned int                   n       = fe.n_dofs_per_cell();
-    Vector<double>                       local(n);
-    std::vector<types::global_dof_index> dofs(n);
+    const unsigned int n = fe.n_dofs_per_cell();
+    Vector<double>     local(n);
     point_load = 0;
-    for (std::size_t p = 0; p < points.size(); ++p)
-      if (located[p].owned)
-        {
-          const DoFHandler<dim>::active_cell_iterator cell(
-              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
-          for (unsigned int i = 0; i < n; ++i)
-            local(i) = fe.shape_value(i, located[p].reference) *
-                       forces[p][fe.system_to_component_index(i).first];
-          cell->get_dof_indices(dofs);
-          hanging.distribute_local_to_global(local, dofs, point_load);
-        }
+    for_each_owned_point(tria,
+                         dof_handler,
+                         fe,
+                         point_map.locate(points),
+                         [&](std::size_t p, const auto &dofs, const auto &phi) {
+                           for (unsigned int i = 0; i < n; ++i)
+                             local(i) = phi[i] * forces[p][fe.system_to_component_index(i).first];
+                           hanging.distribute_local_to_global(local, dofs, point_load);
+                         });
     point_load.compress(VectorOperation::add);
     loads_changed = true;
   }
@@ -161,26 +185,22 @@ namespace cellmech::continuum
   PointValues
   ViscoelasticSolid::Impl::evaluate(const std::vector<Vec3> &points) const
   {
-    const auto                          &located = point_map.locate(points);
-    const unsigned int                   n       = fe.n_dofs_per_cell();
-    std::vector<types::global_dof_index> dofs(n);
-    std::vector<double>                  values(6 * points.size(), 0.0);
+    const unsigned int  n = fe.n_dofs_per_cell();
+    std::vector<double> values(6 * points.size(), 0.0);
     ghost_a = y.block(0);
     ghost_b = ydot.block(0);
-    for (std::size_t p = 0; p < points.size(); ++p)
-      if (located[p].owned)
-        {
-          const DoFHandler<dim>::active_cell_iterator cell(
-              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
-          cell->get_dof_indices(dofs);
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              const double       phi = fe.shape_value(i, located[p].reference);
-              const unsigned int c   = fe.system_to_component_index(i).first;
-              values[6 * p + c] += phi * ghost_a[dofs[i]];
-              values[6 * p + 3 + c] += phi * ghost_b[dofs[i]];
-            }
-        }
+    for_each_owned_point(tria,
+                         dof_handler,
+                         fe,
+                         point_map.locate(points),
+                         [&](std::size_t p, const auto &dofs, const auto &phi) {
+                           for (unsigned int i = 0; i < n; ++i)
+                             {
+                               const unsigned int c = fe.system_to_component_index(i).first;
+                               values[6 * p + c] += phi[i] * ghost_a[dofs[i]];
+                               values[6 * p + 3 + c] += phi[i] * ghost_b[dofs[i]];
+                             }
+                         });
     std::vector<double> total(values.size());
     Utilities::MPI::sum(values, comm, total);
     PointValues out;
@@ -245,56 +265,44 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::add_spring_residual(MPIVector &res)
   {
-    const auto                          &located = spring_map.locate(spring_points);
-    const unsigned int                   n       = fe.n_dofs_per_cell();
-    Vector<double>                       local(n);
-    std::vector<double>                  phi(n);
-    std::vector<types::global_dof_index> dofs(n);
-    for (std::size_t p = 0; p < spring_points.size(); ++p)
-      if (located[p].owned)
-        {
-          const DoFHandler<dim>::active_cell_iterator cell(
-              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
-          cell->get_dof_indices(dofs);
-          Vec3 u{0, 0, 0};
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              phi[i] = fe.shape_value(i, located[p].reference);
-              u[fe.system_to_component_index(i).first] += phi[i] * ghost_a[dofs[i]];
-            }
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              const unsigned int c = fe.system_to_component_index(i).first;
-              local(i)             = spring_stiffness[p] * phi[i] * (u[c] - spring_anchors[p][c]);
-            }
-          homogeneous.distribute_local_to_global(local, dofs, res);
-        }
+    const unsigned int n = fe.n_dofs_per_cell();
+    Vector<double>     local(n);
+    for_each_owned_point(tria,
+                         dof_handler,
+                         fe,
+                         spring_map.locate(spring_points),
+                         [&](std::size_t p, const auto &dofs, const auto &phi) {
+                           Vec3 u{0, 0, 0};
+                           for (unsigned int i = 0; i < n; ++i)
+                             u[fe.system_to_component_index(i).first] += phi[i] * ghost_a[dofs[i]];
+                           for (unsigned int i = 0; i < n; ++i)
+                             {
+                               const unsigned int c = fe.system_to_component_index(i).first;
+                               local(i) =
+                                   spring_stiffness[p] * phi[i] * (u[c] - spring_anchors[p][c]);
+                             }
+                           homogeneous.distribute_local_to_global(local, dofs, res);
+                         });
     res.compress(VectorOperation::add);
   }
 
   void
   ViscoelasticSolid::Impl::add_spring_matrix()
   {
-    const auto                          &located = spring_map.locate(spring_points);
-    const unsigned int                   n       = fe.n_dofs_per_cell();
-    FullMatrix<double>                   km(n, n);
-    std::vector<double>                  phi(n);
-    std::vector<types::global_dof_index> dofs(n);
-    for (std::size_t p = 0; p < spring_points.size(); ++p)
-      if (located[p].owned)
-        {
-          const DoFHandler<dim>::active_cell_iterator cell(
-              &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
-          cell->get_dof_indices(dofs);
-          for (unsigned int i = 0; i < n; ++i)
-            phi[i] = fe.shape_value(i, located[p].reference);
-          for (unsigned int i = 0; i < n; ++i)
-            for (unsigned int j = 0; j < n; ++j)
-              km(i, j) =
-                  fe.system_to_component_index(i).first == fe.system_to_component_index(j).first
-                      ? spring_stiffness[p] * phi[i] * phi[j]
-                      : 0.0;
-          homogeneous.distribute_local_to_global(km, dofs, system_matrix);
-        }
+    const unsigned int n = fe.n_dofs_per_cell();
+    FullMatrix<double> km(n, n);
+    for_each_owned_point(tria,
+                         dof_handler,
+                         fe,
+                         spring_map.locate(spring_points),
+                         [&](std::size_t p, const auto &dofs, const auto &phi) {
+                           for (unsigned int i = 0; i < n; ++i)
+                             for (unsigned int j = 0; j < n; ++j)
+                               km(i, j) = fe.system_to_component_index(i).first ==
+                                                  fe.system_to_component_index(j).first
+                                              ? spring_stiffness[p] * phi[i] * phi[j]
+                                              : 0.0;
+                           homogeneous.distribute_local_to_global(km, dofs, system_matrix);
+                         });
   }
 } // namespace cellmech::continuum

@@ -99,7 +99,6 @@ namespace cellmech::coupling
     load                = Field3::Zero(n, 3);
     tether_force        = Field3::Zero(n, 3);
     coarse_displacement = Field3::Zero(n, 3);
-    damping_load        = Field3::Zero(n, 3);
   }
 
   void
@@ -162,9 +161,8 @@ namespace cellmech::coupling
     energy                       = 0;
     for (Eigen::Index a = 0; a < n; ++a)
       {
-        const double beta   = tether_weight[static_cast<std::size_t>(a)];
-        damping_load.row(a) = beta * prm.damping * delta_v.row(a);
-        load.row(a)         = beta * prm.stiffness * delta_u.row(a) + damping_load.row(a);
+        const double beta = tether_weight[static_cast<std::size_t>(a)];
+        load.row(a)       = beta * (prm.stiffness * delta_u.row(a) + prm.damping * delta_v.row(a));
         energy += 0.5 * prm.stiffness * beta * delta_u.row(a).squaredNorm();
       }
     rhs.leftCols<3>() = load;
@@ -262,15 +260,13 @@ namespace cellmech::coupling
   {
     if (steps == 0)
       {
-        sum         = tether.last_load();
-        coarse_sum  = tether.last_coarse_displacement();
-        damping_sum = tether.last_damping_load();
+        sum        = tether.last_load();
+        coarse_sum = tether.last_coarse_displacement();
       }
     else
       {
         sum += tether.last_load();
         coarse_sum += tether.last_coarse_displacement();
-        damping_sum += tether.last_damping_load();
       }
     energy_sum += tether.last_energy();
     ++steps;

@@ -149,12 +149,6 @@ namespace cellmech::coupling
     {
       return coarse_displacement;
     }
-    /// The damping part of g, beta c delta', of the last evaluation.
-    const Field3 &
-    last_damping_load() const
-    {
-      return damping_load;
-    }
     /// Tether forces on the particles of the last evaluation (without the fine friction).
     const Field3 &
     last_tether_forces() const
@@ -180,12 +174,12 @@ namespace cellmech::coupling
     double target_time = 0;
     bool   extrapolate = false;
 
-    Field3 load, tether_force, coarse_displacement, damping_load;
+    Field3 load, tether_force, coarse_displacement;
     double energy = 0;
   };
 
   /// Averages the tether's load on the finite elements (and what the continuum needs to apply it
-  /// implicitly: the coarse displacement and the damping part) over the steps of a coupling window
+  /// implicitly: the coarse displacement) over the steps of a coupling window
   /// (the step's own force evaluation, not the extra ones of a set-up or an observation).
   class WindowLoadAverage : public particles::EnginePlugin
   {
@@ -201,8 +195,8 @@ namespace cellmech::coupling
     }
     void
     end_of_step(particles::PluginContext &) override;
-    /// The means since the last reset (zero before any step) of the load g, of the coarse
-    /// displacement N P u and of the damping load.
+    /// The means since the last reset (zero before any step) of the load g and of the coarse
+    /// displacement (the continuum's point-spring anchors).
     Field3
     mean() const
     {
@@ -213,11 +207,7 @@ namespace cellmech::coupling
     {
       return average(coarse_sum);
     }
-    Field3
-    mean_damping_load() const
-    {
-      return average(damping_sum);
-    }
+
     /// Mean tether energy over the same steps.
     double
     mean_energy() const
@@ -232,7 +222,7 @@ namespace cellmech::coupling
     average(const Field3 &total) const;
 
     const HandshakeTether &tether;
-    Field3                 sum, coarse_sum, damping_sum;
+    Field3                 sum, coarse_sum;
     double                 energy_sum = 0;
     unsigned int           steps      = 0;
   };
