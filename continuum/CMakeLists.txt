@@ -11,6 +11,7 @@ add_library(cellmech_continuum
   contacts/contact_boundary.cc
   contacts/pipette.cc
   linear_solver.cc
+  linear_window.cc
   material.cc
   mpi_environment.cc
   parameters.cc
@@ -21,9 +22,14 @@ add_library(cellmech_continuum
   viscoelastic_solid.cc
 )
 target_include_directories(cellmech_continuum PUBLIC ${PROJECT_SOURCE_DIR})
+# CHOLMOD (SuiteSparse, a dependency of libdeal.ii-dev): the supernodal Cholesky behind
+# `Direct solver = cholmod`.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 target_link_libraries(cellmech_continuum
   PUBLIC cellmech_dealii Eigen3::Eigen
-  PRIVATE cellmech_warnings)
+  PRIVATE cellmech_warnings ${CHOLMOD_LIBRARY})
+target_include_directories(cellmech_continuum SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # A clean build compiles the files as one unity translation unit: the deal.II headers are parsed
 # once (56 s of CPU against 198 s split, measured under load). Developers who edit one concern at a

@@ -3,13 +3,26 @@
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_gmres.h>
 
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+#include <Epetra_CrsMatrix.h>
 #include <Teuchos_ParameterList.hpp>
 
 #include <algorithm>
+#include <stdexcept>
+#include <vector>
 
 namespace cellmech::continuum
 {
   using namespace dealii;
+
+  // The matrix is symmetric positive definite (stiffness, springs, membrane; constrained rows
+  // keep a positive diagonal): a supernodal Cholesky factor of its lower triangle.
+  struct LinearSolver::Cholesky
+  {
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> factor;
+    Eigen::VectorXd                                                        rhs, solution;
+  };
 
   LinearSolver::LinearSolver(const LinearSolverParameters &parameters, const unsigned int p)
       : prm(parameters)
@@ -17,14 +30,60 @@ namespace cellmech::continuum
   {
   }
 
+  LinearSolver::~LinearSolver() = default;
+
+  namespace
+  {
+    bool
+    use_cholmod(const LinearSolverParameters &prm, const TrilinosWrappers::SparseMatrix &matrix)
+    {
+      return prm.solver == "direct" && prm.direct_solver == "cholmod" &&
+             matrix.trilinos_matrix().Comm().NumProc() == 1;
+    }
+  } // namespace
+
   void
   LinearSolver::initialize(const TrilinosWrappers::SparseMatrix &matrix,
                            const Epetra_MultiVector             &null_space)
   {
     ++n_setups;
+    if (use_cholmod(prm, matrix))
+      {
+        const Epetra_CrsMatrix &A   = matrix.trilinos_matrix();
+        const Epetra_Map       &row = A.RowMap();
+        const Epetra_Map       &col = A.ColMap();
+        const int               n   = A.NumMyRows();
+        std::vector<Eigen::Triplet<double>> entries;
+        entries.reserve(static_cast<std::size_t>(A.NumMyNonzeros()));
+        for (int i = 0; i < n; ++i)
+          {
+            int     length  = 0;
+            double *values  = nullptr;
+            int    *indices = nullptr;
+            A.ExtractMyRowView(i, length, values, indices);
+            for (int k = 0; k < length; ++k)
+              {
+                const int j = row.LID(col.GID(indices[k]));
+                if (j >= i)
+                  entries.emplace_back(j, i, values[k]);
+              }
+          }
+        Eigen::SparseMatrix<double> lower(n, n);
+        lower.setFromTriplets(entries.begin(), entries.end());
+        cholesky = std::make_unique<Cholesky>();
+        cholesky->factor.compute(lower);
+        if (cholesky->factor.info() != Eigen::Success)
+          throw std::runtime_error("continuum: the CHOLMOD factorisation failed (the matrix is "
+                                   "not positive definite)");
+        cholesky->rhs.resize(n);
+        return;
+      }
     if (prm.solver == "direct")
       {
-        direct = std::make_unique<TrilinosWrappers::SolverDirect>(direct_control);
+        direct = std::make_unique<TrilinosWrappers::SolverDirect>(
+            direct_control,
+            TrilinosWrappers::SolverDirect::AdditionalData(
+                false, prm.direct_solver == "klu" ? "Amesos_Klu" : "Amesos_Mumps"));
         direct->initialize(matrix);
         return;
       }
@@ -50,6 +109,16 @@ namespace cellmech::continuum
                       TrilinosWrappers::MPI::Vector        &x,
                       const TrilinosWrappers::MPI::Vector  &b)
   {
+    if (use_cholmod(prm, matrix))
+      {
+        const auto &bv = b.trilinos_vector();
+        std::copy(bv[0], bv[0] + bv.MyLength(), cholesky->rhs.data());
+        cholesky->solution = cholesky->factor.solve(cholesky->rhs);
+        std::copy(cholesky->solution.data(),
+                  cholesky->solution.data() + cholesky->solution.size(),
+                  x.trilinos_vector()[0]);
+        return 1;
+      }
     if (prm.solver == "direct")
       {
         direct->solve(x, b);

@@ -1,6 +1,6 @@
 #pragma once
 // The linear solves inside Newton: CG or GMRES preconditioned by ML AMG with the rigid-body
-// modes as near-null space, or a direct solve (Amesos KLU).
+// modes as near-null space, or a direct solve (Amesos KLU or MUMPS, or CHOLMOD on one rank).
 #include "continuum/parameters.h"
 
 #include <deal.II/lac/solver_control.h>
@@ -19,6 +19,7 @@ namespace cellmech::continuum
   {
   public:
     LinearSolver(const LinearSolverParameters &parameters, unsigned int degree);
+    ~LinearSolver();
 
     /// Builds the AMG hierarchy (or the factorisation) for `matrix`, which must outlive the
     /// solves; `null_space`: the six rigid-body modes on the matrix's row map.
@@ -43,6 +44,10 @@ namespace cellmech::continuum
     std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
     dealii::SolverControl                                      direct_control;
     std::unique_ptr<dealii::TrilinosWrappers::SolverDirect>    direct;
-    unsigned int                                               n_setups = 0;
+    /// The CHOLMOD factor of `Direct solver = cholmod` (one rank), opaque here so that the
+    /// header does not pull in SuiteSparse.
+    struct Cholesky;
+    std::unique_ptr<Cholesky> cholesky;
+    unsigned int              n_setups = 0;
   };
 } // namespace cellmech::continuum

@@ -126,7 +126,16 @@ namespace cellmech::continuum
           "Solver",
           "cg-amg",
           Patterns::Selection("cg-amg|gmres-amg|direct"),
-          "[-] CG or GMRES with ML AMG (rigid-body modes as near-null space), or Amesos KLU");
+          "[-] CG or GMRES with ML AMG (rigid-body modes as near-null space), or a direct "
+          "factorisation (Direct solver)");
+      prm.declare_entry("Direct solver",
+                        "klu",
+                        Patterns::Selection("klu|mumps|cholmod"),
+                        "[-] Factorisation of Solver = direct: klu (Amesos sparse LU without "
+                        "supernodes: fine for small or two-dimensional meshes), mumps (Amesos "
+                        "multifrontal with BLAS, distributed) or cholmod (supernodal Cholesky "
+                        "of the symmetric matrix: the fastest solves on one rank; on several "
+                        "ranks mumps is used instead)");
       prm.declare_entry(
           "Tolerance", "1e-10", Patterns::Double(0), "[-] relative residual of each linear solve");
       prm.declare_entry("Maximum iterations", "2000", Patterns::Integer(1), "[-]");
@@ -159,6 +168,16 @@ namespace cellmech::continuum
                         "10",
                         Patterns::Integer(1),
                         "[-] Newton iterations per step");
+      prm.declare_entry(
+          "Window scheme",
+          "ida",
+          Patterns::Selection("ida|backward-euler"),
+          "[-] How a coupling window is integrated: ida (adaptive BDF; every window's new "
+          "loads restart it, so a window costs a consistent initialisation and one or two "
+          "steps of Newton solves) or backward-euler (one implicit Euler step per window: with "
+          "small strain and no contact it is one linear solve with a matrix, and with Solver = "
+          "direct a factorisation, that every window of the same length reuses; first order, "
+          "the window should stay below 0.05 of the shortest relaxation time)");
       prm.leave_subsection();
 
       prm.enter_subsection("Surface membrane");
@@ -230,6 +249,7 @@ namespace cellmech::continuum
 
       prm.enter_subsection("Linear solver");
       linear_solver.solver                    = prm.get("Solver");
+      linear_solver.direct_solver             = prm.get("Direct solver");
       linear_solver.tolerance                 = prm.get_double("Tolerance");
       linear_solver.max_iterations            = prm.get_integer("Maximum iterations");
       linear_solver.amg_coarse_size           = prm.get_integer("AMG coarse size");
@@ -245,6 +265,7 @@ namespace cellmech::continuum
       time_integration.minimum_step             = prm.get_double("Minimum step");
       time_integration.maximum_order            = prm.get_integer("Maximum order");
       time_integration.max_nonlinear_iterations = prm.get_integer("Maximum nonlinear iterations");
+      time_integration.window_scheme            = prm.get("Window scheme");
       prm.leave_subsection();
 
       prm.enter_subsection("Surface membrane");

@@ -49,6 +49,7 @@ namespace cellmech::continuum
   struct LinearSolverParameters
   {
     std::string  solver                    = "cg-amg"; ///< cg-amg | gmres-amg | direct
+    std::string  direct_solver = "klu"; ///< klu | mumps | cholmod (Solver = direct)
     double       tolerance                 = 1e-10;    ///< relative residual
     unsigned int max_iterations            = 2000;
     unsigned int amg_coarse_size           = 2000; ///< ML "coarse: max size" (direct solve below)
@@ -66,6 +67,10 @@ namespace cellmech::continuum
     double       minimum_step             = 1e-12;
     unsigned int maximum_order            = 5;
     unsigned int max_nonlinear_iterations = 10;
+    /// How advance_window integrates one coupling window: "ida" (adaptive BDF, re-initialised
+    /// after every load change) or "backward-euler" (one implicit Euler step per window, whose
+    /// Newton matrix and factorisation serve every window of the same length).
+    std::string window_scheme = "ida";
   };
 
   /// `Continuum/Surface membrane`: a linear surface-elastic membrane on one boundary (the

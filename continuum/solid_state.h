@@ -102,6 +102,7 @@ namespace cellmech::continuum
     unsigned int        boundary_id;
     std::array<bool, 3> components;
     VectorField         value;
+    bool                time_dependent = true; ///< false: value ignores t
   };
 
   /// The surface-elastic membrane of set_surface_membrane (or the `Surface membrane`
@@ -112,6 +113,21 @@ namespace cellmech::continuum
     unsigned int                        boundary_id   = 0;
     double                              shear_modulus = 0, area_modulus = 0;
     std::function<double(const Vec3 &)> weight; ///< of the reference position; empty: 1
+  };
+
+  /// What linear_window computes once per mesh and stiffness (linear_window.cc).
+  struct LinearWindowCache
+  {
+    unsigned long        stiffness_version = 0;
+    unsigned int         n = 0, nq = 0; ///< dofs per cell, quadrature points per cell
+    std::vector<int>     u_lid;         ///< per cell and dof: local index in ghost_a
+    std::vector<dealii::types::global_dof_index> dofs; ///< per cell and dof: global index
+    std::vector<int>                     q_lid; ///< per cell and point: local index of q_0
+    std::vector<double>                  bsym;  ///< per cell, point, component, dof
+    std::vector<double>                  jxw_w; ///< per cell and point: JxW times w
+    std::vector<MPIVector>               history_load; ///< H_k of the q in `seen`
+    BlockVector                          seen;         ///< state the H_k belong to
+    bool                                 history_valid = false;
   };
 
   struct ViscoelasticSolid::Impl
@@ -280,6 +296,19 @@ namespace cellmech::continuum
     advance_to(double t_end, double interval, const std::function<void(double)> &observer);
     void
     advance_window(double dt);
+    void
+    backward_euler_window(double dt);
+
+    // linear_window.cc
+    std::unique_ptr<LinearWindowCache> linear_cache;
+    bool
+    linear_window_applies() const;
+    void
+    build_linear_window_cache();
+    void
+    linear_window_sweep(const MPIVector *u_new, double h);
+    void
+    linear_window(double dt);
     template <typename F>
     int
     guarded(F &&f)

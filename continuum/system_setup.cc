@@ -10,6 +10,7 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cellmech::continuum
@@ -142,6 +143,12 @@ namespace cellmech::continuum
   ViscoelasticSolid::Impl::update_constraints(const double t)
   {
     if (t == constraints_time)
+      return;
+    // Values that ignore time give the same constraints at every t: built once.
+    const bool constant = std::none_of(dirichlet.begin(), dirichlet.end(), [](const auto &bc) {
+      return bc.time_dependent;
+    });
+    if (constant && !std::isnan(constraints_time))
       return;
     build_constraints(constraints_t, false, t);
     constraints_time = t;

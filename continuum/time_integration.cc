@@ -382,6 +382,11 @@ namespace cellmech::continuum
         return;
       }
     const auto &ti = prm.time_integration;
+    if (ti.window_scheme == "backward-euler")
+      {
+        backward_euler_window(dt);
+        return;
+      }
     if (!window)
       {
         BlockVector differential(partitioning, comm);
@@ -423,5 +428,64 @@ namespace cellmech::continuum
         throw;
       }
     t_now = t_end;
+  }
+
+  // y_{n+1} solves F(t_{n+1}, y, (y - y_n) / dt) = 0: Newton with J = dF/dy + dF/dy' / dt, the
+  // matrix IDA builds for a first-order step of length dt. The new loads of the window enter
+  // at its end (the implicit step is the elastic jump and the relaxation at once, so no separate
+  // equilibration). With small strain and no contact F is linear in y: one Newton step is the
+  // solution, and the matrix (same 1/dt, same stiffness) keeps its factorisation from window to
+  // window, so a window costs a residual, the elimination of q and one back-substitution.
+  void
+  ViscoelasticSolid::Impl::backward_euler_window(const double dt)
+  {
+    if (linear_window_applies())
+      {
+        linear_window(dt);
+        return;
+      }
+    const double      t_end = t_now + dt;
+    const double      a     = 1.0 / dt;
+    const BlockVector y_old(y);
+    BlockVector       yp(partitioning, comm), res(partitioning, comm), dx(partitioning, comm);
+    const bool        linear = !has_contact() && !prm.discretization.finite_strain;
+    const unsigned    max_it = prm.time_integration.max_nonlinear_iterations;
+    // Reference size as in equilibrate: the internal force of the state the window starts from
+    // or the first residual, whichever is larger.
+    double scale = 0;
+    if (!linear)
+      {
+        residual(t_end, y, ydot, res, true);
+        scale = res.block(0).l2_norm();
+      }
+    for (unsigned int it = 0;; ++it)
+      {
+        yp = y;
+        yp -= y_old;
+        yp *= a;
+        residual(t_end, y, yp, res, false);
+        const double norm = res.block(0).l2_norm();
+        if (it == 0)
+          scale = std::max(scale, norm);
+        const double tol = std::max(1e-10, 10.0 * prm.linear_solver.tolerance) * scale;
+        if (norm == 0 || (norm <= tol && it > 0))
+          break;
+        if (it == max_it)
+          throw std::runtime_error("continuum: the backward-Euler window at t = " +
+                                   std::to_string(t_end) + " did not converge in " +
+                                   std::to_string(max_it) +
+                                   " Newton iterations (contact or finite strain); shorten "
+                                   "the window");
+        setup_jacobian(t_end, y, a);
+        solve_jacobian(res, dx);
+        y -= dx;
+        if (linear)
+          break;
+      }
+    ydot = y;
+    ydot -= y_old;
+    ydot *= a;
+    t_now = t_end;
+    ++stats.time_steps;
   }
 } // namespace cellmech::continuum

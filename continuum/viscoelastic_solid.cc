@@ -27,9 +27,10 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::add_dirichlet(const unsigned int        boundary_id,
                                    const std::array<bool, 3> components,
-                                   VectorField               value)
+                                   VectorField               value,
+                                   const bool                time_dependent)
   {
-    impl->dirichlet.push_back({boundary_id, components, std::move(value)});
+    impl->dirichlet.push_back({boundary_id, components, std::move(value), time_dependent});
   }
 
   void

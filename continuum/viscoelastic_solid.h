@@ -92,8 +92,13 @@ namespace cellmech::continuum
 
     // --- loads and constraints (before setup(); values may depend on time) ---
     /// Block faces: 0 x-, 1 x+, 2 y-, 3 y+, 4 z-, 5 z+. Ball: 0 surface, 1 flat bottom.
+    /// `time_dependent = false` promises that `value` ignores t: the constraints are then built
+    /// once, not at every new time (and advance_window may take its linear shortcut).
     void
-    add_dirichlet(unsigned int boundary_id, std::array<bool, 3> components, VectorField value);
+    add_dirichlet(unsigned int        boundary_id,
+                  std::array<bool, 3> components,
+                  VectorField         value,
+                  bool                time_dependent = true);
     void
     add_traction(unsigned int boundary_id, TractionField traction);
     void

@@ -124,17 +124,49 @@ namespace cellmech::coupling
     tether.set_targets(values.displacement, values.velocity, solid.time(), extrapolate);
   }
 
-  std::optional<std::string>
-  CoupledDriver::advance_window(unsigned int steps)
+  CoupledDriver::Advance
+  CoupledDriver::advance(const std::uint64_t steps)
   {
-    average.reset();
-    const double                 start = engine.system().time;
-    particles::Engine::RunResult result;
-    {
-      dealii::TimerOutput::Scope scope(timings, "particles");
-      result = engine.run(steps == 0 ? substeps : steps);
-    }
-    const double elapsed = engine.system().time - start;
+    Advance done;
+    while (done.steps < steps)
+      {
+        if (pending == 0)
+          average.reset();
+        const auto                   piece = std::min<std::uint64_t>(substeps - pending,
+                                                    steps - done.steps);
+        particles::Engine::RunResult result;
+        {
+          dealii::TimerOutput::Scope scope(timings, "particles");
+          result = engine.run(piece);
+        }
+        pending += static_cast<unsigned int>(result.steps);
+        done.steps += result.steps;
+        if (pending == substeps || result.stop_reason)
+          finish_window();
+        if (result.stop_reason)
+          {
+            done.stop_reason = result.stop_reason;
+            break;
+          }
+      }
+    return done;
+  }
+
+  std::optional<std::string>
+  CoupledDriver::advance_window()
+  {
+    return advance(substeps - pending).stop_reason;
+  }
+
+  void
+  CoupledDriver::finish_window()
+  {
+    if (pending == 0)
+      return;
+    // The window's length from its step count, not from the difference of the particle clock:
+    // that difference varies in its last bits from window to window, and the continuum's
+    // backward-Euler matrix (hence its factorisation) is kept only for the same length.
+    const double elapsed = static_cast<double>(pending) * engine.time_step();
     {
       // The tether's spring acts on the continuum implicitly, as point springs to the mean
       // coarse displacement of the particles: the same force as an explicit point load makes
@@ -145,13 +177,12 @@ namespace cellmech::coupling
       solid.set_point_spring_anchors(as_points(average.mean_coarse_displacement()));
     }
     tether_energy = average.mean_energy();
-    if (elapsed > 0)
-      {
-        dealii::TimerOutput::Scope scope(timings, "continuum");
-        solid.advance_window(elapsed);
-      }
+    {
+      dealii::TimerOutput::Scope scope(timings, "continuum");
+      solid.advance_window(elapsed);
+    }
     refresh_targets();
+    pending = 0;
     ++n_windows;
-    return result.stop_reason;
   }
 } // namespace cellmech::coupling

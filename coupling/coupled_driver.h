@@ -15,6 +15,7 @@
 
 #include <deal.II/base/timer.h>
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -71,10 +72,35 @@ namespace cellmech::coupling
     void
     refresh_targets();
 
-    /// One coupling window of `steps` particle steps (0: N_sub); the reason when a plugin
-    /// stopped the particles early (the continuum then advances over the steps taken).
+    /// What advance did: the particle steps taken and, when a plugin stopped the particles,
+    /// its reason.
+    struct Advance
+    {
+      std::uint64_t              steps = 0;
+      std::optional<std::string> stop_reason;
+    };
+    /// Up to `steps` particle steps, the continuum advancing each time a window of N_sub steps
+    /// is complete: windows lie at multiples of N_sub steps from the last completed one
+    /// whatever chunks the caller asks for (a case sampling every 25 steps does not cut the
+    /// windows into 10, 10, 5), so every window has the same length and the continuum keeps
+    /// its matrix. When a plugin stops the particles, the continuum advances over the partial
+    /// window.
+    Advance
+    advance(std::uint64_t steps);
+    /// Completes the current window (a full one when none is pending); the stop reason when a
+    /// plugin stopped the particles early.
     std::optional<std::string>
-    advance_window(unsigned int steps = 0);
+    advance_window();
+    /// Advances the continuum over the particle steps of the current, incomplete window, so
+    /// that both halves are at the same instant (before output); nothing when none is pending.
+    void
+    finish_window();
+    /// Particle steps taken in the current window, not yet seen by the continuum.
+    unsigned int
+    pending_steps() const
+    {
+      return pending;
+    }
     unsigned int
     substeps_per_window() const
     {
@@ -109,6 +135,7 @@ namespace cellmech::coupling
     WindowLoadAverage            &average;
     unsigned int                  substeps;
     bool                          extrapolate;
+    unsigned int                  pending       = 0;
     unsigned int                  n_windows     = 0;
     double                        tether_energy = 0;
     dealii::TimerOutput           timings;

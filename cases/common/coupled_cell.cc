@@ -64,12 +64,18 @@ namespace cellmech
     prm.set("Global refinements", "1");
     prm.set("Local refinements", "2");
     prm.leave_subsection();
-    // One window is one IDA step or two: each window's new loads restart the integrator, and
-    // tighter tolerances only shorten its steps below the window's own error.
+    // A window is one backward-Euler step with a direct solve: the small-strain ball without
+    // contacts is linear, every window has the same length, so the factorisation of the first
+    // window serves all (docs/coupling.md, Time). The IDA settings apply with Window scheme =
+    // ida: each window's new loads restart it, and tighter tolerances only shorten its steps
+    // below the window's own error.
     prm.enter_subsection("Linear solver");
+    prm.set("Solver", "direct");
+    prm.set("Direct solver", "cholmod");
     prm.set("Tolerance", "1e-8");
     prm.leave_subsection();
     prm.enter_subsection("Time integration");
+    prm.set("Window scheme", "backward-euler");
     prm.set("Initial step", "5e-3");
     prm.set("Relative tolerance", "1e-3");
     prm.set("Absolute tolerance", "1e-6");
@@ -147,7 +153,7 @@ namespace cellmech
       p.geometry.refinement_radius = handshake.outer_radius() + 1.0;
     continuum::ensure_mpi_initialized();
     ball = std::make_unique<continuum::ViscoelasticSolid>(p, MPI_COMM_WORLD);
-    ball->add_dirichlet(1, {true, true, true}, zero_displacement);
+    ball->add_dirichlet(1, {true, true, true}, zero_displacement, false);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
     const double mu0 = cell.wlc.mu0;
     ball->set_surface_membrane(
@@ -213,21 +219,22 @@ namespace cellmech
         engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
     window_driver->refresh_targets();
 
-    run.set_window_runner([this, &engine](unsigned long long                             steps,
-                                          const std::function<void(unsigned long long)> &tick) {
+    run.set_window_runner([this](unsigned long long                             steps,
+                                 const std::function<void(unsigned long long)> &tick) {
+      // In pieces of at most a window, so that the case's progress ticks as before.
       Engine::RunResult  result;
       unsigned long long done = 0;
       while (done < steps)
         {
-          const auto start  = engine.system().step;
-          const auto window = static_cast<unsigned int>(
-              std::min<unsigned long long>(window_driver->substeps_per_window(), steps - done));
-          const auto reason = window_driver->advance_window(window);
-          done += engine.system().step - start;
+          const auto piece = std::min<unsigned long long>(
+              window_driver->substeps_per_window() - window_driver->pending_steps(),
+              steps - done);
+          const auto advanced = window_driver->advance(piece);
+          done += advanced.steps;
           tick(done);
-          if (reason)
+          if (advanced.stop_reason)
             {
-              result.stop_reason = reason;
+              result.stop_reason = advanced.stop_reason;
               break;
             }
         }
@@ -253,11 +260,16 @@ namespace cellmech
                            it == wall.end() ? 0.0 : it->second);
       }
     results.set_result("coupling_windows", static_cast<double>(window_driver->windows()));
+    // How often the continuum built its matrix's factorisation or preconditioner: once per
+    // distinct window length with the backward-Euler windows.
+    results.set_result("coupling_fe_matrix_setups",
+                       static_cast<double>(ball->statistics().preconditioner_setups));
   }
 
   void
-  CoupledCell::output(const std::string &directory, const std::string &basename) const
+  CoupledCell::output(const std::string &directory, const std::string &basename)
   {
+    window_driver->finish_window();
     ball->output_results(directory, basename);
   }
 } // namespace cellmech

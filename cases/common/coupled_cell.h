@@ -93,9 +93,10 @@ namespace cellmech
     /// per FE cell, the tether's share of the energy, the wall time of each half.
     void
     report(ResultSink &results, double particle_potential_energy);
-    /// The ball's state next to a particle checkpoint (HDF5 + XDMF, same instant).
+    /// The ball's state next to a particle checkpoint (HDF5 + XDMF, same instant: the
+    /// continuum first advances over the steps of the current, incomplete window).
     void
-    output(const std::string &directory, const std::string &basename) const;
+    output(const std::string &directory, const std::string &basename);
 
   private:
     coupling::HandshakeZone                       handshake;

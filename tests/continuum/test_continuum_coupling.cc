@@ -129,9 +129,20 @@ namespace
 {
   struct WindowRun
   {
-    std::vector<Vec3> values;
+    std::vector<Vec3> values; ///< u at the points, then du/dt
     SolverStatistics  stats;
   };
+
+  WindowRun
+  sampled(const ViscoelasticSolid &solid, const std::vector<Vec3> &pts)
+  {
+    WindowRun  run;
+    const auto v = solid.evaluate(pts);
+    run.values   = v.displacement;
+    run.values.insert(run.values.end(), v.velocity.begin(), v.velocity.end());
+    run.stats = solid.statistics();
+    return run;
+  }
 
   // Point forces at t = 0, changed once at t = 0.5 * t_end; windows of dt or one advance_to per
   // load period.
@@ -156,12 +167,7 @@ namespace
         solid.advance_window(dt);
     else
       solid.advance_to(n_windows * dt);
-    WindowRun  run;
-    const auto v = solid.evaluate(pts);
-    run.values   = v.displacement;
-    run.values.insert(run.values.end(), v.velocity.begin(), v.velocity.end());
-    run.stats = solid.statistics();
-    return run;
+    return sampled(solid, pts);
   }
 } // namespace
 
@@ -191,6 +197,116 @@ TEST(ContinuumCoupling, FixedWindowsMatchAdvanceTo)
   // The Newton matrix changes with IDA's step size only, and a hierarchy serves while G_alg
   // stays within a factor of two: a few AMG setups for the whole run.
   EXPECT_LE(w.stats.preconditioner_setups, 3u);
+}
+
+namespace
+{
+  enum class WindowPath
+  {
+    ida,
+    backward_euler_general, ///< a Dirichlet value flagged time-dependent: the Newton path
+    backward_euler_linear   ///< all constant: the linear shortcut (linear_window.cc)
+  };
+
+  // The coupled runs' continuum: point forces changed once half-way, point springs to moving
+  // anchors, a material weight and a surface membrane; n windows of dt.
+  WindowRun
+  scheme_run(const WindowPath path, const unsigned int n, const double dt, const std::string &direct)
+  {
+    Parameters p                          = coupled_block(1);
+    p.linear_solver.solver                = "direct";
+    p.linear_solver.direct_solver         = direct;
+    p.time_integration.relative_tolerance = 1e-9;
+    p.time_integration.absolute_tolerance = 1e-12;
+    if (path != WindowPath::ida)
+      p.time_integration.window_scheme = "backward-euler";
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, zero, path == WindowPath::backward_euler_general);
+    solid.set_material_weight([](const Vec3 &x) { return x[0] < 0.5 ? 1.0 : 0.4; });
+    solid.set_surface_membrane(5, 0.3, 0.8);
+    solid.setup();
+    solid.reset_statistics();
+    const auto pts     = random_points(10, 3);
+    const auto springs = random_points(6, 11);
+    solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
+    solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0.01, -0.02, 0.005}));
+    for (unsigned int k = 0; k < n; ++k)
+      {
+        if (k == n / 2)
+          solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0, 0, 0.01}));
+        const double      s = 0.01 * (k + 1);
+        std::vector<Vec3> anchors(springs.size(), Vec3{s, 0.5 * s, -s});
+        solid.set_point_spring_anchors(anchors);
+        solid.advance_window(dt);
+      }
+    return sampled(solid, pts);
+  }
+} // namespace
+
+TEST(ContinuumCoupling, BackwardEulerWindowsConvergeAndTheLinearShortcutIsExact)
+{
+  const unsigned int n         = 16;
+  const double       dt        = 0.02;
+  const WindowRun    reference = scheme_run(WindowPath::ida, n, dt, "klu");
+  const WindowRun    general   = scheme_run(WindowPath::backward_euler_general, n, dt, "klu");
+  const WindowRun    linear    = scheme_run(WindowPath::backward_euler_linear, n, dt, "klu");
+  const WindowRun    cholmod   = scheme_run(WindowPath::backward_euler_linear, n, dt, "cholmod");
+  // Halved windows: the same loads (changed at the same times) over twice the windows.
+  double norm = 0, n2 = 0, n3 = 0;
+  const double shortcut = max_abs_diff(linear.values, general.values, norm);
+  const double factor   = max_abs_diff(cholmod.values, linear.values, n2);
+  // Displacements only: IDA's velocity at a window end is the rate after the jump at the
+  // window's start, backward Euler's the mean over the window (jump included).
+  const std::vector<Vec3> u_linear(linear.values.begin(), linear.values.begin() + 10);
+  const std::vector<Vec3> u_reference(reference.values.begin(), reference.values.begin() + 10);
+  const double            error = max_abs_diff(u_linear, u_reference, n3);
+  measure("backward-Euler windows (" + std::to_string(n) + " x " + sci(dt) +
+          ", springs, weight, membrane): linear shortcut vs Newton path max |du| / max |u| = " +
+          sci(shortcut / norm) + "; CHOLMOD vs KLU = " + sci(factor / n2) +
+          "; displacement against IDA at rtol 1e-9: " + sci(error / n3) + "; matrix setups: shortcut " +
+          std::to_string(linear.stats.preconditioner_setups) + ", Newton path " +
+          std::to_string(general.stats.preconditioner_setups));
+  EXPECT_LT(shortcut, 1e-10 * norm);
+  EXPECT_LT(factor, 1e-10 * n2);
+  // First order, window 0.1 of the relaxation time (0.2): a few per cent at most.
+  EXPECT_LT(error, 5e-2 * n3);
+  // One factorisation for the whole run: same window length, same stiffness.
+  EXPECT_EQ(linear.stats.preconditioner_setups, 1u);
+  EXPECT_EQ(cholmod.stats.preconditioner_setups, 1u);
+}
+
+TEST(ContinuumCoupling, BackwardEulerWindowsAreFirstOrder)
+{
+  // The error against IDA halves with the window: the loads change at the same times (the
+  // anchors move with the window index, so both runs see the same anchor at the same time only
+  // when they share the schedule: one load change, constant anchors).
+  auto run = [](const WindowPath path, const unsigned int n) {
+    Parameters p                          = coupled_block(1);
+    p.linear_solver.solver                = "direct";
+    p.time_integration.relative_tolerance = 1e-10;
+    p.time_integration.absolute_tolerance = 1e-13;
+    if (path != WindowPath::ida)
+      p.time_integration.window_scheme = "backward-euler";
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, zero, false);
+    solid.setup();
+    const auto pts = random_points(10, 3);
+    solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0.01, -0.02, 0.005}));
+    const double t_end = 0.4;
+    for (unsigned int k = 0; k < n; ++k)
+      solid.advance_window(t_end / n);
+    const auto v = solid.evaluate(pts);
+    return v.displacement;
+  };
+  const auto reference = run(WindowPath::ida, 8);
+  double     norm = 0, norm2 = 0;
+  const double coarse = max_abs_diff(run(WindowPath::backward_euler_linear, 10), reference, norm);
+  const double fine   = max_abs_diff(run(WindowPath::backward_euler_linear, 20), reference, norm2);
+  measure("backward-Euler creep to t = 0.4 (tau = 0.2): error with 10 windows " +
+          sci(coarse / norm) + ", with 20 windows " + sci(fine / norm2) + ", ratio " +
+          sci(coarse / fine));
+  EXPECT_GT(coarse / fine, 1.7);
+  EXPECT_LT(coarse / fine, 2.3);
 }
 
 namespace
