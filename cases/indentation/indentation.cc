@@ -30,6 +30,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #ifndef CELLMECH_SOURCE_DIR
@@ -100,9 +101,12 @@ namespace cellmech
       return near > -1e300 ? near : any;
     }
 
-    /// Height (z extent) of the membrane.
+    /// Height (z extent) of the membrane; with `bottom` (a coupled run, whose membrane particles
+    /// are only the cap under the probe) from that height to the highest membrane particle.
     double
-    cell_height(const ParticleSystem &s, const std::vector<std::uint32_t> &ids)
+    cell_height(const ParticleSystem             &s,
+                const std::vector<std::uint32_t> &ids,
+                const std::optional<double>       bottom = std::nullopt)
     {
       double lo = 1e300, hi = -1e300;
       for (const auto id : ids)
@@ -111,7 +115,7 @@ namespace cellmech
           lo             = std::min(lo, z);
           hi             = std::max(hi, z);
         }
-      return hi - lo;
+      return hi - bottom.value_or(lo);
     }
   } // namespace
 
@@ -418,13 +422,19 @@ namespace cellmech
         std::make_unique<CellAssembly>(wc, scene.cell, assembly.shrink_rate, false);
     PlateauWatch::Hooks hooks;
     hooks.observables = true;
-    hooks.start       = [&](PluginContext &ctx) {
+    // A coupled run's membrane particles are the cap under the probe: its z extent (about 2) is
+    // no cell height, and its thermal flicker alone exceeds the shape tolerance, so the plateau
+    // was never reached. The height of the cell is its top over the ball's lowest point.
+    const std::optional<double> bottom =
+        run.coupled ? std::optional<double>(scene.cell.centre.z() - scene.cell.radius)
+                    : std::nullopt;
+    hooks.start = [&](PluginContext &ctx) {
       last_energy = potential_energy(*ctx.observables);
-      last_height = cell_height(system, run.membrane_ids);
+      last_height = cell_height(system, run.membrane_ids, bottom);
     };
     hooks.check = [&](PluginContext &ctx) {
       const double energy = potential_energy(*ctx.observables);
-      const double height = cell_height(system, run.membrane_ids);
+      const double height = cell_height(system, run.membrane_ids, bottom);
       relax_csv.add_row({static_cast<double>(ctx.step - start),
                          system.time,
                          energy,
