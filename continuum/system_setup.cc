@@ -77,6 +77,30 @@ namespace cellmech::continuum
       }
     if (prm.geometry.shape == "ball" && prm.geometry.flattening_fraction > 0)
       flatten_bottom();
+    // A Dirichlet condition on a boundary the mesh does not have constrains nothing, and the body
+    // floats, held at most by springs: a flat bottom narrower than the cells at the dish has no
+    // face whose vertices all lie on it.
+    for (const auto &bc : dirichlet)
+      {
+        unsigned int faces = 0;
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            for (const auto &face : cell->face_iterators())
+              if (face->at_boundary() && face->boundary_id() == bc.boundary_id)
+                ++faces;
+        if (Utilities::MPI::sum(faces, comm) > 0)
+          continue;
+        if (prm.geometry.shape == "ball" && bc.boundary_id == 1)
+          throw ContinuumInputError(
+              "Flattening fraction",
+              "no face of the mesh lies on the flat bottom (boundary 1) that the displacement "
+              "condition holds: its radius " +
+                  std::to_string(prm.geometry.flattening_fraction * prm.geometry.ball_radius) +
+                  " is too small for the cells at the dish; flatten more or refine there");
+        throw ContinuumInputError("Boundary id", "the mesh has no face on boundary " +
+                                                     std::to_string(bc.boundary_id) +
+                                                     ", which a displacement condition names");
+      }
   }
 
   // A cell resting on a dish: vertices below the contact plane are moved onto it. Done after
