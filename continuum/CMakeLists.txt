@@ -10,6 +10,7 @@ add_library(cellmech_continuum
   contacts/cone_indenter.cc
   contacts/contact_boundary.cc
   contacts/pipette.cc
+  contacts/placed_contact.cc
   linear_solver.cc
   material.cc
   mpi_environment.cc

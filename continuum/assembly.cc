@@ -456,13 +456,21 @@ namespace cellmech::continuum
     // shear modulus within a factor of two still preconditions CG well (the matrix itself is
     // updated in place, so the result meets the same tolerance): it is kept. Not in advance_to,
     // whose results stay those of a preconditioner built for each matrix.
-    if (constant && lag_preconditioner && prm.linear_solver.solver != "direct" &&
-        preconditioner_version == stiffness_version && g_alg < 2.0 * preconditioner_g &&
-        preconditioner_g < 2.0 * g_alg)
+    // A penalty contact in windows (the coupled microinjection's holding pipette) changes the
+    // matrix with its active set at every Newton iterate; the hierarchy of the last one built
+    // still preconditions CG (the contact stiffness is local, a factor ~20 over the elements'),
+    // where a new one at every iterate made the window cost three times that of one without
+    // contact. Built afresh with the same rule on G_alg.
+    const bool lagged_contact = !prm.discretization.finite_strain && has_contact() &&
+                                reuse_preconditioner && lag_preconditioner;
+    if ((constant || lagged_contact) && lag_preconditioner &&
+        prm.linear_solver.solver != "direct" && preconditioner_version == stiffness_version &&
+        g_alg < 2.0 * preconditioner_g && preconditioner_g < 2.0 * g_alg)
       return;
     linear_solver.initialize(system_matrix, *null_space);
     ++stats.preconditioner_setups;
-    preconditioner_g       = constant ? g_alg : std::numeric_limits<double>::quiet_NaN();
+    preconditioner_g =
+        (constant || lagged_contact) ? g_alg : std::numeric_limits<double>::quiet_NaN();
     preconditioner_version = stiffness_version;
   }
 

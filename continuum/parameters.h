@@ -5,6 +5,8 @@
 
 #include <array>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace dealii
 {
@@ -28,6 +30,10 @@ namespace cellmech::continuum
     Vec3         refinement_center{0, 0, 0};
     double       refinement_radius = 0.0;
     unsigned int local_refinements = 0;
+    /// Further regions (centre, radius) refined as the one around refinement_center: where a
+    /// second tool acts (microinjection's holding pipette, opposite the coupled patch). Set by
+    /// the case, not a scene entry.
+    std::vector<std::pair<Vec3, double>> extra_refinements;
     /// Edge of the finest cells, those around the refinement centre (contact penalties scale
     /// with it).
     double

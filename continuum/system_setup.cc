@@ -68,10 +68,17 @@ namespace cellmech::continuum
     for (unsigned int r = 0; r < prm.geometry.local_refinements; ++r)
       {
         for (const auto &cell : tria.active_cell_iterators())
-          if (cell->is_locally_owned() &&
-              cell->center().distance(to_point(prm.geometry.refinement_center)) <
-                  prm.geometry.refinement_radius + 0.5 * cell->diameter())
-            cell->set_refine_flag();
+          {
+            if (!cell->is_locally_owned())
+              continue;
+            bool refine = cell->center().distance(to_point(prm.geometry.refinement_center)) <
+                          prm.geometry.refinement_radius + 0.5 * cell->diameter();
+            for (const auto &[centre, radius] : prm.geometry.extra_refinements)
+              refine = refine || cell->center().distance(to_point(centre)) <
+                                     radius + 0.5 * cell->diameter();
+            if (refine)
+              cell->set_refine_flag();
+          }
         tria.execute_coarsening_and_refinement();
       }
     if (prm.geometry.shape == "ball" && prm.geometry.flattening_fraction > 0)

@@ -39,17 +39,20 @@ namespace cellmech
   }
 
   void
-  CoupledCellScene::declare_parameters(dealii::ParameterHandler &prm)
+  CoupledCellScene::declare_parameters(dealii::ParameterHandler &prm, const bool dish)
   {
     coupling::CouplingParameters::declare_parameters(prm);
     CellPatchParameters::declare_parameters(prm);
-    prm.enter_subsection("Coupling");
-    prm.declare_entry("Flattening fraction",
-                      "0.3",
-                      dealii::Patterns::Double(0, 0.95),
-                      "[-] Radius of the finite-element cell's flat contact with the dish, over "
-                      "the cell radius; the flat face is clamped (the substrate).");
-    prm.leave_subsection();
+    if (dish)
+      {
+        prm.enter_subsection("Coupling");
+        prm.declare_entry("Flattening fraction",
+                          "0.3",
+                          dealii::Patterns::Double(0, 0.95),
+                          "[-] Radius of the finite-element cell's flat contact with the dish, "
+                          "over the cell radius; the flat face is clamped (the substrate).");
+        prm.leave_subsection();
+      }
     continuum::Parameters::declare_parameters(prm);
     // The bulk defaults to the particle cytoskeleton's measured moduli (docs/coupling.md:
     // G_inf from the static network, one Maxwell branch through G', G'' at f = 2), the mesh to
@@ -82,9 +85,14 @@ namespace cellmech
   {
     coupling.parse_parameters(prm);
     patch.parse_parameters(prm);
-    prm.enter_subsection("Coupling");
-    flattening = prm.get_double("Flattening fraction");
-    prm.leave_subsection();
+    if (dish)
+      {
+        prm.enter_subsection("Coupling");
+        flattening = prm.get_double("Flattening fraction");
+        prm.leave_subsection();
+      }
+    else
+      flattening = 0;
     continuum_setup::parse_solid(prm, continuum);
   }
 
@@ -97,9 +105,10 @@ namespace cellmech
     }
   } // namespace
 
-  CoupledCell::CoupledCell(const CoupledCellScene    &scene,
-                           const WholeCellParameters &cell,
-                           WholeCellRun              &run)
+  CoupledCell::CoupledCell(const CoupledCellScene                                         &scene,
+                           const WholeCellParameters                                      &cell,
+                           WholeCellRun                                                   &run,
+                           const std::vector<std::shared_ptr<continuum::ContactBoundary>> &supports)
   {
     CellPatch *patch = run.cell_patch();
     if (!patch)
@@ -147,7 +156,12 @@ namespace cellmech
       p.geometry.refinement_radius = handshake.outer_radius() + 1.0;
     continuum::ensure_mpi_initialized();
     ball = std::make_unique<continuum::ViscoelasticSolid>(p, MPI_COMM_WORLD);
-    ball->add_dirichlet(1, {true, true, true}, zero_displacement);
+    if (scene.dish)
+      ball->add_dirichlet(1, {true, true, true}, zero_displacement);
+    else if (supports.empty())
+      throw std::logic_error("CoupledCell: a ball without a dish needs contacts to hold it");
+    for (const auto &contact : supports)
+      ball->add_contact(contact);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
     const double mu0 = cell.wlc.mu0;
     ball->set_surface_membrane(

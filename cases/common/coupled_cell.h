@@ -7,6 +7,7 @@
 // the window driver, and hands the run its window runner: the case's phases stay as they are.
 
 #include "cases/common/whole_cell_case.h"
+#include "continuum/contacts/contact_boundary.h"
 #include "continuum/parameters.h"
 #include "continuum/viscoelastic_solid.h"
 #include "coupling/coupled_driver.h"
@@ -14,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace dealii
 {
@@ -44,11 +46,16 @@ namespace cellmech
     particles::CellPatchParameters patch;
     continuum::Parameters          continuum;
     double                         flattening = 0.3; ///< contact patch radius / R on the dish
+    /// The ball rests on a dish: flattened by `flattening`, its flat face clamped. Without a dish
+    /// (set by the case before parse_parameters, as declared) the ball is whole and the case's
+    /// own contacts hold it (CoupledCell's `supports`).
+    bool dish = true;
 
     /// Declares `Coupling` and `Continuum` (its bulk Prony series defaulting to the calibration
-    /// from the particle cytoskeleton, docs/coupling.md).
+    /// from the particle cytoskeleton, docs/coupling.md); `Coupling/Flattening fraction` only
+    /// with a dish.
     static void
-    declare_parameters(dealii::ParameterHandler &prm);
+    declare_parameters(dealii::ParameterHandler &prm, bool dish = true);
     void
     parse_parameters(dealii::ParameterHandler &prm);
   };
@@ -59,10 +66,13 @@ namespace cellmech
     /// After run.start_engine(): the patch's terms get their weights alpha, the ball of the
     /// cell (centre and radius of `cell`, flat bottom clamped on the dish) its material weight
     /// 1 - alpha and the surface membrane, the handshake particles their tether; the run then
-    /// advances in coupling windows.
-    CoupledCell(const CoupledCellScene               &scene,
-                const particles::WholeCellParameters &cell,
-                WholeCellRun                         &run);
+    /// advances in coupling windows. `supports` are contacts on the ball's surface (boundary 0)
+    /// added before its set-up; a scene without a dish needs at least one (otherwise only the
+    /// tether would hold the ball).
+    CoupledCell(const CoupledCellScene                                        &scene,
+                const particles::WholeCellParameters                          &cell,
+                WholeCellRun                                                  &run,
+                const std::vector<std::shared_ptr<continuum::ContactBoundary>> &supports = {});
 
     continuum::ViscoelasticSolid &
     solid()

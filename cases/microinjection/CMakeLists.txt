@@ -1,5 +1,5 @@
 # Microinjection of the whole pure-particle cell (paper sections 2.2.2, 3.4; Figures 5-7).
-cellmech_add_case(microinjection SOURCES microinjection.cc)
+cellmech_add_case(microinjection SOURCES microinjection.cc LIBRARIES cellmech_coupled_case)
 target_compile_definitions(cellmech_case_microinjection PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The whole pipeline on a small cell (aspiration, saved states, injection, strain, histogram);

@@ -10,14 +10,23 @@
 // over reference neighbours, polar decomposition, normal strain along the injection direction; the
 // section through the centre gives the heat map and the histogram, compared with a reference
 // histogram when one is given.
+//
+// With `Model = coupled` (docs/coupling.md) the particles are only the patch of the cell under the
+// injection pipette; the rest of the cell is a finite-element ball with no dish, held by the
+// holding pipette acting on the ball: suction as a pressure on its surface inside the mouth, the
+// rim and inner wall as a frictionless penalty contact (continuum/contacts/pipette.h, placed on
+// the -y axis). The aspirated length is then the ball's, the strain that of the patch's network.
 
 #include "cases/analysis/deformation_gradient.h"
 #include "cases/analysis/histogram_metrics.h"
+#include "cases/common/coupled_cell.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
 #include "cases/common/result_sink.h"
 #include "cases/common/whole_cell_case.h"
+#include "continuum/contacts/pipette.h"
+#include "continuum/contacts/placed_contact.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/pipette.h"
 #include "particles/forces/suction_force.h"
@@ -56,6 +65,21 @@ namespace cellmech
         }
       return p;
     }
+
+    double
+    potential_energy(const Observables &o)
+    {
+      double e = 0;
+      for (const auto &t : o.term_energy)
+        e += t.second;
+      return e;
+    }
+
+    continuum::Vec3
+    to_vec(const Eigen::Vector3d &x)
+    {
+      return {x.x(), x.y(), x.z()};
+    }
   } // namespace
 
   class Microinjection : public Experiment
@@ -79,6 +103,9 @@ namespace cellmech
       MembranePenetration::Finding penetration;
       bool                         ruptured = false;
       double                       t0       = 0; ///< start of the injection
+      /// Where the strain section is cut: the reference state's centre of the cell.
+      Eigen::Vector3d              section_centre = Eigen::Vector3d::Zero();
+      std::unique_ptr<CoupledCell> coupled; ///< Model = coupled: the ball and the handshake
     };
 
     // The phases of a run, in order.
@@ -95,11 +122,19 @@ namespace cellmech
     void
     analyse(Run &run) const;
 
-    /// The deepest membrane particle in the holding pipette's bore, along its axis.
+    /// The deepest membrane particle in the holding pipette's bore, along its axis (coupled:
+    /// the ball's surface point on the axis).
     double
     aspirated_length(const Run &run) const;
+    /// Model = coupled: the holding pipette as a contact of the ball (disabled until the
+    /// aspiration).
+    std::shared_ptr<continuum::ContactBoundary>
+    holding_contact() const;
 
     WholeCellScene                    scene;
+    CellModel                         model = CellModel::particles;
+    CoupledCellScene                  coupled_scene;
+    double                            rim_penalty_factor = 20;
     bool                              holding_enabled = true;
     PipetteGeometry                   holding, injection;
     double                            holding_gap = 0.3, injection_gap = 0.5;
@@ -135,6 +170,9 @@ namespace cellmech
         prm,
         {{"holding", "30/65/0.5", "100/65/0.5", "100/65/0.5"},
          {"injection", "100/65/0.25", "100/65/0.25", "100/65/0.25"}});
+    declare_cell_model(prm);
+    // No dish: the holding pipette holds the coupled cell's ball.
+    CoupledCellScene::declare_parameters(prm, false);
     auto pipette = [&](const char *name,
                        const char *radius,
                        const char *wall,
@@ -158,6 +196,12 @@ namespace cellmech
             "pipette may not overlap the cell).");
     prm.enter_subsection("Holding pipette");
     prm.declare_entry("Enabled", "true", Bool(), "Build the holding pipette.");
+    prm.declare_entry("Contact penalty factor",
+                      "20",
+                      Double(0.0),
+                      "[-] Model = coupled: penalty of the rim's and inner wall's contact with the "
+                      "finite-element cell, this times its instantaneous Young's modulus over the "
+                      "edge of its cells at the pipette (refined as at the patch).");
     prm.leave_subsection();
     pipette("Injection pipette",
             "0.3",
@@ -268,7 +312,8 @@ namespace cellmech
     pipette("Holding pipette", holding, holding_gap);
     pipette("Injection pipette", injection, injection_gap);
     prm.enter_subsection("Holding pipette");
-    holding_enabled = prm.get_bool("Enabled");
+    holding_enabled    = prm.get_bool("Enabled");
+    rim_penalty_factor = prm.get_double("Contact penalty factor");
     prm.leave_subsection();
     prm.enter_subsection("Injection pipette");
     speed                = prm.get_double("Speed");
@@ -314,6 +359,35 @@ namespace cellmech
     if (holding_enabled && !(holding.inner_radius < scene.cell.radius))
       throw InputError("Holding pipette/Inner radius: must be smaller than Cell/Radius");
 
+    model = parse_cell_model(prm);
+    if (model == CellModel::continuum)
+      throw InputError("Model: continuum is not run from this scene; the finite-element cell "
+                       "alone in a holding pipette is cases/continuum_aspiration (its own scene)");
+    coupled_scene.dish = false;
+    coupled_scene.parse_parameters(prm);
+    // The patch lies under the injection pipette, which approaches along -y from the +y side.
+    coupled_scene.patch.centre_direction = Eigen::Vector3d::UnitY();
+    if (model == CellModel::coupled)
+      {
+        coupled_scene.patch.validate(scene.cell.radius);
+        if (!holding_enabled)
+          throw InputError("Holding pipette/Enabled: a coupled cell has no dish; the holding "
+                           "pipette is what holds its finite-element part");
+        if (!(rim_penalty_factor > 0))
+          throw InputError("Holding pipette/Contact penalty factor: must be positive");
+        // The pipette acts on the ball where it is the whole cell (alpha = 0): its outer rim, on
+        // the undeformed sphere at polar angle theta from the -y pole, must lie beyond the
+        // handshake shell around the +y pole (chord 2 R cos(theta / 2) between the two).
+        const double R     = scene.cell.radius;
+        const double theta = std::asin(std::min(1.0, holding.outer_radius() / R));
+        const double reach = coupled_scene.patch.patch_radius + coupled_scene.patch.shell_width;
+        if (!(reach < 2 * R * std::cos(0.5 * theta)))
+          throw InputError("Coupling/Patch radius: the patch and its handshake shell (R_patch + "
+                           "width " +
+                           format_double(reach) +
+                           ") reach the holding pipette's rim on the far side of the cell");
+      }
+
     // Layout on the y axis: holding pipette below (-y), injection pipette above (+y).
     const double margin = 2.0;
     const double half_x = scene.cell.radius + std::max(holding.outer_radius(), 1.0) + margin;
@@ -337,12 +411,16 @@ namespace cellmech
       throw InputError(
           "Injection pipette/Gap: the injection pipette overlaps the cell at the start");
     (void)cutoff;
+    // The suction acts inside the bore's radius: the ball is refined there as at the patch.
+    const Eigen::Vector3d pole = scene.cell.centre - scene.cell.radius * Eigen::Vector3d::UnitY();
+    coupled_scene.continuum.geometry.extra_refinements = {
+        {to_vec(pole), holding.outer_radius() + 1.0}};
   }
 
   void
   Microinjection::run(RunContext &context)
   {
-    Run run(context, scene);
+    Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
     run_reporting_instability([&] {
       set_up(run);
       assemble(run);
@@ -358,6 +436,15 @@ namespace cellmech
   double
   Microinjection::aspirated_length(const Run &run) const
   {
+    if (run.coupled)
+      {
+        // The ball's surface point on the pipette axis, a hair inside the mesh (its faces are
+        // chords of the sphere between vertices).
+        const Eigen::Vector3d X = scene.cell.centre + (scene.cell.radius - 1e-3) * holding.axis;
+        const auto            u = run.coupled->solid().evaluate({to_vec(X)}).displacement[0];
+        const Eigen::Vector3d x = X + Eigen::Vector3d(u[0], u[1], u[2]);
+        return std::max(0.0, (x - holding.mouth).dot(holding.axis));
+      }
     const ParticleSystem &system = run.system();
     double                best   = 0;
     for (const auto id : run.membrane_ids)
@@ -372,11 +459,56 @@ namespace cellmech
     return best;
   }
 
+  std::shared_ptr<continuum::ContactBoundary>
+  Microinjection::holding_contact() const
+  {
+    // The pipette in its own frame (bore along +z from the mouth at the origin), placed on the
+    // holding pipette's axis. The rounded lip: its capsule's inner side is the bore (r = R_p, as
+    // the particle wall) and one smooth normal covers rim and inner wall, which centres the
+    // aspirated tongue (a flat rim would leave the frictionless ball free to slide sideways).
+    // The gap of the displaced point: the ball crosses the holding gap as a body before it
+    // touches the rim.
+    // The ball's cells at the pipette are as fine as at the patch (extra_refinements).
+    continuum::GeometryParameters geometry = coupled_scene.continuum.geometry;
+    geometry.shape                         = "ball";
+    geometry.ball_radius                   = scene.cell.radius;
+    const double h                         = geometry.finest_cell_size();
+    const auto  &material                  = coupled_scene.continuum.material;
+    const double dP = scene.units.from_pressure_Pa(pressure_kPa * 1e3);
+    continuum::Pipette  pip;
+    pip.axis_point       = {0, 0, 0};
+    pip.mouth_z          = 0;
+    pip.inner_radius     = holding.inner_radius;
+    pip.wall_thickness   = holding.wall_thickness;
+    pip.wall_length      = std::max(holding.length, 0.5 * holding.wall_thickness);
+    pip.lip              = continuum::Pipette::Lip::rounded;
+    pip.linearized       = false;
+    pip.penalty          = rim_penalty_factor * material.instantaneous_young_modulus() / h;
+    pip.suction_pressure = [dP](double) { return dP; };
+    pip.boundary_ids     = {0};
+    try
+      {
+        auto placed = std::make_shared<continuum::PlacedContact>(
+            std::make_shared<continuum::PipetteBoundary>(pip),
+            pip.boundary_ids,
+            to_vec(holding.mouth),
+            to_vec(holding.axis));
+        placed->enabled = false;
+        return placed;
+      }
+    catch (const continuum::ContinuumInputError &e)
+      {
+        throw InputError("Holding pipette/" + e.parameter() + ": " + e.reason());
+      }
+  }
+
   void
   Microinjection::set_up(Run &run) const
   {
+    // Coupled: no particles at the holding pipette; it acts on the ball.
     std::vector<std::uint32_t> holding_ids;
-    if (holding_enabled)
+    const bool                 coupled = model == CellModel::coupled;
+    if (holding_enabled && !coupled)
       holding_ids = run.add_tool("holding", pipette_points(holding));
     run.injection_ids = run.add_tool("injection", pipette_points(injection));
     run.membrane_ids  = run.cell().membrane_ids();
@@ -385,7 +517,7 @@ namespace cellmech
       run.strain_ids = run.membrane_ids;
     Engine         &eng    = run.start_engine(box_lengths, assembly);
     ParticleSystem &system = run.system();
-    if (holding_enabled)
+    if (!holding_ids.empty())
       eng.add_rigid_body(RigidBody(
           "holding pipette", holding_ids, system, PrescribedMotion::fixed(), holding.mouth));
     eng.add_rigid_body(RigidBody("injection pipette",
@@ -394,6 +526,16 @@ namespace cellmech
                                  PrescribedMotion::fixed(),
                                  injection.mouth));
     run.context().results.set_particle_count(system.size());
+    if (coupled)
+      {
+        run.coupled = std::make_unique<CoupledCell>(
+            coupled_scene,
+            scene.cell,
+            run,
+            std::vector<std::shared_ptr<continuum::ContactBoundary>>{holding_contact()});
+        run.context().results.set_result("mean_edge_length_um",
+                                         scene.units.length_um(run.cell().mean_edge_length));
+      }
   }
 
   void
@@ -442,7 +584,9 @@ namespace cellmech
     results.set_result("suction_force_total_nN", scene.units.force_nN(f_suction));
     const bool    suction      = holding_enabled && f_suction > 0;
     SuctionForce *suction_term = nullptr;
-    if (suction)
+    if (run.coupled)
+      run.coupled->solid().set_contact_enabled("pipette", true);
+    else if (suction)
       {
         std::vector<bool> mask(run.species().size(), false);
         mask[run.species().index("membrane")] = true;
@@ -499,10 +643,32 @@ namespace cellmech
     results.set_result("aspirated_length_um", scene.units.length_um(last));
     run.aspirated_length = last;
     run.save_state("aspirated_state.h5");
+    if (run.coupled)
+      {
+        // What holds the ball at the plateau: the rim's push along the pipette axis, out of it.
+        const auto f = run.coupled->solid().pipette_contact().force;
+        results.set_result("holding_rim_force_nN",
+                           scene.units.force_nN(-Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis)));
+        run.coupled->output(results.directory().string(), "aspirated_continuum");
+      }
     if (run.cell().rupture->count() > 0)
       throw RunFailure("a membrane bond broke during the aspiration (lower Suction/Pressure): " +
                        run.cell().rupture->describe_first());
     run.reference = positions(run.system(), run.strain_ids);
+    // The section goes through the cell's centre as aspirated: the network's centroid, or, when
+    // the network is only the patch, the ball's displaced centre.
+    if (run.coupled)
+      {
+        const auto u =
+            run.coupled->solid().evaluate({to_vec(scene.cell.centre)}).displacement[0];
+        run.section_centre = scene.cell.centre + Eigen::Vector3d(u[0], u[1], u[2]);
+      }
+    else
+      {
+        run.section_centre.setZero();
+        for (const auto &p : run.reference)
+          run.section_centre += p / static_cast<double>(run.reference.size());
+      }
   }
 
   void
@@ -537,8 +703,13 @@ namespace cellmech
         }
       return points;
     };
-    auto penetration =
-        std::make_unique<MembranePenetration>(wc.mesh, behind_mouth, penetration_interval, true);
+    // The patch's open cap encloses nothing: it is closed through the ball's centre.
+    auto penetration = std::make_unique<MembranePenetration>(
+        wc.mesh,
+        behind_mouth,
+        penetration_interval,
+        true,
+        run.coupled ? std::optional<Eigen::Vector3d>(run.section_centre) : std::nullopt);
     if (penetration->check(system, eng.box()).inside)
       throw RunFailure("Injection pipette/Gap: the injection pipette's mouth is inside the "
                        "membrane before the injection (the aspirated cell reached it)");
@@ -588,6 +759,8 @@ namespace cellmech
     results.set_result("rupture_time_s", scene.units.time_seconds(system.time - run.t0));
     results.set_result("injection_speed_um_per_s", scene.units.velocity_m_per_s(speed) * 1e6);
     run.save_state("rupture_state.h5");
+    if (run.coupled)
+      run.coupled->output(results.directory().string(), "rupture_continuum");
   }
 
   void
@@ -613,9 +786,7 @@ namespace cellmech
     analysis::StrainOptions opt;
     opt.radius              = strain_radius;
     const auto      strains = analysis::local_strains<3>(ref3, cur3, chosen, opt);
-    Eigen::Vector3d centre  = Eigen::Vector3d::Zero();
-    for (const auto &p : reference)
-      centre += p / static_cast<double>(reference.size());
+    const Eigen::Vector3d centre = run.section_centre;
     std::vector<Eigen::Vector3d> sampled_ref;
     for (const auto &ls : strains.strains)
       sampled_ref.push_back(reference[ls.particle]);
@@ -686,6 +857,18 @@ namespace cellmech
           << sum_s.mean << ", p05 " << sum_s.p05 << ", p95 " << sum_s.p95 << ", |E| > "
           << high_strain << ": " << sum_s.fraction_above;
     results.add_headline(line2.str());
+    if (run.coupled)
+      {
+        Observables o;
+        run.engine().observe_now(o);
+        run.coupled->report(results, potential_energy(o));
+        std::ostringstream c;
+        c << "coupled: " << system.size() << " particles (" << run.coupled->tether().ids().size()
+          << " in the handshake, " << run.coupled->particles_per_fe_cell() << " per FE cell), "
+          << run.coupled->solid().n_dofs() << " FE dofs, " << run.coupled->driver().windows()
+          << " windows; the strain is the patch's network";
+        results.add_headline(c.str());
+      }
   }
 
   CELLMECH_REGISTER_EXPERIMENT(Microinjection,

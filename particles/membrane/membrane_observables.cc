@@ -55,7 +55,8 @@ namespace cellmech::particles
   membrane_winding_numbers(const MembraneMesh                 &mesh,
                            const ParticleSystem               &system,
                            const Box                          &box,
-                           const std::vector<Eigen::Vector3d> &points)
+                           const std::vector<Eigen::Vector3d> &points,
+                           const Eigen::Vector3d              *closure)
   {
     // Vertices unwrapped relative to the first one, so a cell across a periodic face is whole.
     const auto                   o  = mesh.particle_id.at(0);
@@ -64,6 +65,23 @@ namespace cellmech::particles
     std::vector<Eigen::Vector3d> vertex(mesh.particle_id.size());
     for (std::size_t v = 0; v < vertex.size(); ++v)
       vertex[v] = unwrapped(system, box, mesh.particle_id[v], o);
+    // Van Oosterom and Strackee (IEEE Trans. Biomed. Eng. 30, 1983): the solid angle of a
+    // triangle seen from the origin, tan(omega / 2) = a . (b x c) / denominator.
+    auto solid_angle = [](const Eigen::Vector3d &a, const Eigen::Vector3d &b, const Eigen::Vector3d &c) {
+      const double la = a.norm(), lb = b.norm(), lc = c.norm();
+      const double det = a.dot(b.cross(c));
+      const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+      return 2 * std::atan2(det, den);
+    };
+    // The closing fan's apex in the vertices' unwrapped frame.
+    Eigen::Vector3d apex = Eigen::Vector3d::Zero();
+    if (closure)
+      {
+        double dx = closure->x() - xo.x(), dy = closure->y() - xo.y(), dz = closure->z() - xo.z(),
+               dv = 0;
+        box.minimum_image(dx, dy, dz, dv, system.time);
+        apex = Eigen::Vector3d(dx, dy, dz);
+      }
     std::vector<double> winding;
     winding.reserve(points.size());
     for (const auto &p : points)
@@ -74,15 +92,12 @@ namespace cellmech::particles
         const Eigen::Vector3d q(dx, dy, dz);
         double                omega = 0;
         for (const auto &t : mesh.triangles)
-          {
-            // Van Oosterom and Strackee (IEEE Trans. Biomed. Eng. 30, 1983): the solid angle of
-            // a triangle seen from the origin, tan(omega / 2) = a . (b x c) / denominator.
-            const Eigen::Vector3d a = vertex[t[0]] - q, b = vertex[t[1]] - q, c = vertex[t[2]] - q;
-            const double          la = a.norm(), lb = b.norm(), lc = c.norm();
-            const double          det = a.dot(b.cross(c));
-            const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-            omega += 2 * std::atan2(det, den);
-          }
+          omega += solid_angle(vertex[t[0]] - q, vertex[t[1]] - q, vertex[t[2]] - q);
+        // Boundary edge i -> j of a triangle: the fan triangle (j, i, apex) runs it the other
+        // way, as the neighbouring triangle of a closed surface would.
+        if (closure)
+          for (const auto &e : mesh.boundary_edges)
+            omega += solid_angle(vertex[e[1]] - q, vertex[e[0]] - q, apex - q);
         winding.push_back(omega / (4 * M_PI));
       }
     return winding;

@@ -24,11 +24,16 @@ namespace cellmech::particles
   /// folds through itself. A tool that is inside the cell without a broken bond has cut through the
   /// mesh (it slipped between vertices), which is how a penetration is detected. The surface is
   /// made whole by the particles' images; each point is taken by the minimum image to it.
+  /// An open mesh (the patch of a coupled run) encloses nothing: with `closure`, a point inside
+  /// the cell far from the mesh's boundary, the fan of triangles from each boundary edge to it
+  /// closes the surface (on the patch, a cone through the finite-element part of the cell), so
+  /// that a point under the patch has winding number 1 and one outside the cell 0.
   std::vector<double>
   membrane_winding_numbers(const MembraneMesh                 &mesh,
                            const ParticleSystem               &system,
                            const Box                          &box,
-                           const std::vector<Eigen::Vector3d> &points);
+                           const std::vector<Eigen::Vector3d> &points,
+                           const Eigen::Vector3d              *closure = nullptr);
 
   inline double
   reduced_volume(double area, double volume)

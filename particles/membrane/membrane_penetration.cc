@@ -7,24 +7,29 @@
 
 namespace cellmech::particles
 {
-  MembranePenetration::MembranePenetration(const MembraneMesh &mesh,
-                                           QueryPoints         points,
-                                           const unsigned int  interval,
-                                           const bool          stop)
+  MembranePenetration::MembranePenetration(const MembraneMesh            &mesh,
+                                           QueryPoints                    points,
+                                           const unsigned int             interval,
+                                           const bool                     stop,
+                                           std::optional<Eigen::Vector3d> closure)
       : mesh(mesh)
       , points(std::move(points))
       , interval(interval)
       , stop(stop)
+      , closure(std::move(closure))
   {
     if (interval == 0)
       throw std::invalid_argument("MembranePenetration: the interval must be at least 1 step");
+    if (!mesh.boundary_edges.empty() && !this->closure)
+      throw std::invalid_argument("MembranePenetration: an open membrane needs a closure point");
   }
 
   MembranePenetration::Finding
   MembranePenetration::check(const ParticleSystem &system, const Box &box) const
   {
     const auto query = points(system);
-    const auto w     = membrane_winding_numbers(mesh, system, box, query);
+    const auto w =
+        membrane_winding_numbers(mesh, system, box, query, closure ? &*closure : nullptr);
     Finding    f;
     for (std::size_t q = 0; q < w.size(); ++q)
       if (w[q] > f.winding)

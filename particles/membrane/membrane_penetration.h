@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,11 +30,14 @@ namespace cellmech::particles
       Eigen::Vector3d where   = Eigen::Vector3d::Zero();
     };
 
-    /// With `stop`, the first penetration found ends the run.
-    MembranePenetration(const MembraneMesh &mesh,
-                        QueryPoints         points,
-                        unsigned int        interval,
-                        bool                stop);
+    /// With `stop`, the first penetration found ends the run. An open mesh (a coupled run's
+    /// patch) needs `closure`, a point inside the cell far from its boundary
+    /// (membrane_winding_numbers).
+    MembranePenetration(const MembraneMesh                    &mesh,
+                        QueryPoints                            points,
+                        unsigned int                           interval,
+                        bool                                   stop,
+                        std::optional<Eigen::Vector3d>         closure = std::nullopt);
 
     std::string
     name() const override
@@ -65,6 +69,7 @@ namespace cellmech::particles
     QueryPoints         points;
     unsigned int        interval;
     bool                stop;
+    std::optional<Eigen::Vector3d> closure;
     Finding             finding;
     unsigned long long  steps = 0;
   };

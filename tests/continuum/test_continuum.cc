@@ -4,6 +4,8 @@
 // Figures are printed on rank 0 ("[measure] ...") for docs/continuum.md.
 #include "cases/analysis/sinusoid_fit.h"
 #include "cases/analysis/sneddon_fit.h"
+#include "continuum/contacts/pipette.h"
+#include "continuum/contacts/placed_contact.h"
 #include "continuum/viscoelastic_solid.h"
 #include "measure.h"
 
@@ -964,4 +966,50 @@ TEST(ContinuumCalibration, PronySeriesFitReproducesData)
           sci(fit.relative_rms_error));
   EXPECT_LT(fit.relative_rms_error, 0.02);
   EXPECT_NO_THROW(fit.material.validate(false));
+}
+
+// A contact placed on another axis is the same contact seen in its frame: the pipette along +z
+// placed with its mouth at m on the axis -y gives, at every body point, the depth of the local
+// point and its normal turned back; the suction at the body's pole facing the pipette pulls along
+// the pipette axis.
+TEST(ContinuumContact, PlacedPipetteIsTheLocalOneTurned)
+{
+  Pipette pip;
+  pip.inner_radius     = 1;
+  pip.wall_thickness   = 0.4;
+  pip.wall_length      = 3;
+  pip.lip              = Pipette::Lip::rounded;
+  pip.linearized       = false;
+  pip.penalty          = 10;
+  pip.suction_pressure = [](double) { return 2.0; };
+  pip.boundary_ids     = {0};
+  auto                local = std::make_shared<PipetteBoundary>(pip);
+  const Vec3          m{1, 2, 3}, axis{0, -2, 0};
+  const PlacedContact placed(local, {0}, m, axis);
+  EXPECT_EQ(placed.name(), "pipette");
+  const dealii::Point<3> mouth(m[0], m[1], m[2]);
+  const auto             a = placed.to_local(mouth + dealii::Tensor<1, 3>({0, -1, 0}));
+  EXPECT_NEAR(a.distance(dealii::Point<3>(0, 0, 1)), 0, 1e-14);
+  std::mt19937                           gen(4);
+  std::uniform_real_distribution<double> U(-1.6, 1.6);
+  int                                    touching = 0;
+  for (int k = 0; k < 200; ++k)
+    {
+      const dealii::Point<3>     X(m[0] + U(gen), m[1] + U(gen), m[2] + U(gen));
+      const dealii::Tensor<1, 3> u({0.1 * U(gen), 0.1 * U(gen), 0.1 * U(gen)});
+      const ContactPoint         body = placed.gap(X, u, 0);
+      const ContactPoint         ref  = local->gap(placed.to_local(X), placed.to_local(u), 0);
+      EXPECT_NEAR(body.depth, ref.depth, 1e-14);
+      EXPECT_NEAR((placed.to_local(body.normal) - ref.normal).norm(), 0, 1e-14);
+      touching += body.depth > 0;
+    }
+  EXPECT_GT(touching, 10);
+  // The pole of a body below the mouth (outward normal along the axis, -y).
+  dealii::Tensor<1, 3> t;
+  EXPECT_TRUE(placed.add_surface_traction(
+      mouth + dealii::Tensor<1, 3>({0, 0.5, 0}), dealii::Tensor<1, 3>({0, -1, 0}), 0, t));
+  EXPECT_NEAR((t - dealii::Tensor<1, 3>({0, -2, 0})).norm(), 0, 1e-14);
+  EXPECT_FALSE(placed.add_surface_traction(
+      mouth + dealii::Tensor<1, 3>({0, 0.5, 0}), dealii::Tensor<1, 3>({0, 1, 0}), 0, t));
+  EXPECT_THROW((void)PlacedContact(local, {0}, m, {0, 0, 0}), ContinuumInputError);
 }

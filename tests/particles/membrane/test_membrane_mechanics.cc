@@ -378,3 +378,26 @@ TEST(MembraneWindingNumber, OneInsideZeroOutsideAlsoAcrossAPeriodicFace)
   EXPECT_NEAR(w[0], 0, 1e-12) << "tip above the dented cap is outside";
   EXPECT_NEAR(w[1], 1, 1e-12);
 }
+
+// An open cap (a coupled run's patch) closed by the fan of its boundary edges to a point inside
+// the cell: 1 under the cap, 0 above it and far away; without the closure it is neither.
+TEST(MembraneWindingNumber, OpenCapClosedThroughAnInsidePoint)
+{
+  const double          R = 3.0;
+  const Eigen::Vector3d c(10, 10, 10);
+  const Box             box({{20, 20, 20}}, {{false, false, false}});
+  MembraneMesh          cap =
+      icosphere(R, 3, c).cut([&](const Eigen::Vector3d &x) { return x.z() > c.z() + 0.4 * R; });
+  ASSERT_FALSE(cap.boundary_edges.empty());
+  ParticleSystem s(membrane_species());
+  cap.add_to_system(s, 0);
+  const Eigen::Vector3d              pole = c + Eigen::Vector3d(0, 0, R);
+  const std::vector<Eigen::Vector3d> points{
+      pole - Eigen::Vector3d(0, 0, 0.3), pole + Eigen::Vector3d(0, 0, 0.3), c + Eigen::Vector3d(8, 0, 0)};
+  const auto closed = membrane_winding_numbers(cap, s, box, points, &c);
+  EXPECT_NEAR(closed[0], 1, 1e-12) << "just under the cap";
+  EXPECT_NEAR(closed[1], 0, 1e-12) << "just above it";
+  EXPECT_NEAR(closed[2], 0, 1e-12) << "far away";
+  const auto open = membrane_winding_numbers(cap, s, box, points);
+  EXPECT_GT(std::abs(open[0] - 1), 0.2);
+}
