@@ -16,3 +16,13 @@ add_test(NAME regression.microinjection_speed_order
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_speed_order.sh $<TARGET_FILE:cellmech>
           ${CMAKE_CURRENT_SOURCE_DIR}/microinjection.prm ${CMAKE_BINARY_DIR}/regression/microinjection_speed 0.1)
 set_tests_properties(regression.microinjection_speed_order PROPERTIES LABELS regression TIMEOUT 1500 COST 1000)
+
+# The coupled pipeline (Model = coupled) end to end on the small cell: the ball held by the holding
+# pipette's contact and suction, the patch injected, strain of the patch's network, the coupled
+# keys. Counts exact; statistics within about twice the scatter of seeds 5, 6, 7 (rupture depth
+# 1.59 / 1.82 / 1.43 um, strain_mean -0.13 / -0.27 / -0.08). 32 s alone on one core.
+cellmech_add_regression(microinjection_coupled_small
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/microinjection_coupled_small.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/microinjection_coupled_small_reference.json
+  ARGS --threads 1
+  TIMEOUT 600)
