@@ -458,9 +458,9 @@ namespace cellmech::continuum
     // whose results stay those of a preconditioner built for each matrix.
     // A penalty contact in windows (the coupled microinjection's holding pipette) changes the
     // matrix with its active set at every Newton iterate; the hierarchy of the last one built
-    // still preconditions CG (the contact stiffness is local, a factor ~20 over the elements'),
-    // where a new one at every iterate made the window cost three times that of one without
-    // contact. Built afresh with the same rule on G_alg.
+    // still preconditions CG (the contact stiffness is local), where a new one at every iterate
+    // halved the step rate of the coupled microinjection's injection. Rebuilt by the same rule
+    // on G_alg as without contact.
     const bool lagged_contact = !prm.discretization.finite_strain && has_contact() &&
                                 reuse_preconditioner && lag_preconditioner;
     if ((constant || lagged_contact) && lag_preconditioner &&

@@ -74,8 +74,8 @@ namespace cellmech::continuum
             bool refine = cell->center().distance(to_point(prm.geometry.refinement_center)) <
                           prm.geometry.refinement_radius + 0.5 * cell->diameter();
             for (const auto &[centre, radius] : prm.geometry.extra_refinements)
-              refine = refine || cell->center().distance(to_point(centre)) <
-                                     radius + 0.5 * cell->diameter();
+              refine = refine ||
+                       cell->center().distance(to_point(centre)) < radius + 0.5 * cell->diameter();
             if (refine)
               cell->set_refine_flag();
           }

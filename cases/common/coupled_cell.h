@@ -69,9 +69,9 @@ namespace cellmech
     /// advances in coupling windows. `supports` are contacts on the ball's surface (boundary 0)
     /// added before its set-up; a scene without a dish needs at least one (otherwise only the
     /// tether would hold the ball).
-    CoupledCell(const CoupledCellScene                                        &scene,
-                const particles::WholeCellParameters                          &cell,
-                WholeCellRun                                                  &run,
+    CoupledCell(const CoupledCellScene                                         &scene,
+                const particles::WholeCellParameters                           &cell,
+                WholeCellRun                                                   &run,
                 const std::vector<std::shared_ptr<continuum::ContactBoundary>> &supports = {});
 
     continuum::ViscoelasticSolid &

@@ -135,7 +135,7 @@ namespace cellmech
     CellModel                         model = CellModel::particles;
     CoupledCellScene                  coupled_scene;
     double                            rim_penalty_factor = 20;
-    bool                              holding_enabled = true;
+    bool                              holding_enabled    = true;
     PipetteGeometry                   holding, injection;
     double                            holding_gap = 0.3, injection_gap = 0.5;
     double                            pressure_kPa = 1.0, suction_reach = 1.0;
@@ -472,10 +472,10 @@ namespace cellmech
     continuum::GeometryParameters geometry = coupled_scene.continuum.geometry;
     geometry.shape                         = "ball";
     geometry.ball_radius                   = scene.cell.radius;
-    const double h                         = geometry.finest_cell_size();
-    const auto  &material                  = coupled_scene.continuum.material;
-    const double dP = scene.units.from_pressure_Pa(pressure_kPa * 1e3);
-    continuum::Pipette  pip;
+    const double       h                   = geometry.finest_cell_size();
+    const auto        &material            = coupled_scene.continuum.material;
+    const double       dP                  = scene.units.from_pressure_Pa(pressure_kPa * 1e3);
+    continuum::Pipette pip;
     pip.axis_point       = {0, 0, 0};
     pip.mouth_z          = 0;
     pip.inner_radius     = holding.inner_radius;
@@ -647,8 +647,9 @@ namespace cellmech
       {
         // What holds the ball at the plateau: the rim's push along the pipette axis, out of it.
         const auto f = run.coupled->solid().pipette_contact().force;
-        results.set_result("holding_rim_force_nN",
-                           scene.units.force_nN(-Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis)));
+        results.set_result(
+            "holding_rim_force_nN",
+            scene.units.force_nN(-Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis)));
         run.coupled->output(results.directory().string(), "aspirated_continuum");
       }
     if (run.cell().rupture->count() > 0)
@@ -659,8 +660,7 @@ namespace cellmech
     // the network is only the patch, the ball's displaced centre.
     if (run.coupled)
       {
-        const auto u =
-            run.coupled->solid().evaluate({to_vec(scene.cell.centre)}).displacement[0];
+        const auto u = run.coupled->solid().evaluate({to_vec(scene.cell.centre)}).displacement[0];
         run.section_centre = scene.cell.centre + Eigen::Vector3d(u[0], u[1], u[2]);
       }
     else
@@ -784,9 +784,9 @@ namespace cellmech
     const auto chosen = analysis::sample_indices(
         strain_ids.size(), samples == 0 ? strain_ids.size() : samples, scene.engine.seed);
     analysis::StrainOptions opt;
-    opt.radius              = strain_radius;
-    const auto      strains = analysis::local_strains<3>(ref3, cur3, chosen, opt);
-    const Eigen::Vector3d centre = run.section_centre;
+    opt.radius                           = strain_radius;
+    const auto                   strains = analysis::local_strains<3>(ref3, cur3, chosen, opt);
+    const Eigen::Vector3d        centre  = run.section_centre;
     std::vector<Eigen::Vector3d> sampled_ref;
     for (const auto &ls : strains.strains)
       sampled_ref.push_back(reference[ls.particle]);

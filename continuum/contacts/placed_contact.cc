@@ -26,7 +26,7 @@ namespace cellmech::continuum
     t[std::abs(e3[0]) <= std::abs(e3[1]) && std::abs(e3[0]) <= std::abs(e3[2])
           ? 0
           : (std::abs(e3[1]) <= std::abs(e3[2]) ? 1 : 2)] = 1;
-    Tensor<1, 3> e1 = t - (t * e3) * e3;
+    Tensor<1, 3> e1                                       = t - (t * e3) * e3;
     e1 /= e1.norm();
     const Tensor<1, 3> e2 = cross_product_3d(e3, e1);
     for (unsigned int j = 0; j < 3; ++j)

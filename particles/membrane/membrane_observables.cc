@@ -67,12 +67,13 @@ namespace cellmech::particles
       vertex[v] = unwrapped(system, box, mesh.particle_id[v], o);
     // Van Oosterom and Strackee (IEEE Trans. Biomed. Eng. 30, 1983): the solid angle of a
     // triangle seen from the origin, tan(omega / 2) = a . (b x c) / denominator.
-    auto solid_angle = [](const Eigen::Vector3d &a, const Eigen::Vector3d &b, const Eigen::Vector3d &c) {
-      const double la = a.norm(), lb = b.norm(), lc = c.norm();
-      const double det = a.dot(b.cross(c));
-      const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-      return 2 * std::atan2(det, den);
-    };
+    auto solid_angle =
+        [](const Eigen::Vector3d &a, const Eigen::Vector3d &b, const Eigen::Vector3d &c) {
+          const double la = a.norm(), lb = b.norm(), lc = c.norm();
+          const double det = a.dot(b.cross(c));
+          const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+          return 2 * std::atan2(det, den);
+        };
     // The closing fan's apex in the vertices' unwrapped frame.
     Eigen::Vector3d apex = Eigen::Vector3d::Zero();
     if (closure)

@@ -30,7 +30,7 @@ namespace cellmech::particles
     const auto query = points(system);
     const auto w =
         membrane_winding_numbers(mesh, system, box, query, closure ? &*closure : nullptr);
-    Finding    f;
+    Finding f;
     for (std::size_t q = 0; q < w.size(); ++q)
       if (w[q] > f.winding)
         f.winding = w[q], f.where = query[q];

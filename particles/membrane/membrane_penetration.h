@@ -33,11 +33,11 @@ namespace cellmech::particles
     /// With `stop`, the first penetration found ends the run. An open mesh (a coupled run's
     /// patch) needs `closure`, a point inside the cell far from its boundary
     /// (membrane_winding_numbers).
-    MembranePenetration(const MembraneMesh                    &mesh,
-                        QueryPoints                            points,
-                        unsigned int                           interval,
-                        bool                                   stop,
-                        std::optional<Eigen::Vector3d>         closure = std::nullopt);
+    MembranePenetration(const MembraneMesh            &mesh,
+                        QueryPoints                    points,
+                        unsigned int                   interval,
+                        bool                           stop,
+                        std::optional<Eigen::Vector3d> closure = std::nullopt);
 
     std::string
     name() const override
@@ -65,12 +65,12 @@ namespace cellmech::particles
     }
 
   private:
-    const MembraneMesh &mesh;
-    QueryPoints         points;
-    unsigned int        interval;
-    bool                stop;
+    const MembraneMesh            &mesh;
+    QueryPoints                    points;
+    unsigned int                   interval;
+    bool                           stop;
     std::optional<Eigen::Vector3d> closure;
-    Finding             finding;
-    unsigned long long  steps = 0;
+    Finding                        finding;
+    unsigned long long             steps = 0;
   };
 } // namespace cellmech::particles

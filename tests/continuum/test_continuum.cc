@@ -975,14 +975,14 @@ TEST(ContinuumCalibration, PronySeriesFitReproducesData)
 TEST(ContinuumContact, PlacedPipetteIsTheLocalOneTurned)
 {
   Pipette pip;
-  pip.inner_radius     = 1;
-  pip.wall_thickness   = 0.4;
-  pip.wall_length      = 3;
-  pip.lip              = Pipette::Lip::rounded;
-  pip.linearized       = false;
-  pip.penalty          = 10;
-  pip.suction_pressure = [](double) { return 2.0; };
-  pip.boundary_ids     = {0};
+  pip.inner_radius          = 1;
+  pip.wall_thickness        = 0.4;
+  pip.wall_length           = 3;
+  pip.lip                   = Pipette::Lip::rounded;
+  pip.linearized            = false;
+  pip.penalty               = 10;
+  pip.suction_pressure      = [](double) { return 2.0; };
+  pip.boundary_ids          = {0};
   auto                local = std::make_shared<PipetteBoundary>(pip);
   const Vec3          m{1, 2, 3}, axis{0, -2, 0};
   const PlacedContact placed(local, {0}, m, axis);

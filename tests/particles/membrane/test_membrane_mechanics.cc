@@ -392,9 +392,10 @@ TEST(MembraneWindingNumber, OpenCapClosedThroughAnInsidePoint)
   ParticleSystem s(membrane_species());
   cap.add_to_system(s, 0);
   const Eigen::Vector3d              pole = c + Eigen::Vector3d(0, 0, R);
-  const std::vector<Eigen::Vector3d> points{
-      pole - Eigen::Vector3d(0, 0, 0.3), pole + Eigen::Vector3d(0, 0, 0.3), c + Eigen::Vector3d(8, 0, 0)};
-  const auto closed = membrane_winding_numbers(cap, s, box, points, &c);
+  const std::vector<Eigen::Vector3d> points{pole - Eigen::Vector3d(0, 0, 0.3),
+                                            pole + Eigen::Vector3d(0, 0, 0.3),
+                                            c + Eigen::Vector3d(8, 0, 0)};
+  const auto                         closed = membrane_winding_numbers(cap, s, box, points, &c);
   EXPECT_NEAR(closed[0], 1, 1e-12) << "just under the cap";
   EXPECT_NEAR(closed[1], 0, 1e-12) << "just above it";
   EXPECT_NEAR(closed[2], 0, 1e-12) << "far away";
