@@ -2,11 +2,18 @@
 // IDA is not stored: advance_to starts every call from a consistent state with a fresh
 // integrator anyway, and advance_window re-initialises its integrator after a restart, so a
 // restarted run takes the same path as an uninterrupted advance_to sequence.
+//
+// advance_window keeps an AMG hierarchy while G_alg stays within a factor of two of the one it
+// was built for (setup_jacobian): which hierarchy preconditions CG changes the iterates in their
+// last bits. The checkpoint stores that G_alg, and the restart rebuilds the hierarchy from the
+// same matrix, so a restarted coupled run, whose windows all start afresh, continues bit for bit.
 #include "continuum/solid_state.h"
 
 #include <deal.II/base/hdf5.h>
 #include <deal.II/base/mpi.h>
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace cellmech::continuum
@@ -48,6 +55,34 @@ namespace cellmech::continuum
     }
   } // namespace
 
+  bool
+  ViscoelasticSolid::Impl::preconditioner_reusable() const
+  {
+    return !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner &&
+           prm.linear_solver.solver != "direct" && preconditioner_version == stiffness_version &&
+           std::isfinite(preconditioner_g);
+  }
+
+  void
+  ViscoelasticSolid::Impl::rebuild_preconditioner(const double g_alg)
+  {
+    // The matrix of setup_jacobian's small-strain, contact-free branch at this G_alg, in the
+    // same order of operations: the hierarchy is then the one the writer had.
+    system_matrix.copy_from(K_vol);
+    system_matrix.add(g_alg, K_dev);
+    if (!spring_points.empty())
+      add_spring_matrix();
+    system_matrix.compress(VectorOperation::add);
+    if (membrane.enabled)
+      system_matrix.add(1.0, K_surf);
+    linear_solver.initialize(system_matrix, *null_space);
+    ++stats.preconditioner_setups;
+    preconditioner_g       = g_alg;
+    preconditioner_version = stiffness_version;
+    // The matrix itself is rebuilt for the next alpha: it holds no state.
+    matrix_alpha = std::numeric_limits<double>::quiet_NaN();
+  }
+
   void
   ViscoelasticSolid::Impl::write_checkpoint(const std::string &path) const
   {
@@ -64,6 +99,9 @@ namespace cellmech::continuum
         file.write_dataset("q", values(y.block(1)));
         file.write_dataset("q_dot", values(ydot.block(1)));
       }
+    file.set_attribute("preconditioner_g",
+                       preconditioner_reusable() ? preconditioner_g
+                                                 : std::numeric_limits<double>::quiet_NaN());
   }
 
   void
@@ -88,5 +126,12 @@ namespace cellmech::continuum
     t_now = file.get_attribute<double>("time");
     window.reset();
     loads_changed = true;
+    // NaN: the writer had no hierarchy that a later window could keep; neither has the reader.
+    const double g   = file.get_attribute<double>("preconditioner_g");
+    preconditioner_g = std::numeric_limits<double>::quiet_NaN();
+    matrix_alpha     = std::numeric_limits<double>::quiet_NaN();
+    if (std::isfinite(g) && !prm.discretization.finite_strain && !has_contact() &&
+        reuse_preconditioner && prm.linear_solver.solver != "direct")
+      rebuild_preconditioner(g);
   }
 } // namespace cellmech::continuum

@@ -321,5 +321,12 @@ namespace cellmech::continuum
     write_checkpoint(const std::string &path) const;
     void
     read_checkpoint(const std::string &path);
+    /// Whether the AMG hierarchy may serve a later window (setup_jacobian's conditions but the
+    /// factor of two).
+    bool
+    preconditioner_reusable() const;
+    /// The hierarchy setup_jacobian builds for G_alg in the small-strain, contact-free case.
+    void
+    rebuild_preconditioner(double g_alg);
   };
 } // namespace cellmech::continuum

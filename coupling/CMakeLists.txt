@@ -1,6 +1,7 @@
 # The handshake coupling depends on both halves; neither half depends on it.
 add_library(cellmech_coupling
   coarse_projection.cc
+  coupled_checkpoint.cc
   coupled_driver.cc
   handshake_tether.cc
   handshake_zone.cc

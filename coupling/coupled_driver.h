@@ -15,6 +15,7 @@
 
 #include <deal.II/base/timer.h>
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -101,6 +102,20 @@ namespace cellmech::coupling
     {
       return tether_energy;
     }
+
+    /// Everything the continuation needs, at a window boundary (between two advance_window
+    /// calls): <prefix>_particles.h5 (the engine: particles, its terms' state with the tether's
+    /// targets, step and time, so also the random streams), <prefix>_continuum.h5 (the solid,
+    /// with what its lagged preconditioner was built for) and <prefix>_coupling.h5 (the window
+    /// counter; written last: a set without it is incomplete). One MPI rank only, as the
+    /// solid's checkpoint (coupling/coupled_checkpoint.cc).
+    void
+    write_checkpoint(const std::filesystem::path &prefix) const;
+    /// Restores such a set into a driver built as the one that wrote it (same scene, engine
+    /// with the same terms and plugins, solid set up): the next advance_window continues the
+    /// uninterrupted run bit for bit.
+    void
+    read_checkpoint(const std::filesystem::path &prefix);
 
   private:
     particles::Engine            &engine;

@@ -1,8 +1,9 @@
 # The handshake coupling's verification (issue 17): transfer identities, tether forces, patch
-# test and thermal equilibrium. The transfer tests run once more under mpirun -np 2 (the finite
-# elements distributed, the particles replicated).
+# test and thermal equilibrium; checkpoint/restart and thread invariance of a coupled run. The
+# transfer tests run once more under mpirun -np 2 (the finite elements distributed, the particles
+# replicated).
 cellmech_add_gtest(test_coupling
-  SOURCES test_coupling.cc ../continuum/mpi_main.cc
+  SOURCES test_coupling.cc test_coupled_restart.cc ../continuum/mpi_main.cc
   LIBRARIES cellmech_coupling
   TIMEOUT 600)
 
