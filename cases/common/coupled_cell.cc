@@ -9,8 +9,12 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <mpi.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <set>
 
 namespace cellmech
@@ -95,6 +99,38 @@ namespace cellmech
     {
       return {0, 0, 0};
     }
+
+    // Under mpirun the particles run replicated: they see the same finite-element values (each
+    // point is evaluated by the one rank that owns it, the others add zeros) and the same
+    // counter-based random numbers, so their states must agree bit for bit. A hash of the
+    // positions and velocities, compared across the ranks, says that they do.
+    void
+    require_replicated_particles(const ParticleSystem &system)
+    {
+      int n_ranks = 1;
+      MPI_Comm_size(MPI_COMM_WORLD, &n_ranks);
+      if (n_ranks == 1)
+        return;
+      std::uint64_t hash = 1469598103934665603ull;
+      auto          mix  = [&hash](double v) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &v, sizeof bits);
+        hash = (hash ^ bits) * 1099511628211ull;
+      };
+      for (std::uint32_t id = 0; id < system.size(); ++id)
+        {
+          const std::size_t i = system.index(id);
+          for (const double v :
+               {system.x[i], system.y[i], system.z[i], system.vx[i], system.vy[i], system.vz[i]})
+            mix(v);
+        }
+      std::uint64_t low = 0, high = 0;
+      MPI_Allreduce(&hash, &low, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD);
+      MPI_Allreduce(&hash, &high, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD);
+      if (low != high)
+        throw RunFailure("coupled run: the particles differ between the MPI ranks at step " +
+                         std::to_string(system.step));
+    }
   } // namespace
 
   CoupledCell::CoupledCell(const CoupledCellScene    &scene,
@@ -146,6 +182,10 @@ namespace cellmech
     if (!(p.geometry.refinement_radius > 0))
       p.geometry.refinement_radius = handshake.outer_radius() + 1.0;
     continuum::ensure_mpi_initialized();
+    // The particles are replicated on every rank and fail together: rank 0 writes their last
+    // good state (MPI is up only now, so the run set the path on every rank).
+    if (!writes_output())
+      engine.set_failure_state_path({});
     ball = std::make_unique<continuum::ViscoelasticSolid>(p, MPI_COMM_WORLD);
     ball->add_dirichlet(1, {true, true, true}, zero_displacement);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
@@ -232,6 +272,7 @@ namespace cellmech
             }
         }
       result.steps = done;
+      require_replicated_particles(engine.system());
       return result;
     });
   }

@@ -126,7 +126,11 @@ namespace cellmech
   void
   WholeCellRun::save_state(const std::string &file_name) const
   {
-    particle_engine->write_checkpoint(run_context.results.temporary_path(file_name));
+    // Under mpirun (a coupled run: the continuum distributed) every rank holds the same
+    // particles, the random streams being counter-based: rank 0 alone writes them, as two
+    // writers of one HDF5 file fail.
+    if (writes_output())
+      particle_engine->write_checkpoint(run_context.results.temporary_path(file_name));
     run_context.results.commit_file(file_name);
   }
 

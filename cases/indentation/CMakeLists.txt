@@ -16,6 +16,33 @@ cellmech_add_regression(indentation_coupled_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_reference.json
   ARGS --threads 1
   TIMEOUT 600)
+# Its output is the serial run that the parallel ones below are compared with.
+set_tests_properties(regression.indentation_coupled_small PROPERTIES
+  FIXTURES_SETUP indentation_coupled_small_serial)
+
+# The same coupled run on two OpenMP threads: bit-identical results and CSVs (about 2 minutes).
+add_test(NAME regression.indentation_coupled_small_threads2
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_parallel.sh threads $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_threads2)
+set_tests_properties(regression.indentation_coupled_small_threads2 PROPERTIES
+  LABELS regression TIMEOUT 900 FIXTURES_REQUIRED indentation_coupled_small_serial
+  ENVIRONMENT OMP_NUM_THREADS=2)
+
+# And under mpirun -np 2 (the finite elements distributed, the particles replicated): one set of
+# files, results within the solver's round-off of the serial run (3 to 7 minutes on 2 busy cores).
+find_program(CELLMECH_CASE_MPIEXEC NAMES mpiexec mpirun)
+if(CELLMECH_CASE_MPIEXEC)
+  add_test(NAME regression.indentation_coupled_small_mpi2
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_parallel.sh mpi2 $<TARGET_FILE:cellmech>
+            ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+            ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small
+            ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_mpi2 ${CELLMECH_CASE_MPIEXEC})
+  set_tests_properties(regression.indentation_coupled_small_mpi2 PROPERTIES
+    LABELS regression TIMEOUT 1200 FIXTURES_REQUIRED indentation_coupled_small_serial
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
 
 # Verification against an analytic result: a cold, stiff bare membrane shell indented by the cone;
 # its stiffness against Reissner's thin-shell k/2 (shell_reissner.prm says why these values). The
