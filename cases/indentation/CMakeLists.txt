@@ -31,7 +31,7 @@ set_tests_properties(regression.indentation_coupled_small_threads2 PROPERTIES
   ENVIRONMENT OMP_NUM_THREADS=2)
 
 # And under mpirun -np 2 (the finite elements distributed, the particles replicated): one set of
-# files, results within the solver's round-off of the serial run (3 to 7 minutes on 2 busy cores).
+# files, results within the solver's round-off of the serial run (3 to 13 minutes on 2 busy cores).
 find_program(CELLMECH_CASE_MPIEXEC NAMES mpiexec mpirun)
 if(CELLMECH_CASE_MPIEXEC)
   add_test(NAME regression.indentation_coupled_small_mpi2
@@ -40,7 +40,7 @@ if(CELLMECH_CASE_MPIEXEC)
             ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small
             ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_mpi2 ${CELLMECH_CASE_MPIEXEC})
   set_tests_properties(regression.indentation_coupled_small_mpi2 PROPERTIES
-    LABELS regression TIMEOUT 1200 FIXTURES_REQUIRED indentation_coupled_small_serial
+    LABELS regression TIMEOUT 1800 FIXTURES_REQUIRED indentation_coupled_small_serial
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
