@@ -449,26 +449,30 @@ namespace cellmech::continuum
     const BlockVector y_old(y);
     BlockVector       yp(partitioning, comm), res(partitioning, comm), dx(partitioning, comm);
     const bool        linear = !has_contact() && !prm.discretization.finite_strain;
-    const unsigned    max_it = prm.time_integration.max_nonlinear_iterations;
+    auto              residual_norm = [&] {
+      yp = y;
+      yp -= y_old;
+      yp *= a;
+      residual(t_end, y, yp, res, false);
+      return res.block(0).l2_norm();
+    };
     // Reference size as in equilibrate: the internal force of the state the window starts from
-    // or the first residual, whichever is larger.
+    // or the first residual, whichever is larger; and as there, penalty contact is only
+    // semi-smooth, so the step is halved while the residual grows and, after 20 iterations, a
+    // residual reduced by 1e-6 is taken.
     double scale = 0;
     if (!linear)
       {
         residual(t_end, y, ydot, res, true);
         scale = res.block(0).l2_norm();
       }
+    const unsigned int max_it = 50;
+    double             norm   = residual_norm();
+    scale                     = std::max(scale, norm);
+    const double tol = std::max(1e-10, 10.0 * prm.linear_solver.tolerance) * scale;
     for (unsigned int it = 0;; ++it)
       {
-        yp = y;
-        yp -= y_old;
-        yp *= a;
-        residual(t_end, y, yp, res, false);
-        const double norm = res.block(0).l2_norm();
-        if (it == 0)
-          scale = std::max(scale, norm);
-        const double tol = std::max(1e-10, 10.0 * prm.linear_solver.tolerance) * scale;
-        if (norm == 0 || (norm <= tol && it > 0))
+        if (norm == 0 || (it > 0 && (norm <= tol || (it >= 20 && norm <= 1e-6 * scale))))
           break;
         if (it == max_it)
           throw std::runtime_error("continuum: the backward-Euler window at t = " +
@@ -481,6 +485,13 @@ namespace cellmech::continuum
         y -= dx;
         if (linear)
           break;
+        double trial = residual_norm();
+        for (double step = 0.5; trial > norm && step > 1.0 / 64; step *= 0.5)
+          {
+            y.add(step, dx);
+            trial = residual_norm();
+          }
+        norm = trial;
       }
     ydot = y;
     ydot -= y_old;

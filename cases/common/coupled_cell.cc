@@ -71,18 +71,21 @@ namespace cellmech
     prm.set("Global refinements", "1");
     prm.set("Local refinements", "2");
     prm.leave_subsection();
-    // A window is one backward-Euler step with a direct solve: the small-strain ball without
-    // contacts is linear, every window has the same length, so the factorisation of the first
-    // window serves all (docs/coupling.md, Time). The IDA settings apply with Window scheme =
-    // ida: each window's new loads restart it, and tighter tolerances only shorten its steps
+    // On a dish a window is one backward-Euler step with a direct solve: the small-strain ball
+    // without contacts is linear, every window has the same length, so the factorisation of the
+    // first window serves all (docs/coupling.md, Windows). A ball held by contacts (no dish:
+    // the holding pipette) keeps IDA with CG + AMG: the penalty contact's Newton iteration did
+    // not converge in backward-Euler windows (microinjection_coupled_small, t = 1.64, 50
+    // iterations with halved steps), and each iteration would refactorise. With IDA each
+    // window's new loads restart the integrator, and tighter tolerances only shorten its steps
     // below the window's own error.
     prm.enter_subsection("Linear solver");
-    prm.set("Solver", "direct");
+    prm.set("Solver", dish ? "direct" : "cg-amg");
     prm.set("Direct solver", "cholmod");
     prm.set("Tolerance", "1e-8");
     prm.leave_subsection();
     prm.enter_subsection("Time integration");
-    prm.set("Window scheme", "backward-euler");
+    prm.set("Window scheme", dish ? "backward-euler" : "ida");
     prm.set("Initial step", "5e-3");
     prm.set("Relative tolerance", "1e-3");
     prm.set("Absolute tolerance", "1e-6");
@@ -223,7 +226,16 @@ namespace cellmech
         0, mu0, 2 * mu0 + cell.area.ka + cell.area.kd, [zone](const continuum::Vec3 &x) {
           return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
         });
-    ball->setup();
+    try
+      {
+        ball->setup();
+      }
+    catch (const continuum::ContinuumInputError &e)
+      {
+        // The ball's geometry comes from the cell and the Coupling section (the flattening).
+        throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
+                         e.parameter() + ": " + e.reason());
+      }
 
     // The handshake particles, tied to the ball where they meet it: membrane vertices lie on
     // the sphere, outside the mesh's faces (bilinear patches between vertices on the sphere) by
@@ -282,7 +294,7 @@ namespace cellmech
         engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
     window_driver->refresh_targets();
 
-    run.set_window_runner([this](unsigned long long                             steps,
+    run.set_window_runner([this, &engine](unsigned long long                             steps,
                                  const std::function<void(unsigned long long)> &tick) {
       // In pieces of at most a window, so that the case's progress ticks as before.
       Engine::RunResult  result;

@@ -567,3 +567,30 @@ TEST(ContinuumCoupling, PointSpringsAreConsistentAndBalanced)
   EXPECT_LT(balance, 1e-8 * scale);
   EXPECT_LT(e, 1e-6);
 }
+
+TEST(ContinuumInput, ClampOnAMissingFlatFaceIsRefused)
+{
+  // A flat contact narrower than the cells at the dish holds no whole face: the clamp would hold
+  // nothing and the ball would float (every coupled indentation run did, before this check).
+  auto clamped_ball = [](const double flattening) {
+    Parameters p;
+    p.geometry.shape               = "ball";
+    p.geometry.ball_radius         = 4;
+    p.geometry.flattening_fraction = flattening;
+    p.geometry.global_refinements  = 2;
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(1, {true, true, true}, zero, false);
+    solid.setup();
+    return solid.boundary_reaction(1);
+  };
+  try
+    {
+      clamped_ball(0.05);
+      FAIL() << "a clamp on a flat face the mesh does not have was accepted";
+    }
+  catch (const ContinuumInputError &e)
+    {
+      EXPECT_EQ(e.parameter(), "Flattening fraction");
+    }
+  EXPECT_NO_THROW(clamped_ball(0.6));
+}
