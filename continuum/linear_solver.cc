@@ -49,10 +49,10 @@ namespace cellmech::continuum
     ++n_setups;
     if (use_cholmod(prm, matrix))
       {
-        const Epetra_CrsMatrix &A   = matrix.trilinos_matrix();
-        const Epetra_Map       &row = A.RowMap();
-        const Epetra_Map       &col = A.ColMap();
-        const int               n   = A.NumMyRows();
+        const Epetra_CrsMatrix             &A   = matrix.trilinos_matrix();
+        const Epetra_Map                   &row = A.RowMap();
+        const Epetra_Map                   &col = A.ColMap();
+        const int                           n   = A.NumMyRows();
         std::vector<Eigen::Triplet<double>> entries;
         entries.reserve(static_cast<std::size_t>(A.NumMyNonzeros()));
         for (int i = 0; i < n; ++i)

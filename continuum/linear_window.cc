@@ -57,15 +57,15 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::build_linear_window_cache()
   {
-    linear_cache                    = std::make_unique<LinearWindowCache>();
-    auto &cache                     = *linear_cache;
-    cache.stiffness_version         = stiffness_version;
-    cache.n                         = fe.n_dofs_per_cell();
-    cache.nq                        = quadrature.size();
-    const unsigned int n            = cache.n;
-    const unsigned int nq           = cache.nq;
-    const auto        &ghost_map    = ghost_a.trilinos_vector().Map();
-    const auto        &q_map        = y.block(1).trilinos_vector().Map();
+    linear_cache                 = std::make_unique<LinearWindowCache>();
+    auto &cache                  = *linear_cache;
+    cache.stiffness_version      = stiffness_version;
+    cache.n                      = fe.n_dofs_per_cell();
+    cache.nq                     = quadrature.size();
+    const unsigned int n         = cache.n;
+    const unsigned int nq        = cache.nq;
+    const auto        &ghost_map = ghost_a.trilinos_vector().Map();
+    const auto        &q_map     = y.block(1).trilinos_vector().Map();
     FEValues<dim>      fv(mapping, fe, quadrature, update_gradients | update_JxW_values);
     std::vector<types::global_dof_index> dofs(n);
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -98,13 +98,13 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::linear_window_sweep(const MPIVector *u_new, const double h)
   {
-    auto              &cache = *linear_cache;
-    const unsigned int n     = cache.n;
-    const unsigned int nq    = cache.nq;
-    const auto        &mat   = prm.material;
-    double            *q     = y.block(1).trilinos_vector()[0];
-    double            *qdot  = ydot.block(1).trilinos_vector()[0];
-    const double      *u     = u_new ? u_new->trilinos_vector()[0] : nullptr;
+    auto               &cache = *linear_cache;
+    const unsigned int  n     = cache.n;
+    const unsigned int  nq    = cache.nq;
+    const auto         &mat   = prm.material;
+    double             *q     = y.block(1).trilinos_vector()[0];
+    double             *qdot  = ydot.block(1).trilinos_vector()[0];
+    const double       *u     = u_new ? u_new->trilinos_vector()[0] : nullptr;
     std::vector<double> relax(n_branches), gain(n_branches);
     for (unsigned int k = 0; k < n_branches; ++k)
       {

@@ -55,7 +55,7 @@ namespace cellmech::continuum
   struct LinearSolverParameters
   {
     std::string  solver                    = "cg-amg"; ///< cg-amg | gmres-amg | direct
-    std::string  direct_solver = "klu"; ///< klu | mumps | cholmod (Solver = direct)
+    std::string  direct_solver             = "klu";    ///< klu | mumps | cholmod (Solver = direct)
     double       tolerance                 = 1e-10;    ///< relative residual
     unsigned int max_iterations            = 2000;
     unsigned int amg_coarse_size           = 2000; ///< ML "coarse: max size" (direct solve below)

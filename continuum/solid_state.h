@@ -118,16 +118,16 @@ namespace cellmech::continuum
   /// What linear_window computes once per mesh and stiffness (linear_window.cc).
   struct LinearWindowCache
   {
-    unsigned long        stiffness_version = 0;
-    unsigned int         n = 0, nq = 0; ///< dofs per cell, quadrature points per cell
-    std::vector<int>     u_lid;         ///< per cell and dof: local index in ghost_a
-    std::vector<dealii::types::global_dof_index> dofs; ///< per cell and dof: global index
-    std::vector<int>                     q_lid; ///< per cell and point: local index of q_0
-    std::vector<double>                  bsym;  ///< per cell, point, component, dof
-    std::vector<double>                  jxw_w; ///< per cell and point: JxW times w
-    std::vector<MPIVector>               history_load; ///< H_k of the q in `seen`
-    BlockVector                          seen;         ///< state the H_k belong to
-    bool                                 history_valid = false;
+    unsigned long    stiffness_version = 0;
+    unsigned int     n = 0, nq = 0; ///< dofs per cell, quadrature points per cell
+    std::vector<int> u_lid;         ///< per cell and dof: local index in ghost_a
+    std::vector<dealii::types::global_dof_index> dofs;  ///< per cell and dof: global index
+    std::vector<int>                             q_lid; ///< per cell and point: local index of q_0
+    std::vector<double>                          bsym;  ///< per cell, point, component, dof
+    std::vector<double>                          jxw_w; ///< per cell and point: JxW times w
+    std::vector<MPIVector>                       history_load; ///< H_k of the q in `seen`
+    BlockVector                                  seen;         ///< state the H_k belong to
+    bool                                         history_valid = false;
   };
 
   struct ViscoelasticSolid::Impl

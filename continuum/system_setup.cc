@@ -104,9 +104,10 @@ namespace cellmech::continuum
               "condition holds: its radius " +
                   std::to_string(prm.geometry.flattening_fraction * prm.geometry.ball_radius) +
                   " is too small for the cells at the dish; flatten more or refine there");
-        throw ContinuumInputError("Boundary id", "the mesh has no face on boundary " +
-                                                     std::to_string(bc.boundary_id) +
-                                                     ", which a displacement condition names");
+        throw ContinuumInputError("Boundary id",
+                                  "the mesh has no face on boundary " +
+                                      std::to_string(bc.boundary_id) +
+                                      ", which a displacement condition names");
       }
   }
 
@@ -176,9 +177,8 @@ namespace cellmech::continuum
     if (t == constraints_time)
       return;
     // Values that ignore time give the same constraints at every t: built once.
-    const bool constant = std::none_of(dirichlet.begin(), dirichlet.end(), [](const auto &bc) {
-      return bc.time_dependent;
-    });
+    const bool constant = std::none_of(
+        dirichlet.begin(), dirichlet.end(), [](const auto &bc) { return bc.time_dependent; });
     if (constant && !std::isnan(constraints_time))
       return;
     build_constraints(constraints_t, false, t);

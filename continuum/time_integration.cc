@@ -448,7 +448,7 @@ namespace cellmech::continuum
     const double      a     = 1.0 / dt;
     const BlockVector y_old(y);
     BlockVector       yp(partitioning, comm), res(partitioning, comm), dx(partitioning, comm);
-    const bool        linear = !has_contact() && !prm.discretization.finite_strain;
+    const bool        linear        = !has_contact() && !prm.discretization.finite_strain;
     auto              residual_norm = [&] {
       yp = y;
       yp -= y_old;
@@ -469,17 +469,17 @@ namespace cellmech::continuum
     const unsigned int max_it = 50;
     double             norm   = residual_norm();
     scale                     = std::max(scale, norm);
-    const double tol = std::max(1e-10, 10.0 * prm.linear_solver.tolerance) * scale;
+    const double tol          = std::max(1e-10, 10.0 * prm.linear_solver.tolerance) * scale;
     for (unsigned int it = 0;; ++it)
       {
         if (norm == 0 || (it > 0 && (norm <= tol || (it >= 20 && norm <= 1e-6 * scale))))
           break;
         if (it == max_it)
-          throw std::runtime_error("continuum: the backward-Euler window at t = " +
-                                   std::to_string(t_end) + " did not converge in " +
-                                   std::to_string(max_it) +
-                                   " Newton iterations (contact or finite strain); shorten "
-                                   "the window");
+          throw std::runtime_error(
+              "continuum: the backward-Euler window at t = " + std::to_string(t_end) +
+              " did not converge in " + std::to_string(max_it) +
+              " Newton iterations (contact or finite strain); shorten "
+              "the window");
         setup_jacobian(t_end, y, a);
         solve_jacobian(res, dx);
         y -= dx;

@@ -132,8 +132,7 @@ namespace cellmech::coupling
       {
         if (pending == 0)
           average.reset();
-        const auto                   piece = std::min<std::uint64_t>(substeps - pending,
-                                                    steps - done.steps);
+        const auto piece = std::min<std::uint64_t>(substeps - pending, steps - done.steps);
         particles::Engine::RunResult result;
         {
           dealii::TimerOutput::Scope scope(timings, "particles");

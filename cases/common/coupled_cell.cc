@@ -295,15 +295,14 @@ namespace cellmech
     window_driver->refresh_targets();
 
     run.set_window_runner([this, &engine](unsigned long long                             steps,
-                                 const std::function<void(unsigned long long)> &tick) {
+                                          const std::function<void(unsigned long long)> &tick) {
       // In pieces of at most a window, so that the case's progress ticks as before.
       Engine::RunResult  result;
       unsigned long long done = 0;
       while (done < steps)
         {
           const auto piece = std::min<unsigned long long>(
-              window_driver->substeps_per_window() - window_driver->pending_steps(),
-              steps - done);
+              window_driver->substeps_per_window() - window_driver->pending_steps(), steps - done);
           const auto advanced = window_driver->advance(piece);
           done += advanced.steps;
           tick(done);

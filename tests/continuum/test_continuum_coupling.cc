@@ -211,7 +211,10 @@ namespace
   // The coupled runs' continuum: point forces changed once half-way, point springs to moving
   // anchors, a material weight and a surface membrane; n windows of dt.
   WindowRun
-  scheme_run(const WindowPath path, const unsigned int n, const double dt, const std::string &direct)
+  scheme_run(const WindowPath   path,
+             const unsigned int n,
+             const double       dt,
+             const std::string &direct)
   {
     Parameters p                          = coupled_block(1);
     p.linear_solver.solver                = "direct";
@@ -252,7 +255,7 @@ TEST(ContinuumCoupling, BackwardEulerWindowsConvergeAndTheLinearShortcutIsExact)
   const WindowRun    linear    = scheme_run(WindowPath::backward_euler_linear, n, dt, "klu");
   const WindowRun    cholmod   = scheme_run(WindowPath::backward_euler_linear, n, dt, "cholmod");
   // Halved windows: the same loads (changed at the same times) over twice the windows.
-  double norm = 0, n2 = 0, n3 = 0;
+  double       norm = 0, n2 = 0, n3 = 0;
   const double shortcut = max_abs_diff(linear.values, general.values, norm);
   const double factor   = max_abs_diff(cholmod.values, linear.values, n2);
   // Displacements only: IDA's velocity at a window end is the rate after the jump at the
@@ -263,9 +266,9 @@ TEST(ContinuumCoupling, BackwardEulerWindowsConvergeAndTheLinearShortcutIsExact)
   measure("backward-Euler windows (" + std::to_string(n) + " x " + sci(dt) +
           ", springs, weight, membrane): linear shortcut vs Newton path max |du| / max |u| = " +
           sci(shortcut / norm) + "; CHOLMOD vs KLU = " + sci(factor / n2) +
-          "; displacement against IDA at rtol 1e-9: " + sci(error / n3) + "; matrix setups: shortcut " +
-          std::to_string(linear.stats.preconditioner_setups) + ", Newton path " +
-          std::to_string(general.stats.preconditioner_setups));
+          "; displacement against IDA at rtol 1e-9: " + sci(error / n3) +
+          "; matrix setups: shortcut " + std::to_string(linear.stats.preconditioner_setups) +
+          ", Newton path " + std::to_string(general.stats.preconditioner_setups));
   EXPECT_LT(shortcut, 1e-10 * norm);
   EXPECT_LT(factor, 1e-10 * n2);
   // First order, window 0.1 of the relaxation time (0.2): a few per cent at most.
@@ -298,8 +301,8 @@ TEST(ContinuumCoupling, BackwardEulerWindowsAreFirstOrder)
     const auto v = solid.evaluate(pts);
     return v.displacement;
   };
-  const auto reference = run(WindowPath::ida, 8);
-  double     norm = 0, norm2 = 0;
+  const auto   reference = run(WindowPath::ida, 8);
+  double       norm = 0, norm2 = 0;
   const double coarse = max_abs_diff(run(WindowPath::backward_euler_linear, 10), reference, norm);
   const double fine   = max_abs_diff(run(WindowPath::backward_euler_linear, 20), reference, norm2);
   measure("backward-Euler creep to t = 0.4 (tau = 0.2): error with 10 windows " +
