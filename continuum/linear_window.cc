@@ -48,10 +48,8 @@ namespace cellmech::continuum
   bool
   ViscoelasticSolid::Impl::linear_window_applies() const
   {
-    const bool constant_dirichlet = std::none_of(
-        dirichlet.begin(), dirichlet.end(), [](const auto &bc) { return bc.time_dependent; });
     return !prm.discretization.finite_strain && !has_contact() && tractions.empty() &&
-           !body_force && constant_dirichlet && n_branches > 0;
+           !body_force && constant_dirichlet() && n_branches > 0;
   }
 
   void

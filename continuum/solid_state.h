@@ -209,6 +209,9 @@ namespace cellmech::continuum
     build_constraints(dealii::AffineConstraints<double> &c,
                       bool                               homogeneous_values,
                       double                             t) const;
+    /// No displacement condition depends on time (all added with time_dependent = false).
+    bool
+    constant_dirichlet() const;
     void
     update_constraints(double t);
     void

@@ -171,15 +171,20 @@ namespace cellmech::continuum
     c.close();
   }
 
+  bool
+  ViscoelasticSolid::Impl::constant_dirichlet() const
+  {
+    return std::none_of(
+        dirichlet.begin(), dirichlet.end(), [](const auto &bc) { return bc.time_dependent; });
+  }
+
   void
   ViscoelasticSolid::Impl::update_constraints(const double t)
   {
     if (t == constraints_time)
       return;
     // Values that ignore time give the same constraints at every t: built once.
-    const bool constant = std::none_of(
-        dirichlet.begin(), dirichlet.end(), [](const auto &bc) { return bc.time_dependent; });
-    if (constant && !std::isnan(constraints_time))
+    if (constant_dirichlet() && !std::isnan(constraints_time))
       return;
     build_constraints(constraints_t, false, t);
     constraints_time = t;

@@ -72,15 +72,6 @@ namespace cellmech
       return sab / std::sqrt(saa * sbb);
     }
 
-    double
-    potential_energy(const Observables &o)
-    {
-      double e = 0;
-      for (const auto &t : o.term_energy)
-        e += t.second;
-      return e;
-    }
-
     /// The highest of `ids` within `radius` of the vertical axis through `tip` (the cell's top
     /// under the probe; the highest of all of them if none is that close).
     double
@@ -429,11 +420,11 @@ namespace cellmech
         run.coupled ? std::optional<double>(scene.cell.centre.z() - scene.cell.radius)
                     : std::nullopt;
     hooks.start = [&](PluginContext &ctx) {
-      last_energy = potential_energy(*ctx.observables);
+      last_energy = ctx.observables->potential_energy();
       last_height = cell_height(system, run.membrane_ids, bottom);
     };
     hooks.check = [&](PluginContext &ctx) {
-      const double energy = potential_energy(*ctx.observables);
+      const double energy = ctx.observables->potential_energy();
       const double height = cell_height(system, run.membrane_ids, bottom);
       relax_csv.add_row({static_cast<double>(ctx.step - start),
                          system.time,
@@ -675,7 +666,7 @@ namespace cellmech
       {
         Observables o;
         run.engine().observe_now(o);
-        run.coupled->report(results, potential_energy(o));
+        run.coupled->report(results, o.potential_energy());
         std::ostringstream c;
         c << "coupled: " << run.system().size() << " particles ("
           << run.coupled->tether().ids().size() << " in the handshake, "

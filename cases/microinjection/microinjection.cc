@@ -66,15 +66,6 @@ namespace cellmech
       return p;
     }
 
-    double
-    potential_energy(const Observables &o)
-    {
-      double e = 0;
-      for (const auto &t : o.term_energy)
-        e += t.second;
-      return e;
-    }
-
     continuum::Vec3
     to_vec(const Eigen::Vector3d &x)
     {
@@ -861,7 +852,7 @@ namespace cellmech
       {
         Observables o;
         run.engine().observe_now(o);
-        run.coupled->report(results, potential_energy(o));
+        run.coupled->report(results, o.potential_energy());
         std::ostringstream c;
         c << "coupled: " << system.size() << " particles (" << run.coupled->tether().ids().size()
           << " in the handshake, " << run.coupled->particles_per_fe_cell() << " per FE cell), "

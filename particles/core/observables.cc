@@ -63,6 +63,15 @@ namespace cellmech::particles
   }
 
   double
+  Observables::potential_energy() const
+  {
+    double e = 0;
+    for (const auto &t : term_energy)
+      e += t.second;
+    return e;
+  }
+
+  double
   BinObservables::pressure(double volume) const
   {
     const auto p = pressure_tensor(volume);

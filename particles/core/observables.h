@@ -84,6 +84,10 @@ namespace cellmech::particles
 
     /// The whole system (sum over bins; the temperature uses the system's degrees of freedom).
     BinObservables total;
+
+    /// Sum of term_energy: the potential energy of every force term.
+    double
+    potential_energy() const;
   };
 
   /// Kinetic parts (temperature, kinetic tensor) of the bins; the potential parts are filled by the

@@ -9,15 +9,55 @@
 #include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/engine.h"
 
+#include <deal.II/base/mpi.h>
+
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <tuple>
+#include <vector>
 
 namespace cellmech::coupling::testing
 {
+  inline bool
+  rank0()
+  {
+    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  }
+
+  /// A clamped face's value.
+  inline continuum::Vec3
+  no_displacement(const continuum::Vec3 &, double)
+  {
+    return {0, 0, 0};
+  }
+
+  inline HandshakeZone
+  zone_at(const Eigen::Vector3d &centre, double patch_radius, double width)
+  {
+    HandshakeZone z;
+    z.centre       = centre;
+    z.patch_radius = patch_radius;
+    z.width        = width;
+    return z;
+  }
+
+  /// Current positions of the particles `ids`, as points for the finite-element side.
+  inline std::vector<continuum::Vec3>
+  positions(const particles::ParticleSystem &s, const std::vector<std::uint32_t> &ids)
+  {
+    std::vector<continuum::Vec3> x;
+    for (const auto id : ids)
+      {
+        const std::size_t i = s.index(id);
+        x.push_back({s.x[i], s.y[i], s.z[i]});
+      }
+    return x;
+  }
+
   inline particles::SpeciesTable
   lattice_species()
   {

@@ -29,19 +29,7 @@ using namespace cellmech::coupling::testing;
 
 namespace
 {
-  bool
-  rank0()
-  {
-    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  }
-
   const Eigen::Vector3d centre(4, 4, 4);
-
-  continuum::Vec3
-  clamped(const continuum::Vec3 &, double)
-  {
-    return {0, 0, 0};
-  }
 
   // Everything a coupled run builds, in the order a scene builds it; two instances built alike
   // are the same run.
@@ -72,23 +60,13 @@ namespace
       return p;
     }
 
-    static HandshakeZone
-    shell()
-    {
-      HandshakeZone z;
-      z.centre       = centre;
-      z.patch_radius = 1.5;
-      z.width        = 2.0;
-      return z;
-    }
-
     CoupledBall()
         : solid(material(), MPI_COMM_WORLD)
-        , zone(shell())
+        , zone(zone_at(centre, 1.5, 2.0))
         , ball(centre, zone.outer_radius(), spacing)
     {
       for (unsigned int face = 0; face < 6; ++face)
-        solid.add_dirichlet(face, {true, true, true}, clamped);
+        solid.add_dirichlet(face, {true, true, true}, no_displacement);
       solid.set_material_weight(material_weight(zone, 1e-3));
       solid.setup();
       particles::Engine::Parameters p;
@@ -114,21 +92,15 @@ namespace
           const Eigen::Vector3d v = 0.2 * std::exp(-r.squaredNorm() / 2) * r;
           s.vx[i] = v[0], s.vy[i] = v[1], s.vz[i] = v[2];
         }
-      const auto                   ids = handshake_particles(s, zone);
-      std::vector<continuum::Vec3> points;
-      for (const auto id : ids)
-        {
-          const std::size_t i = s.index(id);
-          points.push_back({s.x[i], s.y[i], s.z[i]});
-        }
-      auto t = std::make_unique<HandshakeTether>(s,
+      const auto ids = handshake_particles(s, zone);
+      auto       t   = std::make_unique<HandshakeTether>(s,
                                                  engine->box(),
                                                  zone,
                                                  ids,
                                                  std::vector<continuum::Vec3>{},
-                                                 solid.interpolation_rows(points),
+                                                 solid.interpolation_rows(positions(s, ids)),
                                                  tp);
-      tether = t.get();
+      tether         = t.get();
       engine->add_force_term(std::move(t));
       average = engine->attach(std::make_unique<WindowLoadAverage>(*tether));
       engine->setup();

@@ -23,34 +23,6 @@ using namespace cellmech::coupling::testing;
 
 namespace
 {
-  bool
-  rank0()
-  {
-    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  }
-
-  HandshakeZone
-  zone_at(const Eigen::Vector3d &centre, double patch_radius, double width)
-  {
-    HandshakeZone z;
-    z.centre       = centre;
-    z.patch_radius = patch_radius;
-    z.width        = width;
-    return z;
-  }
-
-  std::vector<continuum::Vec3>
-  positions(const particles::ParticleSystem &s, const std::vector<std::uint32_t> &ids)
-  {
-    std::vector<continuum::Vec3> x;
-    for (const auto id : ids)
-      {
-        const std::size_t i = s.index(id);
-        x.push_back({s.x[i], s.y[i], s.z[i]});
-      }
-    return x;
-  }
-
   Eigen::MatrixXd
   random_matrix(Eigen::Index rows, Eigen::Index cols, unsigned int seed)
   {
@@ -329,12 +301,6 @@ TEST(HandshakeTether, FineMotionFeelsNoTether)
 
 namespace
 {
-  continuum::Vec3
-  no_displacement(const continuum::Vec3 &, double)
-  {
-    return {0, 0, 0};
-  }
-
   /// Mean and standard error of a series from the means of `blocks` consecutive blocks (the
   /// samples are correlated; the block means much less).
   std::pair<double, double>
