@@ -333,6 +333,8 @@ namespace cellmech::continuum
     res.block(0) -= point_load;
     if (!spring_points.empty())
       add_spring_residual(res.block(0));
+    if (volume.active())
+      res.block(0).add(volume_pressure(yy.block(0)), volume.load);
     update_constraints(t);
     MPIVector target(yy.block(0));
     constraints_t.distribute(target);
@@ -436,6 +438,7 @@ namespace cellmech::continuum
     if (constant && a == matrix_alpha && matrix_version == stiffness_version &&
         (lag_preconditioner || preconditioner_g == g_alg))
       return;
+    ++matrix_builds;
     if (prm.discretization.finite_strain)
       assemble_finite_tangent(yy, g_alg);
     else
@@ -592,7 +595,7 @@ namespace cellmech::continuum
     rhs.compress(VectorOperation::insert);
 
     MPIVector xu(owned, comm);
-    stats.linear_iterations.push_back(linear_solver.solve(system_matrix, xu, rhs));
+    stats.linear_iterations.push_back(solve_displacement(xu, rhs));
     homogeneous.distribute(xu);
     for (const auto i : owned_constrained)
       xu[i] += b.block(0)[i];

@@ -68,6 +68,7 @@ namespace cellmech::continuum
   {
     // The matrix of setup_jacobian's small-strain, contact-free branch at this G_alg, in the
     // same order of operations: the hierarchy is then the one the writer had.
+    ++matrix_builds;
     system_matrix.copy_from(K_vol);
     system_matrix.add(g_alg, K_dev);
     if (!spring_points.empty())

@@ -208,10 +208,12 @@ namespace cellmech::continuum
         rhs.add(2.0 * branch.shear_modulus / (1.0 + dt / branch.relaxation_time),
                 cache.history_load[k]);
       }
+    if (volume.active())
+      rhs.add(-volume_pressure(y.block(0)), volume.load);
     for (const auto i : owned_constrained)
       rhs[i] = 0;
     rhs.compress(VectorOperation::insert);
-    stats.linear_iterations.push_back(linear_solver.solve(system_matrix, du, rhs));
+    stats.linear_iterations.push_back(solve_displacement(du, rhs));
     homogeneous.distribute(du);
 
     y.block(0) += du;

@@ -115,6 +115,24 @@ namespace cellmech::continuum
     std::function<double(const Vec3 &)> weight; ///< of the reference position; empty: 1
   };
 
+  /// The volume constraint shared with another body (set_volume_coupling, volume_coupling.cc):
+  /// V = V_o + V_s(u), V_s(u) = V_s0 + l . u, energy k (V - V0)^2 / (2 V0).
+  struct VolumeCoupling
+  {
+    std::function<double(const Vec3 &)> weight;
+    Vec3                                origin{0, 0, 0};
+    double                              stiffness = 0, target = 0, other = 0; ///< k, V0, V_o
+    double                              reference_part = 0;                   ///< V_s0
+    MPIVector                           load;     ///< l = int w phi . N dA (rows condensed)
+    MPIVector                           response; ///< J^-1 l of the matrix build `built_for`
+    unsigned long                       built_for = 0;
+    bool
+    active() const
+    {
+      return stiffness > 0 && target > 0;
+    }
+  };
+
   /// What linear_window computes once per mesh and stiffness (linear_window.cc).
   struct LinearWindowCache
   {
@@ -165,6 +183,8 @@ namespace cellmech::continuum
     double        matrix_alpha      = std::numeric_limits<double>::quiet_NaN();
     unsigned long matrix_version    = 0;
     unsigned long stiffness_version = 0;
+    /// Bumped whenever system_matrix is rebuilt (what VolumeCoupling::response was solved for).
+    unsigned long matrix_builds = 0;
     /// G_alg and stiffness version the AMG hierarchy was built for (NaN: not reusable), and
     /// whether a hierarchy built for a nearby G_alg may serve (advance_window only).
     double            preconditioner_g       = std::numeric_limits<double>::quiet_NaN();
@@ -189,6 +209,7 @@ namespace cellmech::continuum
     std::vector<Vec3>   spring_points, spring_anchors;
     std::vector<double> spring_stiffness;
     PointMap            spring_map;
+    VolumeCoupling      volume;
     /// Set by anything that changes the equilibrium other than time: the next window starts
     /// from a re-equilibrated state with a re-initialised integrator.
     bool                              loads_changed = true;
@@ -327,6 +348,18 @@ namespace cellmech::continuum
           return -1;
         }
     }
+
+    // volume_coupling.cc
+    /// l and V_s0 of the current mesh and weight.
+    void
+    build_volume_load();
+    /// p = k (V_o + V_s(u) - V0) / V0 at the displacement u (owned).
+    double
+    volume_pressure(const MPIVector &u) const;
+    /// x = (J + (k / V0) l l^T)^-1 b for the current system_matrix J (Sherman-Morrison with the
+    /// solver's J^-1; without an active volume coupling the plain solve); the iteration count.
+    unsigned int
+    solve_displacement(MPIVector &x, const MPIVector &b);
 
     // transfer_operators.cc
     void

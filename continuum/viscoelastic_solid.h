@@ -178,6 +178,30 @@ namespace cellmech::continuum
     /// on the body.
     Vec3
     point_spring_force() const;
+    /// A volume constraint shared with another body (the particle patch of a coupled cell,
+    /// docs/coupling.md): the solid's part of the enclosed volume is V_s = int w (x - o) . n da / 3
+    /// over its boundary (w of the reference position, o the origin both parts take), taken to
+    /// first order in u (small strain): V_s(u) = V_s0 + l . u with
+    ///   l . u = int w [u . N + (div u) (X - o) . N - N . (grad u (X - o))] dA / 3
+    /// (Nanson), which is int u . N dA for a closed boundary of weight one. The other body's
+    /// part V_o joins it, and the energy
+    /// k (V_o + V_s - V0)^2 / (2 V0) loads the surface with the pressure p = k (V - V0) / V0,
+    /// through the load -p l. Its stiffness (k / V0) l l^T, of rank one, is in every Newton
+    /// solve through the Sherman-Morrison formula on the solver's own J^-1. Call after setup();
+    /// inactive until set_volume_coupling_state gives V0 > 0. Counts as a load change.
+    void
+    set_volume_coupling(std::function<double(const Vec3 &)> weight,
+                        const Vec3                         &origin,
+                        double                              stiffness);
+    /// V_o and V0 (the same on every rank); counts as a load change.
+    void
+    set_volume_coupling_state(double other_volume, double target_volume);
+    /// V_s(u) and its rate l . u' of the current state.
+    std::pair<double, double>
+    coupled_volume() const;
+    /// p of the current state (0 without an active volume coupling).
+    double
+    coupled_volume_pressure() const;
     /// u and du/dt at points (same list on every rank; result on every rank).
     PointValues
     evaluate(const std::vector<Vec3> &points) const;

@@ -35,6 +35,13 @@ namespace cellmech::coupling
                       Double(0, 1),
                       "[-] Smallest weight of the finite-element material: inside the patch the "
                       "particles carry the load and the elements only keep the mesh well posed.");
+    prm.declare_entry("Volume constraint",
+                      "true",
+                      Bool(),
+                      "[-] The cell keeps its volume across both halves with the membrane's k_v: "
+                      "the cap's part and the finite-element ball's, weighted by alpha and "
+                      "1 - alpha, under one pressure (docs/coupling.md, Volume). false: the cap "
+                      "has no volume term and the ball only its bulk modulus.");
     prm.leave_subsection();
   }
 
@@ -44,9 +51,10 @@ namespace cellmech::coupling
     prm.enter_subsection("Coupling");
     zone.parse_parameters(prm);
     tether.parse_parameters(prm);
-    substeps       = static_cast<unsigned int>(prm.get_integer("Substeps"));
-    extrapolate    = prm.get_bool("Extrapolate targets");
-    material_floor = prm.get_double("Material weight floor");
+    substeps          = static_cast<unsigned int>(prm.get_integer("Substeps"));
+    extrapolate       = prm.get_bool("Extrapolate targets");
+    material_floor    = prm.get_double("Material weight floor");
+    volume_constraint = prm.get_bool("Volume constraint");
     prm.leave_subsection();
     if (!(material_floor > 0))
       throw particles::ParameterError("Coupling/Material weight floor",
@@ -122,6 +130,19 @@ namespace cellmech::coupling
     dealii::TimerOutput::Scope scope(timings, "transfer");
     const auto                 values = solid.evaluate(tether.anchor_points());
     tether.set_targets(values.displacement, values.velocity, solid.time(), extrapolate);
+    if (volume)
+      {
+        const auto [part, rate] = solid.coupled_volume();
+        volume->set_continuum_part(part, rate, solid.time(), extrapolate);
+      }
+  }
+
+  void
+  CoupledDriver::couple_volume(PatchVolume &term)
+  {
+    volume = &term;
+    average.average_volume(term);
+    refresh_targets();
   }
 
   CoupledDriver::Advance
@@ -174,6 +195,8 @@ namespace cellmech::coupling
       // load on the quasi-static continuum, which has no inertia to take it, is unstable too.
       dealii::TimerOutput::Scope scope(timings, "transfer");
       solid.set_point_spring_anchors(as_points(average.mean_coarse_displacement()));
+      if (volume)
+        solid.set_volume_coupling_state(average.mean_patch_volume(), volume->target_volume());
     }
     tether_energy = average.mean_energy();
     {

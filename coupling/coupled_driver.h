@@ -34,9 +34,10 @@ namespace cellmech::coupling
   {
     HandshakeZone    zone;
     TetherParameters tether;
-    unsigned int     substeps       = 20;   ///< N_sub particle steps per continuum window
-    bool             extrapolate    = true; ///< move the targets on with the FE velocity
-    double           material_floor = 1e-3; ///< smallest weight of the FE material (inside P)
+    unsigned int     substeps          = 20;   ///< N_sub particle steps per continuum window
+    bool             extrapolate       = true; ///< move the targets on with the FE velocity
+    double           material_floor    = 1e-3; ///< smallest weight of the FE material (inside P)
+    bool             volume_constraint = true; ///< the cell's volume over both halves
 
     /// Declares the subsection `Coupling`.
     static void
@@ -67,6 +68,12 @@ namespace cellmech::coupling
                   WindowLoadAverage            &average,
                   unsigned int                  substeps,
                   bool                          extrapolate);
+
+    /// The cell's volume constraint across both halves (coupling/patch_volume.h): `term` is
+    /// one of the engine's terms and the solid's volume coupling is set; from now on each
+    /// window hands the continuum the mean of the cap's part and the particles the ball's.
+    void
+    couple_volume(PatchVolume &term);
 
     /// Targets from the solid's current state (call once before the first window, and after
     /// reading a checkpoint of the solid).
@@ -148,6 +155,7 @@ namespace cellmech::coupling
     continuum::ViscoelasticSolid &solid;
     HandshakeTether              &tether;
     WindowLoadAverage            &average;
+    PatchVolume                  *volume = nullptr;
     unsigned int                  substeps;
     bool                          extrapolate;
     unsigned int                  pending       = 0;

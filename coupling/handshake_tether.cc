@@ -269,7 +269,17 @@ namespace cellmech::coupling
         coarse_sum += tether.last_coarse_displacement();
       }
     energy_sum += tether.last_energy();
+    if (volume)
+      volume_sum += volume->last_patch_volume();
     ++steps;
+  }
+
+  double
+  WindowLoadAverage::mean_patch_volume() const
+  {
+    if (!volume)
+      return 0.0;
+    return steps ? volume_sum / steps : volume->last_patch_volume();
   }
 
   Field3
@@ -285,5 +295,6 @@ namespace cellmech::coupling
   {
     steps      = 0;
     energy_sum = 0;
+    volume_sum = 0;
   }
 } // namespace cellmech::coupling

@@ -24,6 +24,7 @@
 
 #include "coupling/coarse_projection.h"
 #include "coupling/handshake_zone.h"
+#include "coupling/patch_volume.h"
 #include "particles/forces/force_term.h"
 #include "particles/plugins/engine_plugin.h"
 
@@ -214,6 +215,15 @@ namespace cellmech::coupling
     {
       return steps ? energy_sum / steps : 0.0;
     }
+    /// Average the cap's part of the coupled volume too (mean_patch_volume).
+    void
+    average_volume(const PatchVolume &term)
+    {
+      volume = &term;
+    }
+    /// Mean V_p over the same steps (its current value before any step).
+    double
+    mean_patch_volume() const;
     void
     reset();
 
@@ -224,6 +234,8 @@ namespace cellmech::coupling
     const HandshakeTether &tether;
     Field3                 sum, coarse_sum;
     double                 energy_sum = 0;
+    const PatchVolume     *volume     = nullptr;
+    double                 volume_sum = 0;
     unsigned int           steps      = 0;
   };
 } // namespace cellmech::coupling

@@ -293,6 +293,8 @@ namespace cellmech
     window_driver = std::make_unique<coupling::CoupledDriver>(
         engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
     window_driver->refresh_targets();
+    if (scene.coupling.volume_constraint && cell.volume.kv > 0)
+      couple_volume(cell, *patch, engine);
 
     run.set_window_runner([this, &engine](unsigned long long                             steps,
                                           const std::function<void(unsigned long long)> &tick) {
@@ -319,8 +321,50 @@ namespace cellmech
   }
 
   void
+  CoupledCell::couple_volume(const WholeCellParameters &cell,
+                             const CellPatch           &patch,
+                             Engine                    &engine)
+  {
+    // One origin for both parts, the cell centre: the weights add up to one across the
+    // handshake shell, so the two parts together are the volume of one closed surface.
+    const auto zone = handshake;
+    auto       term = std::make_unique<coupling::PatchVolume>(patch.cell.mesh.triangle_ids(),
+                                                        engine.system(),
+                                                        engine.box(),
+                                                        handshake,
+                                                        cell.centre,
+                                                        cell.volume.kv);
+    ball->set_volume_coupling(
+        [zone](const continuum::Vec3 &x) {
+          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
+        },
+        {cell.centre.x(), cell.centre.y(), cell.centre.z()},
+        cell.volume.kv);
+    const double cap_part  = term->patch_volume(engine.system(), engine.box());
+    const double ball_part = ball->coupled_volume().first;
+    const double V0        = cap_part + ball_part;
+    if (!(cap_part > 0 && V0 > 0))
+      throw std::logic_error("CoupledCell: the cap's triangles are not oriented outwards (cap "
+                             "volume " +
+                             std::to_string(cap_part) + ")");
+    term->set_target_volume(V0);
+    ball->set_volume_coupling_state(cap_part, V0);
+    volume_term = term.get();
+    engine.add_force_term(std::move(term));
+    window_driver->couple_volume(*volume_term);
+  }
+
+  void
   CoupledCell::report(ResultSink &results, double particle_potential_energy)
   {
+    if (volume_term)
+      {
+        // The ball's part at the last window's end, the cap's of the last particle step.
+        const double V = ball->coupled_volume().first + volume_term->last_patch_volume();
+        results.set_result("coupled_volume_target", volume_term->target_volume());
+        results.set_result("coupled_volume_change",
+                           (V - volume_term->target_volume()) / volume_term->target_volume());
+      }
     results.set_result("coupling_particles", static_cast<double>(tether_term->ids().size()));
     results.set_result("coupling_fe_dofs", static_cast<double>(ball->n_dofs()));
     results.set_result("handshake_particles_per_cell", particles_per_cell);

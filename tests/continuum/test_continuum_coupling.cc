@@ -214,7 +214,8 @@ namespace
   scheme_run(const WindowPath   path,
              const unsigned int n,
              const double       dt,
-             const std::string &direct)
+             const std::string &direct,
+             const bool         volume = false)
   {
     Parameters p                          = coupled_block(1);
     p.linear_solver.solver                = "direct";
@@ -233,6 +234,11 @@ namespace
     const auto springs = random_points(6, 11);
     solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
     solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0.01, -0.02, 0.005}));
+    // A volume shared with another body whose part changes every window (a coupled cell's
+    // cap): the pressure is several times the point loads.
+    if (volume)
+      solid.set_volume_coupling(
+          [](const Vec3 &x) { return x[2] > 0.5 ? 1.0 : 0.5; }, {0.5, 0.4, 0.6}, 3.0);
     for (unsigned int k = 0; k < n; ++k)
       {
         if (k == n / 2)
@@ -240,6 +246,8 @@ namespace
         const double      s = 0.01 * (k + 1);
         std::vector<Vec3> anchors(springs.size(), Vec3{s, 0.5 * s, -s});
         solid.set_point_spring_anchors(anchors);
+        if (volume)
+          solid.set_volume_coupling_state(0.2 + 0.01 * k, 1.2);
         solid.advance_window(dt);
       }
     return sampled(solid, pts);
@@ -276,6 +284,99 @@ TEST(ContinuumCoupling, BackwardEulerWindowsConvergeAndTheLinearShortcutIsExact)
   // One factorisation for the whole run: same window length, same stiffness.
   EXPECT_EQ(linear.stats.preconditioner_setups, 1u);
   EXPECT_EQ(cholmod.stats.preconditioner_setups, 1u);
+}
+
+TEST(ContinuumCoupling, VolumeCouplingIsExactForAffineFieldsAndInTheNewtonMatrix)
+{
+  {
+    // Weight one over the whole boundary of the unit cube: V_s0 is its volume and l . u the
+    // flux int u . N of an affine field, 3 e V for u = e (x - c), both exact on flat faces.
+    Parameters p = coupled_block(1);
+    p.material.branches.clear();
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.setup();
+    solid.set_volume_coupling({}, {0.3, 0.4, 0.5}, 10.0);
+    const double V_s0 = solid.coupled_volume().first;
+    const double e    = 1e-3;
+    solid.interpolate_displacement([e](const Vec3 &x, double) {
+      return Vec3{e * (x[0] - 0.2), e * (x[1] - 0.7), e * (x[2] + 0.1)};
+    });
+    const double flux = solid.coupled_volume().first - V_s0;
+    measure("volume coupling on the unit cube: V_s0 - 1 = " + sci(V_s0 - 1) +
+            ", flux of u = e (x - c) against 3 e: " + sci(flux / (3 * e) - 1) + " relative");
+    EXPECT_NEAR(V_s0, 1.0, 1e-12);
+    EXPECT_NEAR(flux, 3 * e, 1e-12 * e);
+  }
+  {
+    // An open weighted surface, w = x: V_s is int w (x - o) . n da / 3 of the moved boundary, so
+    // a rotation about o leaves it and a translation t changes it by t . int w N dA / 3 =
+    // t_x / 3 (int x N dA = (1, 0, 0) on the unit cube).
+    Parameters p = coupled_block(1);
+    p.material.branches.clear();
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.setup();
+    const Vec3 o{0.3, 0.4, 0.5};
+    solid.set_volume_coupling([](const Vec3 &x) { return x[0]; }, o, 10.0);
+    const double V_s0 = solid.coupled_volume().first;
+    const double e    = 1e-3;
+    solid.interpolate_displacement([](const Vec3 &, double) { return Vec3{2e-3, -1e-3, 3e-3}; });
+    const double translation = solid.coupled_volume().first - V_s0;
+    solid.interpolate_displacement([&](const Vec3 &x, double) {
+      const Vec3 r{x[0] - o[0], x[1] - o[1], x[2] - o[2]};
+      return Vec3{e * (0.3 * r[2] - 0.5 * r[1]),
+                  e * (0.5 * r[0] - 0.2 * r[2]),
+                  e * (0.2 * r[1] - 0.3 * r[0])};
+    });
+    const double rotation = solid.coupled_volume().first - V_s0;
+    measure("volume coupling, weight x on the unit cube: translation " + sci(translation) +
+            " against 2e-3 / 3; rotation about o " + sci(rotation));
+    EXPECT_NEAR(translation, 2e-3 / 3, 1e-14);
+    EXPECT_NEAR(rotation, 0.0, 1e-15);
+  }
+  // The pressure's rank-one stiffness (k / V0) l l^T is in every Newton solve (Sherman-
+  // Morrison): the solver's J^-1 inverts the finite-difference Jacobian of the residual, with a
+  // volume stiffness large against the material's.
+  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
+    {
+      Parameters p           = coupled_block(1);
+      p.linear_solver.solver = "direct";
+      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+      solid.add_dirichlet(4, {true, true, true}, zero, false);
+      solid.set_surface_membrane(5, 0.3, 0.8);
+      solid.setup();
+      solid.set_volume_coupling(
+          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
+      solid.set_volume_coupling_state(0.3, 1.0);
+      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
+      measure("volume coupling, alpha = " + sci(a) +
+              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
+      EXPECT_LT(error, 1e-6);
+    }
+}
+
+TEST(ContinuumCoupling, BackwardEulerWindowsCarryTheVolumeCoupling)
+{
+  const unsigned int n         = 16;
+  const double       dt        = 0.02;
+  const WindowRun    reference = scheme_run(WindowPath::ida, n, dt, "klu", true);
+  const WindowRun    general   = scheme_run(WindowPath::backward_euler_general, n, dt, "klu", true);
+  const WindowRun    linear = scheme_run(WindowPath::backward_euler_linear, n, dt, "cholmod", true);
+  const WindowRun    without = scheme_run(WindowPath::backward_euler_linear, n, dt, "cholmod");
+  double             norm = 0, n2 = 0, n3 = 0;
+  const double       shortcut = max_abs_diff(linear.values, general.values, norm);
+  const std::vector<Vec3> u_linear(linear.values.begin(), linear.values.begin() + 10);
+  const std::vector<Vec3> u_reference(reference.values.begin(), reference.values.begin() + 10);
+  const std::vector<Vec3> u_without(without.values.begin(), without.values.begin() + 10);
+  const double            error  = max_abs_diff(u_linear, u_reference, n2);
+  const double            effect = max_abs_diff(u_linear, u_without, n3);
+  measure("backward-Euler windows with the volume coupling: linear shortcut vs Newton path " +
+          sci(shortcut / norm) + "; displacement against IDA " + sci(error / n2) +
+          "; the pressure's share of the displacement " + sci(effect / n2) +
+          "; matrix setups of the shortcut " + std::to_string(linear.stats.preconditioner_setups));
+  EXPECT_LT(shortcut, 1e-10 * norm);
+  EXPECT_LT(error, 5e-2 * n2);
+  EXPECT_GT(effect, 0.1 * n2);
+  EXPECT_EQ(linear.stats.preconditioner_setups, 1u);
 }
 
 TEST(ContinuumCoupling, BackwardEulerWindowsAreFirstOrder)
