@@ -9,6 +9,7 @@ add_library(cellmech_cases_common
   common/progress.cc
   common/result_sink.cc
   common/scene.cc
+  common/scene_units.cc
   common/summary.cc
   common/sweep.cc
   common/whole_cell_case.cc

@@ -6,6 +6,7 @@
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
 #include "cases/common/scene.h"
+#include "cases/common/scene_units.h"
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
@@ -163,16 +164,22 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
     }
 
 
-    /// The scene's case, with every parameter declared and read: both passes of the scene file.
+    /// The scene's case, with every parameter declared and read (both passes of the scene file)
+    /// and its `Units` resolved.
     std::unique_ptr<Experiment>
-    read_scene(const Scene &scene, dealii::ParameterHandler &prm, std::string &case_name)
+    read_scene(const Scene              &scene,
+               dealii::ParameterHandler &prm,
+               std::string              &case_name,
+               particles::Units         &units)
     {
       const std::vector<std::string> cases   = registered_case_names();
       case_name                              = scene.case_name(cases);
       std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
       Scene::declare_case_parameter(prm, cases, case_name);
+      declare_scene_units(prm);
       experiment->declare_parameters(prm);
       scene.parse(prm);
+      units = resolve_scene_units(prm, scene);
       return experiment;
     }
 
@@ -186,7 +193,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
 
       dealii::ParameterHandler    prm;
       std::string                 case_name;
-      std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name);
+      particles::Units            units;
+      std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name, units);
       try
         {
           experiment->parse_parameters(prm);
@@ -234,6 +242,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       summary.version     = version_string;
       summary.git_hash    = git_hash;
       summary.scene       = parameters_to_json(prm);
+      summary.units       = units_to_json(units);
       summary.threads     = threads;
       summary.simd_target = particles::simd_target();
       summary.timers      = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
@@ -251,6 +260,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
           std::cout << name << " = " << format_double(value) << '\n';
       for (const std::string &line : results.headlines())
         std::cout << line << '\n';
+      std::cout << describe_units(units) << '\n';
       std::cout << "Results: " << output.string() << std::endl;
       return 0;
     }
@@ -290,6 +300,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
             {
               dealii::ParameterHandler prm;
               Scene::declare_case_parameter(prm, registered_case_names(), name);
+              declare_scene_units(prm);
               entry.factory()->declare_parameters(prm);
               std::cout << "Case " << name << ": " << entry.description << "\n";
               print_parameter_list(std::cout, ParameterCatalog(prm), false);
@@ -301,10 +312,12 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       const Scene              scene(arguments.front(), {});
       dealii::ParameterHandler prm;
       std::string              case_name;
-      read_scene(scene, prm, case_name);
+      particles::Units         units;
+      read_scene(scene, prm, case_name, units);
       std::cout << "Case " << case_name << ": " << entries.at(case_name).description << "\n"
                 << "(values from " << scene.file().string() << " where they differ)\n";
       print_parameter_list(std::cout, ParameterCatalog(prm), true);
+      std::cout << describe_units(units) << '\n';
       return 0;
     }
   } // namespace

@@ -513,13 +513,7 @@ namespace cellmech
     const std::string name = prm.get("Case");
     const std::string registered =
         "registered cases: " + (registered_cases.empty() ? "none" : join(registered_cases, ", "));
-    const bool from_command_line =
-        std::any_of(overrides.begin(), overrides.end(), [](const ParameterOverride &o) {
-          return o.path == std::vector<std::string>{"Case"};
-        });
-    const std::string  where = from_command_line ? "--set" : file_label;
-    const unsigned int line =
-        (from_command_line || !line_index) ? 0 : line_index->line_of({"Case"});
+    const auto [where, line] = origin_of({"Case"});
 
     if (name.empty())
       throw InputError::at(file_label,
@@ -530,6 +524,32 @@ namespace cellmech
     if (std::find(registered_cases.begin(), registered_cases.end(), name) == registered_cases.end())
       throw InputError::at(where, line, "Case", "unknown case '" + name + "' (" + registered + ")");
     return name;
+  }
+
+
+  std::pair<std::string, unsigned int>
+  Scene::origin_of(const std::vector<std::string> &path) const
+  {
+    const bool from_command_line =
+        std::any_of(overrides.begin(), overrides.end(), [&](const ParameterOverride &o) {
+          return o.path == path;
+        });
+    if (from_command_line)
+      return {"--set", 0};
+    return {file_label, line_index ? line_index->line_of(path) : 0};
+  }
+
+
+  std::optional<bool>
+  Scene::sets(const std::vector<std::string> &path) const
+  {
+    if (origin_of(path).second > 0 || std::any_of(overrides.begin(),
+                                                  overrides.end(),
+                                                  [&](const auto &o) { return o.path == path; }))
+      return true;
+    if (!line_index)
+      return std::nullopt;
+    return false;
   }
 
 

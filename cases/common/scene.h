@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dealii
@@ -108,6 +110,16 @@ namespace cellmech
     /// the registered case names.
     std::string
     case_name(const std::vector<std::string> &registered_cases) const;
+
+    /// Where the value of `path` came from, for a message: ("--set", 0) when a --set names it,
+    /// else the file and the line of its last 'set' (0 when the file does not set it, or is JSON).
+    std::pair<std::string, unsigned int>
+    origin_of(const std::vector<std::string> &path) const;
+
+    /// Whether a --set or a 'set' line of the file gives `path` a value; not known (nullopt) for a
+    /// JSON file without such a --set.
+    std::optional<bool>
+    sets(const std::vector<std::string> &path) const;
 
     /// Declare the top-level `Case` parameter as a selection of the registered cases.
     static void

@@ -7,11 +7,13 @@ namespace cellmech
   JsonValue
   make_summary(const RunSummary &run, const ResultSink &results)
   {
-    JsonValue summary       = JsonValue::object();
-    summary["case"]         = JsonValue::string(run.case_name);
-    summary["version"]      = JsonValue::string(run.version);
-    summary["git_hash"]     = JsonValue::string(run.git_hash);
-    summary["scene"]        = run.scene;
+    JsonValue summary   = JsonValue::object();
+    summary["case"]     = JsonValue::string(run.case_name);
+    summary["version"]  = JsonValue::string(run.version);
+    summary["git_hash"] = JsonValue::string(run.git_hash);
+    summary["scene"]    = run.scene;
+    if (run.units.kind() != JsonValue::Kind::null)
+      summary["units"] = run.units;
     summary["wall_seconds"] = JsonValue::number(run.wall_seconds);
     summary["steps"]        = JsonValue::integer(static_cast<long long>(results.steps()));
     summary["threads"]      = JsonValue::integer(run.threads);

@@ -14,17 +14,19 @@ namespace cellmech
 
   struct RunSummary
   {
-    std::string                   case_name;
-    std::string                   version;
-    std::string                   git_hash;
-    JsonValue                     scene; ///< all resolved parameters, nested by subsection
-    double                        wall_seconds = 0;
-    unsigned int                  threads      = 1;
-    std::string                   simd_target; ///< instruction set of the particle kernels
-    std::map<std::string, double> timers;      ///< TimerOutput section -> wall seconds
+    std::string  case_name;
+    std::string  version;
+    std::string  git_hash;
+    JsonValue    scene; ///< all resolved parameters, nested by subsection
+    JsonValue    units; ///< the unit mapping in SI (scene_units.h); null: not written
+    double       wall_seconds = 0;
+    unsigned int threads      = 1;
+    std::string  simd_target;             ///< instruction set of the particle kernels
+    std::map<std::string, double> timers; ///< TimerOutput section -> wall seconds
   };
 
-  /// {"case", "version", "git_hash", "scene", "wall_seconds", "steps", "threads",
+  /// {"case", "version", "git_hash", "scene", "units" (when set), "wall_seconds", "steps",
+  /// "threads",
   ///  "simd_target", "n_particles", "timers", "results"}; steps, particle count and results come
   ///  from the sink.
   JsonValue

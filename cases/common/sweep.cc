@@ -6,6 +6,7 @@
 #include "cases/common/json.h"
 #include "cases/common/plotting.h"
 #include "cases/common/scene.h"
+#include "cases/common/scene_units.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/utilities.h>
@@ -165,8 +166,10 @@ namespace cellmech
           std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
           dealii::ParameterHandler    prm;
           Scene::declare_case_parameter(prm, cases, case_name);
+          declare_scene_units(prm);
           experiment->declare_parameters(prm);
           scene.parse(prm);
+          resolve_scene_units(prm, scene);
           try
             {
               experiment->parse_parameters(prm);

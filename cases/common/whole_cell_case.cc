@@ -46,7 +46,6 @@ namespace cellmech
     prm.enter_subsection("Pair DPD");
     prm.set("Interactions", table2_interactions(tools));
     prm.leave_subsection();
-    Units::declare_parameters(prm);
   }
 
   void

@@ -37,7 +37,9 @@ namespace cellmech
   table2_interactions(const std::vector<ToolInteractions> &tools);
 
   /// The parameters every whole-cell scene has: the cell's blocks (`Cell`, `Membrane`,
-  /// `Cytoskeleton`), `Integrator` (time step 5e-4 by default), `Pair DPD` and `Units`.
+  /// `Cytoskeleton`), `Integrator` (time step 5e-4 by default) and `Pair DPD`; `units` is read
+  /// from the scene-wide `Units` block, which the program declares for every case
+  /// (scene_units.h).
   struct WholeCellScene
   {
     particles::WholeCellParameters cell;

@@ -1,12 +1,14 @@
 // Holding-pipette aspiration of a finite-element body: suction pressure Delta P on the surface
 // inside the pipette mouth, frictionless penalty contact with the rim and the inner wall. The
 // aspirated length is compared with Theret et al. 1988, L / R_p = 3 Phi Delta P / (2 pi E).
-// Units: um, nN, s (pressure in kPa = nN/um^2).
+// Units: um, nN, s (pressure in kPa = nN/um^2); the scene's Units/Mapping only says what each
+// result is in the particle model's simulation units (the *_sim figures).
 #include "cases/common/continuum_setup.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "continuum/mpi_environment.h"
 #include "continuum/viscoelastic_solid.h"
 
@@ -62,6 +64,7 @@ namespace cellmech
     parse_parameters(dealii::ParameterHandler &prm) override
     {
       continuum_setup::parse_solid(prm, solid);
+      units.parse_parameters(prm);
       prm.enter_subsection("Aspiration");
       radius         = prm.get_double("Pipette radius");
       wall           = prm.get_double("Wall thickness");
@@ -153,18 +156,22 @@ namespace cellmech
           });
           worst = std::max(worst, std::abs(last_ratio - 1));
           context.results.set_result("theret_ratio_" + std::to_string(i + 1), last_ratio);
-          context.results.set_result("aspirated_length_" + std::to_string(i + 1) + "_um",
-                                     last_length);
+          set_si_result(context.results,
+                        units,
+                        "aspirated_length_" + std::to_string(i + 1),
+                        last_length,
+                        "um");
           body.advance_to(t_end);
         }
       csv.close();
       if (write_fields)
         body.output_results((context.results.directory() / "fields").string(), "aspiration");
-      context.results.set_result("aspirated_length_um", last_length);
+      set_si_result(context.results, units, "aspirated_length", last_length, "um");
       context.results.set_result("theret_ratio", last_ratio);
       context.results.set_result("theret_ratio_max_deviation", worst);
-      context.results.set_result("young_modulus_input_kPa", E_long);
-      context.results.set_result("rim_force_nN", -body.pipette_rim_force()[2]);
+      set_si_result(context.results, units, "young_modulus_input", E_long, "kPa");
+      set_si_result(context.results, units, "rim_force", -body.pipette_rim_force()[2], "nN");
+      set_si_result(context.results, units, "suction_pressure", pressures.back(), "kPa");
       context.results.set_result("dofs", static_cast<double>(body.n_dofs()));
       std::ostringstream line;
       line << "Aspirated length " << last_length << " um at Delta P = " << pressures.back()
@@ -179,6 +186,7 @@ namespace cellmech
 
   private:
     continuum::Parameters solid;
+    particles::Units      units;
     double                radius = 1, wall = 1, hold_time = 0, penalty_factor = 20, phi = 2.1;
     std::vector<double>   pressures;
     bool                  write_fields = true;

@@ -1,12 +1,15 @@
 // Continuum-only indentation: a rigid cone pressed at constant speed into a viscoelastic (or
 // elastic) block or ball by frictionless penalty contact. The force-depth curve goes through the
-// same Sneddon fit as the particle indentation case. Units: um, nN, s (pressure in kPa).
+// same Sneddon fit as the particle indentation case. Units: um, nN, s (pressure in kPa); the
+// scene's Units/Mapping only says what each result is in the particle model's simulation units
+// (the *_sim figures, to set next to a particle run's).
 #include "cases/analysis/sneddon_fit.h"
 #include "cases/common/continuum_setup.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plotting.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "continuum/mpi_environment.h"
 #include "continuum/viscoelastic_solid.h"
 
@@ -55,6 +58,7 @@ namespace cellmech
     parse_parameters(dealii::ParameterHandler &prm) override
     {
       continuum_setup::parse_solid(prm, solid);
+      units.parse_parameters(prm);
       prm.enter_subsection("Indentation");
       half_angle     = prm.get_double("Half angle") * M_PI / 180.0;
       max_depth      = prm.get_double("Maximum depth");
@@ -121,14 +125,15 @@ namespace cellmech
       // Elastic solids: E directly. Viscoelastic: the apparent modulus at this speed, between the
       // long-term and instantaneous ones.
       const auto fit = analysis::fit_sneddon_cone(depth, force, half_angle, nu, fit_min, fit_max);
-      context.results.set_result("young_modulus_kPa", fit.young_modulus);
-      context.results.set_result("young_modulus_stderr_kPa", fit.young_modulus_stderr);
-      context.results.set_result("young_modulus_two_point_kPa", fit.young_modulus_two_point);
-      context.results.set_result("young_modulus_input_long_term_kPa", E_long);
-      context.results.set_result("young_modulus_input_instantaneous_kPa", E_inst);
-      context.results.set_result("sneddon_ratio", fit.young_modulus / E_long);
-      context.results.set_result("max_force_nN", force.back());
-      context.results.set_result("max_depth_um", depth.back());
+      auto      &r   = context.results;
+      set_si_result(r, units, "young_modulus", fit.young_modulus, "kPa");
+      set_si_result(r, units, "young_modulus_stderr", fit.young_modulus_stderr, "kPa");
+      set_si_result(r, units, "young_modulus_two_point", fit.young_modulus_two_point, "kPa");
+      set_si_result(r, units, "young_modulus_input_long_term", E_long, "kPa");
+      set_si_result(r, units, "young_modulus_input_instantaneous", E_inst, "kPa");
+      r.set_result("sneddon_ratio", fit.young_modulus / E_long);
+      set_si_result(r, units, "max_force", force.back(), "nN");
+      set_si_result(r, units, "max_depth", depth.back(), "um");
       context.results.set_result("dofs", static_cast<double>(body.n_dofs()));
       std::ostringstream line;
       line << "Sneddon fit: E = " << fit.young_modulus << " kPa (input E = " << E_long
@@ -143,6 +148,7 @@ namespace cellmech
 
   private:
     continuum::Parameters solid;
+    particles::Units      units;
     double       half_angle = 70 * M_PI / 180, max_depth = 1, speed = 1, penalty_factor = 20;
     double       fit_min = 0.4, fit_max = 0.8;
     unsigned int steps        = 20;

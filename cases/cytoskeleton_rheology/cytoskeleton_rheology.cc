@@ -9,6 +9,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 #include "particles/builders/fluid_fill.h"
 #include "particles/core/units.h"
@@ -232,7 +233,6 @@ namespace cellmech
             "actin-actin: 100/65/0.25; actin-acp: 100/65/0.25; acp-acp: 100/65/0.25; "
             "fluid-fluid: 25/4.5/1; fluid-actin: none; fluid-acp: none");
     prm.leave_subsection();
-    particles::Units::declare_parameters(prm);
   }
 
   void
@@ -516,7 +516,7 @@ namespace cellmech
             r.set_result("immobilized_particles",
                          static_cast<double>(shear_plates.bottom_ids.size()));
             r.set_result("top_plate_particles", static_cast<double>(shear_plates.top_ids.size()));
-            r.set_result("plate_gap", shear_plates.gap);
+            set_sim_result(r, units, "plate_gap", shear_plates.gap, "um");
             r.set_result("cut_bonds", static_cast<double>(shear_plates.cut_bonds));
             r.set_result("cut_angles", static_cast<double>(shear_plates.cut_angles));
             r.set_result("cut_dihedrals", static_cast<double>(shear_plates.cut_dihedrals));
@@ -591,19 +591,21 @@ namespace cellmech
         protocol.plates = nullptr;
 
         const auto spectrum = rheology::analyse_spectrum(results);
-        context.results.set_result(
-            "crossover_frequency",
-            std::isnan(spectrum.crossover_frequency) ? -1.0 : spectrum.crossover_frequency);
-        context.results.set_result("crossover_frequency_Hz",
-                                   std::isnan(spectrum.crossover_frequency)
-                                       ? -1.0
-                                       : units.frequency_Hz(spectrum.crossover_frequency));
+        // No crossover in the scanned band: -1 in both units.
+        if (std::isnan(spectrum.crossover_frequency))
+          {
+            context.results.set_result("crossover_frequency_sim", -1.0);
+            context.results.set_result("crossover_frequency_Hz", -1.0);
+          }
+        else
+          set_sim_result(
+              context.results, units, "crossover_frequency", spectrum.crossover_frequency, "Hz");
         context.results.set_result("power_law_exponent_high_freq",
                                    spectrum.high_frequency_exponent);
-        context.results.set_result("G_storage_low_freq", spectrum.storage_low_frequency);
-        context.results.set_result("G_loss_low_freq", spectrum.loss_low_frequency);
-        context.results.set_result("G_storage_low_freq_Pa",
-                                   units.pressure_Pa(spectrum.storage_low_frequency));
+        set_sim_result(
+            context.results, units, "G_storage_low_freq", spectrum.storage_low_frequency, "Pa");
+        set_sim_result(
+            context.results, units, "G_loss_low_freq", spectrum.loss_low_frequency, "Pa");
         if (hook && kinetics)
           {
             // Events after the assembly (the diffusive phase's own are polymerization_*).

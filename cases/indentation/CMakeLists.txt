@@ -65,6 +65,17 @@ add_test(NAME cli.wholecell_bad_geometry
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_geometry.sh $<TARGET_FILE:cellmech> ${PROJECT_SOURCE_DIR}/cases)
 set_tests_properties(cli.wholecell_bad_geometry PROPERTIES LABELS unit TIMEOUT 120)
 
+# The unit mapping only relabels the output: the small scene (probe travel cut to the fit window)
+# under Units/Mapping = mechanical and thermal gives identical *_sim and dimensionless results, and
+# each SI result is its *_sim value times the mapping's unit (young_modulus_kPa scales by the
+# pressure-unit ratio 16.71). Two runs of about 20 s each on one thread.
+add_test(NAME regression.indentation_unit_mappings
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_unit_mappings.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small.prm
+          ${CMAKE_BINARY_DIR}/regression/indentation_unit_mappings
+          --set "Probe/Max depth=0.8")
+set_tests_properties(regression.indentation_unit_mappings PROPERTIES LABELS regression TIMEOUT 300)
+
 # Benchmark of the whole cell's step (ctest label `bench`, not part of `make test`).
 add_executable(bench_whole_cell bench_whole_cell.cc)
 target_link_libraries(bench_whole_cell PRIVATE cellmech_particles cellmech_warnings)

@@ -14,6 +14,7 @@
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "cases/common/whole_cell_case.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/substrate.h"
@@ -161,7 +162,7 @@ namespace cellmech
     double                            energy_tolerance = 1e-3, shape_tolerance = 1e-2;
     particles::CellAssemblyParameters assembly;
     // Analysis.
-    double                poisson = 0.5, window_min_um = 0.4, window_max_um = 0.8;
+    double                poisson = 0.5, window_min = 0.4, window_max = 0.8;
     double                contact_force   = 20;
     unsigned int          contact_samples = 5;
     std::array<double, 3> box_lengths{{1, 1, 1}};
@@ -247,9 +248,17 @@ namespace cellmech
 
     prm.enter_subsection("Analysis");
     prm.declare_entry("Poisson ratio", "0.5", Double(0.0, 0.5), "[-] nu of Sneddon's model.");
-    prm.declare_entry(
-        "Depth min", "0.4", Double(0.0), "[um] Start of the fit window (paper: 0.4).");
-    prm.declare_entry("Depth max", "0.8", Double(0.0), "[um] End of the fit window (paper: 0.8).");
+    prm.declare_entry("Depth min",
+                      "0.4",
+                      Double(0.0),
+                      "[length] Start of the fit window (paper: 0.4 um, which is 0.4 under the "
+                      "mechanical mapping; in simulation units, so that the fit and every *_sim "
+                      "result are the same under any Units/Mapping).");
+    prm.declare_entry("Depth max",
+                      "0.8",
+                      Double(0.0),
+                      "[length] End of the fit window (paper: 0.8 um, 0.8 under the mechanical "
+                      "mapping).");
     prm.declare_entry("Contact force",
                       "20",
                       Double(0.0),
@@ -298,17 +307,17 @@ namespace cellmech
     prm.leave_subsection();
     prm.enter_subsection("Analysis");
     poisson         = prm.get_double("Poisson ratio");
-    window_min_um   = prm.get_double("Depth min");
-    window_max_um   = prm.get_double("Depth max");
+    window_min      = prm.get_double("Depth min");
+    window_max      = prm.get_double("Depth max");
     contact_force   = prm.get_double("Contact force");
     contact_samples = prm.get_integer("Contact samples");
     prm.leave_subsection();
 
-    if (!(window_max_um > window_min_um))
+    if (!(window_max > window_min))
       throw InputError("Analysis/Depth max: must exceed Analysis/Depth min");
-    if (scene.units.length_um(max_depth) < window_max_um)
-      throw InputError("Probe/Max depth: " + format_double(scene.units.length_um(max_depth)) +
-                       " um is shallower than Analysis/Depth max");
+    if (max_depth < window_max)
+      throw InputError("Probe/Max depth: " + format_double(max_depth) +
+                       " is shallower than Analysis/Depth max");
     if (!(substrate_side >= scene.cell.radius))
       throw InputError("Substrate/Side: must be at least Cell/Radius, the cell would roll off");
     {
@@ -390,7 +399,7 @@ namespace cellmech
     auto &results = run.context().results;
     results.set_particle_count(system.size());
     results.set_result("probe_particles", static_cast<double>(run.probe_ids.size()));
-    results.set_result("mean_edge_length_um", scene.units.length_um(run.cell().mean_edge_length));
+    set_sim_result(results, scene.units, "mean_edge_length", run.cell().mean_edge_length, "um");
     if (coupled)
       run.coupled = std::make_unique<CoupledCell>(coupled_scene, scene.cell, run);
   }
@@ -458,7 +467,7 @@ namespace cellmech
     results.set_result("relaxation_steps", static_cast<double>(s));
     results.set_result("relaxation_plateau", reached ? 1.0 : 0.0);
     results.set_result("membrane_links", static_cast<double>(wc.links.size()));
-    results.set_result("relaxed_cell_height_um", scene.units.length_um(last_height));
+    set_sim_result(results, scene.units, "relaxed_cell_height", last_height, "um");
     {
       std::ostringstream line;
       line << "relaxation: " << s << " steps, "
@@ -511,7 +520,7 @@ namespace cellmech
         run.run_phase("approach", approach_steps);
         run.pivot.z() -= approach;
       }
-    run.context().results.set_result("probe_approach_um", scene.units.length_um(approach));
+    set_sim_result(run.context().results, scene.units, "probe_approach", approach, "um");
   }
 
   void
@@ -526,9 +535,15 @@ namespace cellmech
     const double t0 = system.time;
     const auto   total_steps =
         static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
-    CsvTable curve_csv = run.context().results.open_csv(
-        "force_travel.csv",
-        {"time", "travel", "force", "travel_um", "force_nN", "substrate_force_nN", "tip_winding"});
+    CsvTable curve_csv = run.context().results.open_csv("force_travel.csv",
+                                                        {"time",
+                                                         "travel",
+                                                         "force",
+                                                         "substrate_force",
+                                                         "travel_um",
+                                                         "force_nN",
+                                                         "substrate_force_nN",
+                                                         "tip_winding"});
     // Whether the probe went through the membrane instead of indenting it: the generalised
     // winding number of the membrane at a point 0.5 above the probe's lowest particle (inside
     // the probe, beyond the cutoff and the sag of a triangle over the tip).
@@ -559,6 +574,7 @@ namespace cellmech
       curve_csv.add_row({system.time,
                          d,
                          mean[0].z(),
+                         dish,
                          scene.units.length_um(d),
                          scene.units.force_nN(mean[0].z()),
                          scene.units.force_nN(dish),
@@ -597,70 +613,81 @@ namespace cellmech
     if (!contact)
       throw RunFailure("the probe never touched the cell (force below " + format_double(threshold) +
                        " over the whole travel)");
+    // The fit is made in simulation units (the window is, too), so that E and every *_sim
+    // figure are the same under any unit mapping; the SI figures are these times the mapping's
+    // units.
     const auto          curve = analysis::indentation_curve(travel, force, *contact);
+    const auto         &depth = curve.depth;
     std::vector<double> depth_um, force_nN;
-    for (std::size_t k = 0; k < curve.depth.size(); ++k)
+    for (std::size_t k = 0; k < depth.size(); ++k)
       {
-        depth_um.push_back(units.length_um(curve.depth[k]));
+        depth_um.push_back(units.length_um(depth[k]));
         force_nN.push_back(units.force_nN(curve.force[k]));
       }
     analysis::SneddonFit fit;
     try
       {
         fit = analysis::fit_sneddon_cone(
-            depth_um, force_nN, probe.half_angle, poisson, window_min_um, window_max_um);
+            depth, curve.force, probe.half_angle, poisson, window_min, window_max);
       }
     catch (const std::invalid_argument &e)
       {
         throw RunFailure(std::string("Sneddon fit: ") + e.what());
       }
-    CsvTable out = results.open_csv("force_indentation.csv",
-                                    {"depth_um", "force_nN", "sneddon_fit_nN", "in_window"});
-    for (std::size_t k = 0; k < depth_um.size(); ++k)
-      out.add_row(
-          {depth_um[k],
-           force_nN[k],
-           analysis::sneddon_cone_force(depth_um[k], fit.young_modulus, probe.half_angle, poisson),
-           (depth_um[k] >= window_min_um && depth_um[k] <= window_max_um) ? 1.0 : 0.0});
+    CsvTable out = results.open_csv(
+        "force_indentation.csv",
+        {"depth", "force", "depth_um", "force_nN", "sneddon_fit", "sneddon_fit_nN", "in_window"});
+    for (std::size_t k = 0; k < depth.size(); ++k)
+      {
+        const double fitted =
+            analysis::sneddon_cone_force(depth[k], fit.young_modulus, probe.half_angle, poisson);
+        out.add_row({depth[k],
+                     curve.force[k],
+                     depth_um[k],
+                     force_nN[k],
+                     fitted,
+                     units.force_nN(fitted),
+                     (depth[k] >= window_min && depth[k] <= window_max) ? 1.0 : 0.0});
+      }
     out.close();
 
     // The slope of the curve over the same window and samples as the Sneddon fit, next to
     // what the membrane alone carries as a thin elastic shell (Reissner, both poles in
-    // series): the analytic check of the scale. 1 nN/um = 1e-3 N/m.
-    double stiffness_N_per_m        = std::numeric_limits<double>::quiet_NaN();
-    double stiffness_stderr_N_per_m = std::numeric_limits<double>::quiet_NaN();
+    // series): the analytic check of the scale. A force per length is a tension (N/m).
+    double stiffness        = std::numeric_limits<double>::quiet_NaN();
+    double stiffness_stderr = std::numeric_limits<double>::quiet_NaN();
     try
       {
         const auto line =
-            analysis::fit_linear_stiffness(depth_um, force_nN, window_min_um, window_max_um);
-        stiffness_N_per_m        = 1e-3 * line.stiffness;
-        stiffness_stderr_N_per_m = 1e-3 * line.stiffness_stderr;
+            analysis::fit_linear_stiffness(depth, curve.force, window_min, window_max);
+        stiffness        = line.stiffness;
+        stiffness_stderr = line.stiffness_stderr;
       }
     catch (const std::invalid_argument &)
       {
         // Too few samples for a line (the Sneddon fit needs two): reported as null, the
         // modulus above stands.
       }
-    const double shell_stiffness_N_per_m =
-        units.tension_N_per_m(analysis::membrane_shell_stiffness_on_substrate(
-            scene.cell.wlc.mu0, scene.cell.area.kd, scene.cell.bending.kb, scene.cell.radius));
-    results.set_result("stiffness_N_per_m", stiffness_N_per_m);
-    results.set_result("stiffness_stderr_N_per_m", stiffness_stderr_N_per_m);
-    results.set_result("shell_stiffness_reissner_N_per_m", shell_stiffness_N_per_m);
+    const double shell_stiffness = analysis::membrane_shell_stiffness_on_substrate(
+        scene.cell.wlc.mu0, scene.cell.area.kd, scene.cell.bending.kb, scene.cell.radius);
+    set_sim_result(results, units, "stiffness", stiffness, "N_per_m");
+    set_sim_result(results, units, "stiffness_stderr", stiffness_stderr, "N_per_m");
+    set_sim_result(results, units, "shell_stiffness_reissner", shell_stiffness, "N_per_m");
+    const double stiffness_N_per_m       = units.tension_N_per_m(stiffness);
+    const double shell_stiffness_N_per_m = units.tension_N_per_m(shell_stiffness);
 
-    const double max_force = *std::max_element(force_nN.begin(), force_nN.end());
-    results.set_result("young_modulus_kPa", fit.young_modulus);
-    results.set_result("young_modulus_stderr_kPa", fit.young_modulus_stderr);
-    results.set_result("young_modulus_two_point_kPa", fit.young_modulus_two_point);
-    results.set_result("young_modulus", fit.young_modulus / units.pressure_kPa(1.0));
+    const double max_force = *std::max_element(curve.force.begin(), curve.force.end());
+    set_sim_result(results, units, "young_modulus", fit.young_modulus, "kPa");
+    set_sim_result(results, units, "young_modulus_stderr", fit.young_modulus_stderr, "kPa");
+    set_sim_result(results, units, "young_modulus_two_point", fit.young_modulus_two_point, "kPa");
     results.set_result("fit_points", static_cast<double>(fit.points_used));
-    results.set_result("max_force_nN", max_force);
-    results.set_result("max_depth_um", depth_um.back());
-    results.set_result("contact_travel_um", units.length_um(contact->travel));
-    results.set_result("force_depth_rank_correlation", rank_correlation(depth_um, force_nN));
-    results.set_result("probe_speed_um_per_s", units.velocity_m_per_s(speed) * 1e6);
+    set_sim_result(results, units, "max_force", max_force, "nN");
+    set_sim_result(results, units, "max_depth", depth.back(), "um");
+    set_sim_result(results, units, "contact_travel", contact->travel, "um");
+    results.set_result("force_depth_rank_correlation", rank_correlation(depth, curve.force));
+    set_sim_result(results, units, "probe_speed", speed, "um_per_s");
     results.set_result("membrane_bonds_broken", static_cast<double>(run.cell().rupture->count()));
-    const double puncture_depth_um = units.length_um(puncture_travel - contact->travel);
+    const double puncture_depth = puncture_travel - contact->travel;
     results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
     if (run.coupled)
       {
@@ -675,34 +702,36 @@ namespace cellmech
           << " windows";
         results.add_headline(c.str());
       }
-    results.set_result("probe_puncture_depth_um", puncture_depth_um);
+    set_sim_result(results, units, "probe_puncture_depth", puncture_depth, "um");
+    const double       E_kPa = units.pressure_kPa(fit.young_modulus);
     std::ostringstream line;
-    line << "Young's modulus (Sneddon cone, " << window_min_um << "-" << window_max_um
-         << " um): " << fit.young_modulus << " +- " << fit.young_modulus_stderr
-         << " kPa least squares, ";
+    line << "Young's modulus (Sneddon cone, " << units.length_um(window_min) << "-"
+         << units.length_um(window_max) << " um): " << E_kPa << " +- "
+         << units.pressure_kPa(fit.young_modulus_stderr) << " kPa least squares ("
+         << fit.young_modulus << " in simulation units), ";
     if (std::isnan(fit.young_modulus_two_point))
       line << "no two-point estimate (the force does not grow across the window)";
     else
-      line << fit.young_modulus_two_point << " kPa two-point";
+      line << units.pressure_kPa(fit.young_modulus_two_point) << " kPa two-point";
     line << " (paper: 17.96 simulated, 17.63 +- 5.10 measured)";
     results.add_headline(line.str());
     std::ostringstream line2;
-    line2 << "max force " << max_force << " nN at depth " << depth_um.back()
+    line2 << "max force " << units.force_nN(max_force) << " nN at depth " << depth_um.back()
           << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
     results.add_headline(line2.str());
     std::ostringstream line_stiffness;
     line_stiffness << "stiffness over the window " << stiffness_N_per_m << " +- "
-                   << stiffness_stderr_N_per_m
+                   << units.tension_N_per_m(stiffness_stderr)
                    << " N/m; the bare membrane as a thin shell on the substrate (Reissner) "
                    << shell_stiffness_N_per_m << " N/m";
     results.add_headline(line_stiffness.str());
     if (!std::isnan(puncture_travel))
       {
         std::ostringstream line3;
-        line3 << "the probe went through the membrane at depth " << puncture_depth_um
+        line3 << "the probe went through the membrane at depth " << units.length_um(puncture_depth)
               << " um (tip inside the membrane's surface): beyond it the force is not that of "
                  "an indentation";
-        if (puncture_depth_um < window_max_um)
+        if (puncture_depth < window_max)
           line3 << ", and the Sneddon window reaches past it";
         results.add_headline(line3.str());
       }

@@ -11,6 +11,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "particles/core/units.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
@@ -202,7 +203,6 @@ namespace cellmech
     prm.enter_subsection("Pair DPD");
     prm.set("Interactions", "membrane-membrane: 100/45/0.5");
     prm.leave_subsection();
-    particles::Units::declare_parameters(prm);
   }
 
   void
@@ -635,18 +635,17 @@ namespace cellmech
     r.set_result("power_law_exponent_high_freq_magnitude",
                  have_modulus ? modulus_fit.exponent : std::nan(""));
     r.set_result("gser_valid_points", static_cast<double>(valid.s.size()));
-    r.set_result("fit_window_s_min", modulus_fit.s_min);
-    r.set_result("fit_window_s_max", modulus_fit.s_max);
-    r.set_result("crossover_frequency", crossover);
-    r.set_result("crossover_frequency_Hz", p.units.frequency_Hz(crossover));
+    set_sim_result(r, p.units, "fit_window_s_min", modulus_fit.s_min, "Hz");
+    set_sim_result(r, p.units, "fit_window_s_max", modulus_fit.s_max, "Hz");
+    set_sim_result(r, p.units, "crossover_frequency", crossover, "Hz");
     r.set_result("mean_area_deviation", n_obs ? sum_dA / n_obs : std::nan(""));
     r.set_result("mean_volume_deviation", n_obs ? sum_dV / n_obs : std::nan(""));
     r.set_result("membrane_temperature", n_obs ? sum_T / n_obs : std::nan(""));
     r.set_result("broken_bonds", rupture ? static_cast<double>(rupture->count()) : 0.0);
     r.set_result("n_vertices", static_cast<double>(quality.n_vertices));
-    r.set_result("mean_edge_length", quality.edge_mean);
+    set_sim_result(r, p.units, "mean_edge_length", quality.edge_mean, "um");
     r.set_result("edge_length_spread", quality.edge_spread());
-    r.set_result("msd_plateau", msd.msd.empty() ? 0.0 : msd.msd.back());
+    set_sim_result(r, p.units, "msd_plateau", msd.msd.empty() ? 0.0 : msd.msd.back(), "um2");
     std::ostringstream line;
     line << "high-frequency exponent of G'' " << (have_loss ? loss_fit.exponent : std::nan(""))
          << " (paper: G ~ s^0.85), crossover s = " << crossover << " ("

@@ -24,6 +24,7 @@
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/scene_units.h"
 #include "cases/common/whole_cell_case.h"
 #include "continuum/contacts/pipette.h"
 #include "continuum/contacts/placed_contact.h"
@@ -236,7 +237,9 @@ namespace cellmech
                       Double(0.0),
                       "[kPa] Aspiration pressure dP (experiment: 0-3 kPa); total suction force "
                       "dP pi R_p^2 (R_p the holding pipette's inner radius), shared by the "
-                      "membrane particles in the bore.");
+                      "membrane particles in the bore. An SI input: its simulation value "
+                      "(suction_pressure_sim) follows Units/Mapping, so the same kPa is a "
+                      "different run under another mapping.");
     prm.declare_entry("Reach",
                       "1.0",
                       Double(0.0),
@@ -524,8 +527,11 @@ namespace cellmech
             scene.cell,
             run,
             std::vector<std::shared_ptr<continuum::ContactBoundary>>{holding_contact()});
-        run.context().results.set_result("mean_edge_length_um",
-                                         scene.units.length_um(run.cell().mean_edge_length));
+        set_sim_result(run.context().results,
+                       scene.units,
+                       "mean_edge_length",
+                       run.cell().mean_edge_length,
+                       "um");
       }
   }
 
@@ -571,8 +577,9 @@ namespace cellmech
     auto        &results   = run.context().results;
     const double f_suction = scene.units.from_pressure_Pa(pressure_kPa * 1e3) * M_PI *
                              holding.inner_radius * holding.inner_radius;
-    results.set_result("suction_force_total", f_suction);
-    results.set_result("suction_force_total_nN", scene.units.force_nN(f_suction));
+    // Suction/Pressure is an SI input: its simulation value depends on the mapping.
+    set_si_result(results, scene.units, "suction_pressure", pressure_kPa, "kPa");
+    set_sim_result(results, scene.units, "suction_force_total", f_suction, "nN");
     const bool    suction      = holding_enabled && f_suction > 0;
     SuctionForce *suction_term = nullptr;
     if (run.coupled)
@@ -592,7 +599,8 @@ namespace cellmech
         eng.add_force_term(std::move(term));
       }
     CsvTable asp_csv = results.open_csv(
-        "aspiration.csv", {"step", "time", "aspirated_length_um", "particles_pulled"});
+        "aspiration.csv",
+        {"step", "time", "aspirated_length", "aspirated_length_um", "particles_pulled"});
     // The aspirated length fluctuates by about +-0.1 from step to step (the deepest particle of a
     // thermal membrane): a check compares its means over 10 samples an interval.
     double       last    = aspirated_length(run);
@@ -615,6 +623,7 @@ namespace cellmech
           asp_csv.add_row(
               {static_cast<double>(ctx.step - start),
                ctx.time,
+               L,
                scene.units.length_um(L),
                suction_term ? static_cast<double>(suction_term->particles_pulled()) : 0.0});
           const bool ok = std::abs(L - last) < asp_tolerance;
@@ -631,16 +640,18 @@ namespace cellmech
       results.set_result("aspiration_steps", 0.0);
     asp_csv.close();
     results.set_result("aspiration_plateau", plateau ? 1.0 : 0.0);
-    results.set_result("aspirated_length_um", scene.units.length_um(last));
+    set_sim_result(results, scene.units, "aspirated_length", last, "um");
     run.aspirated_length = last;
     run.save_state("aspirated_state.h5");
     if (run.coupled)
       {
         // What holds the ball at the plateau: the rim's push along the pipette axis, out of it.
         const auto f = run.coupled->solid().pipette_contact().force;
-        results.set_result(
-            "holding_rim_force_nN",
-            scene.units.force_nN(-Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis)));
+        set_sim_result(results,
+                       scene.units,
+                       "holding_rim_force",
+                       -Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis),
+                       "nN");
         run.coupled->output(results.directory().string(), "aspirated_continuum");
       }
     if (run.cell().rupture->count() > 0)
@@ -710,16 +721,26 @@ namespace cellmech
     run.t0 = system.time;
     const auto max_steps =
         static_cast<unsigned long long>(std::ceil(max_travel / speed / eng.time_step()));
-    CsvTable inj_csv = results.open_csv(
-        "injection.csv", {"time_s", "travel_um", "depth_um", "force_nN", "max_bond_stretch"});
-    double max_force = 0, max_stretch = 0;
+    CsvTable inj_csv   = results.open_csv("injection.csv",
+                                        {"time",
+                                           "depth",
+                                           "force",
+                                           "time_s",
+                                           "travel_um",
+                                           "depth_um",
+                                           "force_nN",
+                                           "max_bond_stretch"});
+    double   max_force = 0, max_stretch = 0;
     // The cell pushes back along +y, against the motion: that is the injection force.
     auto sample = [&](PluginContext &ctx, const std::vector<Eigen::Vector3d> &mean) {
       const double travel  = speed * (system.time - run.t0);
       const double stretch = wc.rupture->max_stretch(system, ctx.box, system.time);
       max_force            = std::max(max_force, mean[0].y());
       max_stretch          = std::max(max_stretch, stretch);
-      inj_csv.add_row({scene.units.time_seconds(system.time - run.t0),
+      inj_csv.add_row({system.time - run.t0,
+                       travel - injection_gap,
+                       mean[0].y(),
+                       scene.units.time_seconds(system.time - run.t0),
                        scene.units.length_um(travel),
                        scene.units.length_um(travel - injection_gap),
                        scene.units.force_nN(mean[0].y()),
@@ -744,11 +765,11 @@ namespace cellmech
     results.set_result("rupture_by_bond", run.ruptured ? 1.0 : 0.0);
     results.set_result("rupture_by_penetration", run.penetration.inside ? 1.0 : 0.0);
     results.set_result("mouth_particles", static_cast<double>(mouth_ids.size()));
-    results.set_result("max_injection_force_nN", scene.units.force_nN(max_force));
+    set_sim_result(results, scene.units, "max_injection_force", max_force, "nN");
     results.set_result("max_bond_stretch_sampled", max_stretch);
-    results.set_result("rupture_depth_um", scene.units.length_um(travel - injection_gap));
-    results.set_result("rupture_time_s", scene.units.time_seconds(system.time - run.t0));
-    results.set_result("injection_speed_um_per_s", scene.units.velocity_m_per_s(speed) * 1e6);
+    set_sim_result(results, scene.units, "rupture_depth", travel - injection_gap, "um");
+    set_sim_result(results, scene.units, "rupture_time", system.time - run.t0, "s");
+    set_sim_result(results, scene.units, "injection_speed", speed, "um_per_s");
     run.save_state("rupture_state.h5");
     if (run.coupled)
       run.coupled->output(results.directory().string(), "rupture_continuum");

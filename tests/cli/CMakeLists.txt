@@ -79,6 +79,33 @@ cellmech_add_input_error_test(params_bad_scene
   "${error}.*/unknown_parameter\\.prm:4: Probe/Bogus: unknown parameter"
   ARGS params ${scenes}/unknown_parameter.prm)
 
+# The scene-wide `Units` block: a bad mapping, a non-positive custom value, a value a named mapping
+# derives otherwise.
+cellmech_add_input_error_test(units_bad_mapping
+  "${error}--set: Units/Mapping: value 'lj' does not match \\[Selection mechanical\\|thermal\\|custom \\]$"
+  ARGS run ${scenes}/good.prm --set Units/Mapping=lj)
+cellmech_add_input_error_test(units_bad_mapping_in_file
+  "${error}.*/units_bad_mapping\\.prm:5: Units/Mapping: value 'lj' does not match \\[Selection mechanical\\|thermal\\|custom \\]$"
+  ARGS run ${scenes}/units_bad_mapping.prm)
+cellmech_add_input_error_test(units_custom_zero
+  "${error}.*/units_custom_zero\\.prm:6: Units/Length: must be positive and finite with Mapping = custom, got 0 m$"
+  ARGS run ${scenes}/units_custom_zero.prm)
+cellmech_add_input_error_test(units_custom_zero_set
+  "${error}--set: Units/Energy: must be positive and finite with Mapping = custom, got 0 J$"
+  ARGS run ${scenes}/good.prm --set Units/Mapping=custom --set Units/Energy=0)
+cellmech_add_input_error_test(units_negative
+  "${error}--set: Units/Time: value '-1' does not match \\[Double 0\\.\\.\\.MAX_DOUBLE \\(inclusive\\)\\]$"
+  ARGS run ${scenes}/good.prm --set Units/Mapping=custom --set Units/Time=-1)
+cellmech_add_input_error_test(units_conflict
+  "${error}.*/units_conflict\\.prm:6: Units/Length: 2e-06 m is not what Mapping = thermal derives \\(5\\.98[0-9]*e-08 m\\); the three base units are read only with Mapping = custom$"
+  ARGS run ${scenes}/units_conflict.prm)
+cellmech_add_input_error_test(units_conflict_set
+  "${error}--set: Units/Length: 1e-06 m is not what Mapping = thermal derives \\(5\\.98[0-9]*e-08 m\\); the three base units are read only with Mapping = custom$"
+  ARGS run ${scenes}/good.prm --set Units/Mapping=thermal --set Units/Length=1e-6)
+cellmech_add_input_error_test(units_params_custom_zero
+  "${error}.*/units_custom_zero\\.prm:6: Units/Length: must be positive"
+  ARGS params ${scenes}/units_custom_zero.prm)
+
 # The command line.
 cellmech_add_input_error_test(unknown_command
   "${error}unknown command 'frobnicate'; try 'cellmech help'$"
@@ -139,7 +166,7 @@ cellmech_add_input_error_test(output_below_a_file
 
 # Successful runs and the files they leave.
 foreach(scenario set_override summary_contents default_output_folder quiet json_scene run_failure
-                 params_all params_scene)
+                 params_all params_scene units_default units_thermal units_custom params_units)
   add_test(NAME cli.run.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_run.sh ${scenario}
             $<TARGET_FILE:cellmech_test_driver> ${scenes} ${work}/run.${scenario})
@@ -183,6 +210,20 @@ cellmech_add_dpd_fluid_input_error_test(unknown_simd_target
   "${error}CELLMECH_SIMD_TARGET: SIMD target 'avx9' is not available on this CPU and build \\(available: [a-z0-9_, ]*scalar; aliases: avx512, scalar, best\\)$")
 set_tests_properties(cli.input_error.dpd_fluid_unknown_simd_target PROPERTIES
   ENVIRONMENT CELLMECH_SIMD_TARGET=avx9)
+
+# Every real case has the Units block: a bad mapping or a zero custom length in each case's scene
+# is bad input (exit 2, one line), and `cellmech params` lists Units/Mapping for every case.
+add_test(NAME cli.units_every_case
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_units_every_case.sh $<TARGET_FILE:cellmech>
+          ${work}/units_every_case
+          ${PROJECT_SOURCE_DIR}/cases/indentation/indentation_small.prm
+          ${PROJECT_SOURCE_DIR}/cases/microinjection/microinjection_small.prm
+          ${PROJECT_SOURCE_DIR}/cases/membrane_rheology/membrane_rheology_small.prm
+          ${PROJECT_SOURCE_DIR}/cases/cytoskeleton_rheology/tiny.prm
+          ${PROJECT_SOURCE_DIR}/cases/continuum_indentation/continuum_indentation.prm
+          ${PROJECT_SOURCE_DIR}/cases/continuum_aspiration/continuum_aspiration.prm
+          ${dpd_scene})
+set_tests_properties(cli.units_every_case PROPERTIES LABELS unit TIMEOUT 120)
 add_subdirectory(sweep)
 
 # A continuum case under mpirun -np 2: one set of files, written by rank 0 (cases/common/result_sink.h,

@@ -39,7 +39,7 @@ case $scenario in
     # The result-file contract: every key of summary.json, the CSV with its header, no temporaries,
     # and the end-of-run report on stdout.
     "$driver" run "$scenes/good.prm" --output out >stdout.txt 2>stderr.txt || fail "exit code $?"
-    json_check out/summary.json 'list(s) == ["case", "version", "git_hash", "scene", "wall_seconds", "steps", "threads", "simd_target", "n_particles", "stop_reason", "timers", "results"] and s["stop_reason"] is None and s["simd_target"] != ""'
+    json_check out/summary.json 'list(s) == ["case", "version", "git_hash", "scene", "units", "wall_seconds", "steps", "threads", "simd_target", "n_particles", "stop_reason", "timers", "results"] and s["stop_reason"] is None and s["simd_target"] != ""'
     json_check out/summary.json 's["steps"] == 20 and s["n_particles"] == 1 and s["wall_seconds"] > 0'
     json_check out/summary.json '"probe loop" in s["timers"] and s["results"]["mode"] == "ramp"'
     json_check out/summary.json 'abs(s["results"]["peak_force_nN"] - 1.5) < 1e-12'
@@ -98,6 +98,53 @@ case $scenario in
     grep -q "default: 10" steps.txt || fail "no default"
     grep -q "value:   20" steps.txt || fail "no scene value"
     [[ -z $(ls -A | grep -v -e stdout.txt -e stderr.txt -e steps.txt) ]] || fail "params wrote files"
+    ;;
+  units_default)
+    # Every scene has a Units block; the default mapping is mechanical, written into summary.json
+    # and reported at the end of the run.
+    "$driver" run "$scenes/good.prm" --output out >stdout.txt 2>stderr.txt || fail "exit code $?"
+    json_check out/summary.json 's["units"]["mapping"] == "mechanical" and s["units"]["length_m"] == 1e-6 and s["units"]["energy_J"] == 1.15e-18 and abs(s["units"]["time_s"] - 3.3333333333333335e-05) < 1e-20'
+    json_check out/summary.json 'abs(s["units"]["pressure_Pa"] - 1.15) < 1e-12 and abs(s["units"]["force_N"] - 1.15e-12) < 1e-24'
+    json_check out/summary.json 's["scene"]["Units"]["Mapping"] == "mechanical" and s["scene"]["Units"]["Length"] == 1e-6'
+    grep -q "^units: mechanical mapping, 1 length = 1e-06 m, 1 energy = 1.15e-18 J" stdout.txt ||
+      fail "no units line"
+    ;;
+  units_thermal)
+    # The thermal mapping derives its base units from kBT and the spring constants; the scene
+    # in summary.json shows the derived values.
+    "$driver" run "$scenes/good.prm" --set Units/Mapping=thermal --output out >stdout.txt \
+      2>stderr.txt || fail "exit code $?"
+    json_check out/summary.json 's["units"]["mapping"] == "thermal" and abs(s["units"]["length_m"] - (4.1164e-21 / 1.15e-6) ** 0.5) < 1e-22 and s["units"]["energy_J"] == 4.1164e-21'
+    json_check out/summary.json 'abs(s["units"]["length_m"] * 1e9 - 59.83) < 0.01 and abs(s["units"]["pressure_Pa"] - 19.2215) < 1e-4'
+    json_check out/summary.json 's["scene"]["Units"]["Mapping"] == "thermal" and s["scene"]["Units"]["Length"] == s["units"]["length_m"] and s["scene"]["Units"]["Energy"] == 4.1164e-21'
+    # Its summary's scene, fed back as a JSON scene, is accepted and gives the same units.
+    /usr/bin/python3 -c 'import json,sys; s=json.load(open("out/summary.json"))["scene"]; json.dump(s, open("again.json","w"))'
+    "$driver" run again.json --output again >stdout2.txt 2>stderr2.txt || fail "again.json: exit code $?"
+    json_check again/summary.json 's["units"] == json.load(open("out/summary.json"))["units"]'
+    ;;
+  units_custom)
+    "$driver" run "$scenes/units_custom.prm" --output out >stdout.txt 2>stderr.txt ||
+      fail "exit code $?"
+    json_check out/summary.json 's["units"]["mapping"] == "custom" and s["units"]["length_m"] == 2e-6 and s["units"]["energy_J"] == 4e-21 and s["units"]["time_s"] == 1e-3'
+    json_check out/summary.json 'abs(s["units"]["pressure_Pa"] - 4e-21 / 8e-18) < 1e-15 and abs(s["units"]["frequency_Hz"] - 1e3) < 1e-9'
+    ;;
+  params_units)
+    # `cellmech params SCENE` lists the Units entries with unit, pattern and documentation, the
+    # values the mapping derives, and the mapping in use.
+    "$driver" params "$scenes/units_custom.prm" >stdout.txt 2>stderr.txt || fail "exit code $?"
+    grep -A4 "^  Units/Mapping$" stdout.txt >mapping.txt || fail "no Units/Mapping"
+    grep -q "default: mechanical" mapping.txt || fail "no default mapping"
+    grep -q "value:   custom" mapping.txt || fail "no scene mapping"
+    grep -q "allowed: \[Selection mechanical|thermal|custom \]" mapping.txt || fail "no pattern"
+    grep -A5 "^  Units/Length$" stdout.txt >length.txt || fail "no Units/Length"
+    grep -q "unit:    m$" length.txt || fail "no unit"
+    grep -q "value:   2e-06" length.txt || fail "no custom value"
+    grep -q "Read with Mapping = custom" length.txt || fail "no documentation"
+    grep -q "^units: custom mapping, 1 length = 2e-06 m" stdout.txt || fail "no units line"
+    # A scene with the thermal mapping shows the derived length.
+    printf 'set Case = cli_probe\nsubsection Units\n  set Mapping = thermal\nend\n' >thermal.prm
+    "$driver" params thermal.prm >thermal.txt 2>stderr.txt || fail "thermal: exit code $?"
+    grep -A3 "^  Units/Length$" thermal.txt | grep -q "value:   5.98287" || fail "no derived length"
     ;;
   *)
     fail "unknown scenario"

@@ -5,5 +5,6 @@ cellmech_add_gtest(cases_common_tests
     test_progress.cc
     test_result_sink.cc
     test_scene.cc
+    test_scene_units.cc
   LIBRARIES cellmech_cases_common
   LABELS unit)
