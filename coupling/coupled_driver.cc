@@ -36,12 +36,13 @@ namespace cellmech::coupling
                       "[-] Smallest weight of the finite-element material: inside the patch the "
                       "particles carry the load and the elements only keep the mesh well posed.");
     prm.declare_entry("Volume constraint",
-                      "true",
+                      "false",
                       Bool(),
                       "[-] The cell keeps its volume across both halves with the membrane's k_v: "
                       "the cap's part and the finite-element ball's, weighted by alpha and "
-                      "1 - alpha, under one pressure (docs/coupling.md, Volume). false: the cap "
-                      "has no volume term and the ball only its bulk modulus.");
+                      "1 - alpha, under one pressure (docs/coupling.md, Volume). Off by default: "
+                      "with it the cap takes the volume the ball gives up and swells (docs). "
+                      "false: the cap has no volume term and the ball only its bulk modulus.");
     prm.leave_subsection();
   }
 

@@ -34,10 +34,10 @@ namespace cellmech::coupling
   {
     HandshakeZone    zone;
     TetherParameters tether;
-    unsigned int     substeps          = 20;   ///< N_sub particle steps per continuum window
-    bool             extrapolate       = true; ///< move the targets on with the FE velocity
-    double           material_floor    = 1e-3; ///< smallest weight of the FE material (inside P)
-    bool             volume_constraint = true; ///< the cell's volume over both halves
+    unsigned int     substeps          = 20;    ///< N_sub particle steps per continuum window
+    bool             extrapolate       = true;  ///< move the targets on with the FE velocity
+    double           material_floor    = 1e-3;  ///< smallest weight of the FE material (inside P)
+    bool             volume_constraint = false; ///< the cell's volume over both halves
 
     /// Declares the subsection `Coupling`.
     static void

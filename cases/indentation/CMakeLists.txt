@@ -16,6 +16,14 @@ cellmech_add_regression(indentation_coupled_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_reference.json
   ARGS --threads 1
   TIMEOUT 600)
+# The same with the volume constraint across both halves (Coupling/Volume constraint, off by
+# default): the pipeline with the cap's force term and the ball's rank-one pressure load; the
+# total volume stays within 1 % of V0.
+cellmech_add_regression(indentation_coupled_small_volume
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_volume_reference.json
+  ARGS --threads 1 --set "Coupling/Volume constraint=true"
+  TIMEOUT 600)
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES
   FIXTURES_SETUP indentation_coupled_small_serial)
