@@ -43,6 +43,13 @@ namespace cellmech::coupling
                       "1 - alpha, under one pressure (docs/coupling.md, Volume). Off by default: "
                       "with it the cap takes the volume the ball gives up and swells (docs). "
                       "false: the cap has no volume term and the ball only its bulk modulus.");
+    prm.declare_entry("Cap area constraint",
+                      "false",
+                      Bool(),
+                      "[-] The cap's own area term, weighted by alpha: its weighted area held with "
+                      "the membrane's k_a, its triangles with k_d, as if the ball's surface kept "
+                      "its area (the particles-only cell holds its whole area with k_a; "
+                      "docs/coupling.md, Volume).");
     prm.leave_subsection();
   }
 
@@ -56,6 +63,7 @@ namespace cellmech::coupling
     extrapolate       = prm.get_bool("Extrapolate targets");
     material_floor    = prm.get_double("Material weight floor");
     volume_constraint = prm.get_bool("Volume constraint");
+    cap_area          = prm.get_bool("Cap area constraint");
     prm.leave_subsection();
     if (!(material_floor > 0))
       throw particles::ParameterError("Coupling/Material weight floor",

@@ -38,6 +38,7 @@ namespace cellmech::coupling
     bool             extrapolate       = true;  ///< move the targets on with the FE velocity
     double           material_floor    = 1e-3;  ///< smallest weight of the FE material (inside P)
     bool             volume_constraint = false; ///< the cell's volume over both halves
+    bool             cap_area          = false; ///< the cap's weighted area held on its own
 
     /// Declares the subsection `Coupling`.
     static void

@@ -6,6 +6,7 @@
 #include "cases/common/result_sink.h"
 #include "continuum/mpi_environment.h"
 #include "particles/forces/pair_dpd.h"
+#include "particles/membrane/membrane_area.h"
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -181,6 +182,14 @@ namespace cellmech
     for (auto *angles : {terms.filament_angles, terms.acp_angles})
       if (angles)
         angles->set_weight_field(alpha, system, box);
+    if (scene.coupling.cap_area)
+      {
+        // An open cap has no area of its own in the whole cell's sense; held on its own, as if
+        // the ball's surface (whose membrane carries k_a locally) kept its area.
+        auto cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, cell.area);
+        cap_area->set_weight_field(alpha, system, box);
+        engine.add_force_term(std::move(cap_area));
+      }
     const auto          cell_species = whole_cell_mask(system.species_table());
     std::vector<double> pair_weight(system.size(), 1.0);
     for (std::size_t i = 0; i < system.size(); ++i)
