@@ -1,6 +1,7 @@
 # The `cellmech` program and what every case shares: the experiment registry, scene reading, result
 # files (summary.json, CSV), progress reporting and the command line itself (cli.cc).
 add_library(cellmech_cases_common
+  common/calibration.cc
   common/cli.cc
   common/experiment.cc
   common/json.cc
@@ -18,7 +19,8 @@ target_include_directories(cellmech_cases_common PUBLIC
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(cellmech_cases_common
   PUBLIC cellmech_dealii Eigen3::Eigen OpenMP::OpenMP_CXX cellmech_particles
-  PRIVATE cellmech_warnings)
+  # The continuum for `cellmech calibrate` (the Prony fit) and MPI start-up of `cellmech sweep`.
+  PRIVATE cellmech_continuum cellmech_warnings)
 
 add_executable(cellmech main.cc)
 target_link_libraries(cellmech PRIVATE cellmech_cases_common cellmech_warnings)

@@ -244,6 +244,8 @@ namespace cellmech::continuum
     PronyFit              fit;
     // G_inf must stay positive for a solid; a fit that puts no weight on it gets a tiny floor.
     fit.material.long_term_shear_modulus = std::max(x[0], 1e-6 * x.maxCoeff());
+    fit.long_term_modulus_floored        = !(x[0] >= 1e-6 * x.maxCoeff());
+    fit.grid_branches                    = n_branches;
     fit.material.poisson_ratio           = poisson_ratio;
     for (unsigned int k = 0; k < n_branches; ++k)
       if (x[k + 1] > 0)

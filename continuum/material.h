@@ -85,8 +85,12 @@ namespace cellmech::continuum
   /// G_inf >= 0, G_k >= 0 follow from a non-negative least-squares fit of the relative residuals.
   struct PronyFit
   {
-    Material material;
-    double   relative_rms_error = 0; ///< of |G*_fit - G*_data| / |G*_data|
+    Material     material;               ///< only the branches with G_k > 0
+    double       relative_rms_error = 0; ///< of |G*_fit - G*_data| / |G*_data|
+    unsigned int grid_branches      = 0; ///< relaxation times on the grid (branches kept <= this)
+    /// The least-squares G_inf was 0 and was raised to its floor, 1e-6 of the largest modulus (a
+    /// solid needs G_inf > 0): the data look fluid at the lowest frequencies.
+    bool long_term_modulus_floored = false;
   };
   PronyFit
   fit_prony_series(const std::vector<double> &frequency_hz,

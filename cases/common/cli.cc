@@ -1,5 +1,6 @@
 #include "cases/common/cli.h"
 
+#include "cases/common/calibration.h"
 #include "cases/common/command_line_options.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
@@ -40,6 +41,13 @@ namespace cellmech
       Run the scene a sweep file names once per combination of its parameter lists, each run in
       DIR/<values>/ (default DIR: results/sweeps/<sweep file name>/), N runs at a time; a re-run
       skips runs that finished. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
+  cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
+                           [--units SCENE.prm]
+      Fit a Prony series to a measured complex shear modulus and write it as a scene fragment
+      (subsection Continuum / subsection Material; default FILE: calibrated_bulk.prm) that a
+      scene includes with `include FILE`. INPUT: a CSV with columns frequency_Hz, G_storage_Pa,
+      G_loss_Pa (SI, converted with the default unit mapping or that of SCENE's Units block), or
+      the output folder of a cytoskeleton_rheology run (its moduli.csv). docs/bulk.md.
   cellmech params [SCENE.prm]
       List every parameter of the scene's case (of all cases without a scene) with its default,
       allowed values, unit and documentation.
@@ -70,16 +78,6 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
             line += c;
           }
       return line;
-    }
-
-
-    std::vector<std::string>
-    registered_case_names()
-    {
-      std::vector<std::string> names;
-      for (const auto &entry : ExperimentRegistry::instance().entries())
-        names.push_back(entry.first);
-      return names;
     }
 
 
@@ -160,20 +158,6 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       if (error)
         throw InputError::at(
             label, 0, "", "cannot remove the summary.json of an earlier run: " + error.message());
-    }
-
-
-    /// The scene's case, with every parameter declared and read: both passes of the scene file.
-    std::unique_ptr<Experiment>
-    read_scene(const Scene &scene, dealii::ParameterHandler &prm, std::string &case_name)
-    {
-      const std::vector<std::string> cases   = registered_case_names();
-      case_name                              = scene.case_name(cases);
-      std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
-      Scene::declare_case_parameter(prm, cases, case_name);
-      experiment->declare_parameters(prm);
-      scene.parse(prm);
-      return experiment;
     }
 
 
@@ -345,6 +329,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
           return params_command(rest);
         if (command == "sweep")
           return sweep_command(rest);
+        if (command == "calibrate")
+          return calibrate_command(rest);
         if (command == "--version" || command == "version")
           {
             std::cout << "cellmech " << version_string << " (git " << git_hash << ")\n";

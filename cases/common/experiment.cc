@@ -1,6 +1,9 @@
 #include "cases/common/experiment.h"
 
 #include "cases/common/errors.h"
+#include "cases/common/scene.h"
+
+#include <deal.II/base/parameter_handler.h>
 
 #include <stdexcept>
 
@@ -34,5 +37,28 @@ namespace cellmech
     if (entry == registry.end())
       throw InputError::at("", 0, "Case", "unknown case '" + name + "'");
     return entry->second.factory();
+  }
+
+
+  std::vector<std::string>
+  registered_case_names()
+  {
+    std::vector<std::string> names;
+    for (const auto &entry : ExperimentRegistry::instance().entries())
+      names.push_back(entry.first);
+    return names;
+  }
+
+
+  std::unique_ptr<Experiment>
+  read_scene(const Scene &scene, dealii::ParameterHandler &prm, std::string &case_name)
+  {
+    const std::vector<std::string> cases   = registered_case_names();
+    case_name                              = scene.case_name(cases);
+    std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
+    Scene::declare_case_parameter(prm, cases, case_name);
+    experiment->declare_parameters(prm);
+    scene.parse(prm);
+    return experiment;
   }
 } // namespace cellmech

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace dealii
 {
@@ -18,6 +19,7 @@ namespace cellmech
 {
   class ResultSink;
   class Progress;
+  class Scene;
 
   /// What a running experiment may use from the program: output folder (already created, writable),
   /// thread count, timers, progress reporting and the result sink (summary.json, CSV, HDF5 files).
@@ -81,6 +83,15 @@ namespace cellmech
     std::map<std::string, Entry> registry;
   };
 
+  /// Both passes of reading a scene: the case it names (among the registered ones), created, with
+  /// every parameter it declares read into `prm` (file, then overrides, then the pattern checks).
+  /// The case's own parse_parameters() is left to the caller.
+  std::unique_ptr<Experiment>
+  read_scene(const Scene &scene, dealii::ParameterHandler &prm, std::string &case_name);
+
+  /// The names of the registered cases, sorted.
+  std::vector<std::string>
+  registered_case_names();
 } // namespace cellmech
 
 /// Register an experiment class under a case name; place in the case's .cc file.

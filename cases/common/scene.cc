@@ -149,6 +149,139 @@ namespace cellmech
                                pattern_mismatch(value, info->pattern_description));
         }
     }
+
+
+    /// The statement on a line of a parameter file, read as ParameterHandler::scan_line() reads
+    /// it: the comment removed, tabs as blanks, trimmed.
+    std::string
+    statement_of(std::string line)
+    {
+      if (line.find('#') != std::string::npos)
+        line.erase(line.find('#'));
+      std::replace(line.begin(), line.end(), '\t', ' ');
+      return trim(line);
+    }
+
+
+    bool
+    is_include(const std::string &statement)
+    {
+      return statement == "include" || statement == "INCLUDE" ||
+             starts_with(statement, "include ") || starts_with(statement, "INCLUDE ");
+    }
+
+
+    const std::size_t max_include_depth = 16;
+
+
+    /// Append the lines of the parameter file `file` (named `label` in messages) to `expanded`,
+    /// each `include FILE` line replaced by a comment and the lines of FILE, and the origin of
+    /// every appended line to `sources`. `chain`: the files being read, outermost first (their
+    /// canonical paths, for the cycle check). An included file (chain longer than one) must close
+    /// the subsections it opens and no more.
+    void
+    expand_includes(const std::filesystem::path        &file,
+                    const std::string                  &label,
+                    const std::string                  &text,
+                    std::vector<std::filesystem::path> &chain,
+                    std::vector<std::string>           &chain_labels,
+                    std::string                        &expanded,
+                    std::vector<SceneSource>           &sources)
+    {
+      const bool                                                     included = chain.size() > 1;
+      std::vector<std::pair<std::vector<std::string>, unsigned int>> open; // name path, line
+      std::istringstream                                             in(text);
+      std::string                                                    physical, logical;
+      unsigned int number = 0, first = 0, physical_lines = 0;
+      while (std::getline(in, physical))
+        {
+          ++number;
+          expanded += physical + "\n";
+          sources.push_back({label, number});
+          if (logical.empty() && physical_lines == 0)
+            first = number;
+          ++physical_lines;
+          // Lines ending in a backslash continue on the next line (ParameterHandler joins them).
+          std::string trimmed = trim(physical);
+          if (!trimmed.empty() && trimmed.back() == '\\')
+            {
+              trimmed.pop_back();
+              logical += trimmed;
+              continue;
+            }
+          logical += trimmed;
+          const std::string  statement = statement_of(logical);
+          const unsigned int lines     = physical_lines;
+          logical.clear();
+          physical_lines = 0;
+
+          if (is_include(statement))
+            {
+              if (lines > 1)
+                throw InputError::at(label, first, "", "an 'include' must stand on one line");
+              const std::string name = trim(statement.substr(std::strlen("include")));
+              if (name.empty())
+                throw InputError::at(label, first, "", "'include' needs a file name");
+              const std::filesystem::path target =
+                  std::filesystem::path(name).is_absolute()
+                      ? std::filesystem::path(name)
+                      : (file.parent_path() / name).lexically_normal();
+              const std::string prefix =
+                  "cannot open included file '" + name + "' (" + target.string() + "): ";
+              std::error_code error;
+              if (!std::filesystem::exists(target, error))
+                throw InputError::at(label, first, "", prefix + "no such file");
+              if (!std::filesystem::is_regular_file(target, error))
+                throw InputError::at(label, first, "", prefix + "not a regular file");
+              const std::filesystem::path canonical = std::filesystem::weakly_canonical(target);
+              if (std::find(chain.begin(), chain.end(), canonical) != chain.end())
+                throw InputError::at(label,
+                                     first,
+                                     "",
+                                     "include cycle: " + join(chain_labels, " includes ") +
+                                         " includes " + target.string());
+              if (chain.size() >= max_include_depth)
+                throw InputError::at(label,
+                                     first,
+                                     "",
+                                     "includes nested more than " +
+                                         std::to_string(max_include_depth) + " deep");
+              std::ifstream      stream(target, std::ios::binary);
+              std::ostringstream contents;
+              contents << stream.rdbuf();
+              if (!stream)
+                throw InputError::at(label, first, "", prefix + "cannot read it");
+              // The include line itself stays, as a comment.
+              expanded.insert(expanded.size() - physical.size() - 1, "# ");
+              chain.push_back(canonical);
+              chain_labels.push_back(target.string());
+              expand_includes(
+                  target, target.string(), contents.str(), chain, chain_labels, expanded, sources);
+              chain.pop_back();
+              chain_labels.pop_back();
+            }
+          else if (included &&
+                   (starts_with(statement, "subsection ") || starts_with(statement, "SUBSECTION ")))
+            {
+              std::vector<std::string> path =
+                  open.empty() ? std::vector<std::string>{} : open.back().first;
+              path.push_back(trim(statement.substr(std::strlen("subsection "))));
+              open.emplace_back(path, first);
+            }
+          else if (included && (starts_with(statement, "end") || starts_with(statement, "END")))
+            {
+              if (open.empty())
+                throw InputError::at(
+                    label, first, "", "'end' closes a subsection this included file did not open");
+              open.pop_back();
+            }
+        }
+      if (!open.empty())
+        throw InputError::at(label,
+                             open.back().second,
+                             join_parameter_path(open.back().first),
+                             "subsection is not closed by 'end' in this included file");
+    }
   } // namespace
 
 
@@ -488,11 +621,27 @@ namespace cellmech
     contents = text.str();
 
     if (!is_json())
-      line_index = std::make_unique<SceneLineIndex>(contents);
+      {
+        std::string                        expanded;
+        std::vector<std::filesystem::path> chain{std::filesystem::weakly_canonical(scene_file)};
+        std::vector<std::string>           chain_labels{file_label};
+        expand_includes(scene_file, file_label, contents, chain, chain_labels, expanded, sources);
+        contents   = std::move(expanded);
+        line_index = std::make_unique<SceneLineIndex>(contents);
+      }
   }
 
 
   Scene::~Scene() = default;
+
+
+  SceneSource
+  Scene::source_of(const unsigned int line) const
+  {
+    if (line == 0 || line > sources.size())
+      return {file_label, line};
+    return sources[line - 1];
+  }
 
 
   bool
@@ -517,9 +666,9 @@ namespace cellmech
         std::any_of(overrides.begin(), overrides.end(), [](const ParameterOverride &o) {
           return o.path == std::vector<std::string>{"Case"};
         });
-    const std::string  where = from_command_line ? "--set" : file_label;
-    const unsigned int line =
-        (from_command_line || !line_index) ? 0 : line_index->line_of({"Case"});
+    const SceneSource  set_at = source_of(line_index ? line_index->line_of({"Case"}) : 0);
+    const std::string  where  = from_command_line ? "--set" : set_at.file;
+    const unsigned int line   = from_command_line ? 0 : set_at.line;
 
     if (name.empty())
       throw InputError::at(file_label,
@@ -586,7 +735,8 @@ namespace cellmech
         std::smatch  match;
         if (std::regex_search(text, match, std::regex("Line <([0-9]+)>")))
           line_number = static_cast<unsigned int>(std::stoul(match[1]));
-        const SceneLineIndex::Line *line = line_index->line(line_number);
+        const SceneLineIndex::Line *line   = line_index->line(line_number);
+        const SceneSource           source = source_of(line_number);
 
         std::vector<std::string> path;
         if (line != nullptr)
@@ -609,8 +759,8 @@ namespace cellmech
           {
             const ParameterCatalog catalog(prm);
             const ParameterInfo   *declared = catalog.find(path);
-            throw InputError::at(file_label,
-                                 line_number,
+            throw InputError::at(source.file,
+                                 source.line,
                                  parameter,
                                  pattern_mismatch(line->value,
                                                   declared != nullptr
@@ -621,8 +771,8 @@ namespace cellmech
         if (dynamic_cast<const dealii::ParameterHandler::ExcNoSubsection *>(&exception) !=
                 nullptr &&
             line != nullptr)
-          throw InputError::at(file_label,
-                               line_number,
+          throw InputError::at(source.file,
+                               source.line,
                                parameter,
                                unknown_parameter_reason(ParameterCatalog(prm), path, "subsection"));
 
@@ -631,10 +781,13 @@ namespace cellmech
           {
             const auto &unclosed = line_index->unclosed_subsections();
             if (!unclosed.empty())
-              throw InputError::at(file_label,
-                                   unclosed.back().second,
-                                   join_parameter_path(unclosed.back().first),
-                                   "subsection is not closed by 'end'");
+              {
+                const SceneSource opened = source_of(unclosed.back().second);
+                throw InputError::at(opened.file,
+                                     opened.line,
+                                     join_parameter_path(unclosed.back().first),
+                                     "subsection is not closed by 'end'");
+              }
             throw InputError::at(file_label, 0, "", "unequal numbers of 'subsection' and 'end'");
           }
 
@@ -642,7 +795,7 @@ namespace cellmech
                 &exception) != nullptr &&
             line != nullptr)
           throw InputError::at(
-              file_label, line_number, "", "cannot open included file '" + line->name + "'");
+              source.file, source.line, "", "cannot open included file '" + line->name + "'");
 
         if (dynamic_cast<const dealii::ParameterHandler::ExcCannotParseLine *>(&exception) !=
                 nullptr &&
@@ -652,26 +805,26 @@ namespace cellmech
               case Kind::set:
                 if (line->has_equals)
                   throw InputError::at(
-                      file_label,
-                      line_number,
+                      source.file,
+                      source.line,
                       parameter,
                       unknown_parameter_reason(ParameterCatalog(prm), path, "parameter"));
-                throw InputError::at(file_label,
-                                     line_number,
+                throw InputError::at(source.file,
+                                     source.line,
                                      parameter,
                                      "'" + line->text + "' needs the form 'set NAME = VALUE'");
               case Kind::end:
-                throw InputError::at(file_label,
-                                     line_number,
+                throw InputError::at(source.file,
+                                     source.line,
                                      "",
                                      line->enclosing.empty()
                                          ? "'end' without a matching 'subsection'"
                                          : "unexpected text after 'end': '" + line->text + "'");
               case Kind::include:
-                throw InputError::at(file_label, line_number, "", "'include' needs a file name");
+                throw InputError::at(source.file, source.line, "", "'include' needs a file name");
               default:
-                throw InputError::at(file_label,
-                                     line_number,
+                throw InputError::at(source.file,
+                                     source.line,
                                      join_parameter_path(line->enclosing),
                                      "cannot parse '" + line->text +
                                          "': expected 'set NAME = VALUE', 'subsection NAME', "
@@ -680,7 +833,7 @@ namespace cellmech
 
         // Anything else (an action attached to a parameter that threw, a future deal.II message):
         // keep deal.II's own words, folded onto one line.
-        throw InputError::at(file_label, line_number, parameter, trim(text));
+        throw InputError::at(source.file, source.line, parameter, trim(text));
       }
   }
 
@@ -797,10 +950,13 @@ namespace cellmech
             continue;
           }
         if (pattern && !pattern->match(info.value))
-          throw InputError::at(file_label,
-                               line_index ? line_index->line_of(info.path) : 0,
-                               join_parameter_path(info.path),
-                               pattern_mismatch(info.value, info.pattern_description));
+          {
+            const SceneSource set_at = source_of(line_index ? line_index->line_of(info.path) : 0);
+            throw InputError::at(set_at.file,
+                                 set_at.line,
+                                 join_parameter_path(info.path),
+                                 pattern_mismatch(info.value, info.pattern_description));
+          }
       }
   }
 } // namespace cellmech

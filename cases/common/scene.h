@@ -3,6 +3,9 @@
 // overrides from the command line. Reading goes through deal.II's ParameterHandler; this file adds
 // the two-pass reading (first the top-level `Case`, then everything the case declares) and turns
 // every way the input can be wrong into one InputError line "<file>:<line>: <parameter>: <reason>".
+// A .prm scene may `include FILE` a fragment (resolved against the including file's folder); the
+// fragment's lines are read in place of the include line and errors in them name the fragment's
+// file and line.
 
 #include "cases/common/json.h"
 
@@ -90,11 +93,26 @@ namespace cellmech
 
   class SceneLineIndex;
 
+  /// Where a line of a scene comes from: the file as it is named in messages, and its line there.
+  struct SceneSource
+  {
+    std::string  file;
+    unsigned int line = 0;
+  };
+
   /// A scene file and the overrides that apply on top of it.
+  ///
+  /// In a .prm scene a line `include FILE` reads the parameter file FILE in its place, as if its
+  /// lines stood there; a relative FILE is resolved against the folder of the file that includes
+  /// it (not the working folder). An included file may include further files (no cycles, at most
+  /// 16 deep); it must close every subsection it opens and no more. A missing or unreadable file is
+  /// an InputError naming the including file and line. Later lines win, so a scene can include a
+  /// fragment and then override some of its values. JSON scenes have no include.
   class Scene
   {
   public:
-    /// Opens and indexes the file; throws InputError when it cannot be read.
+    /// Opens and indexes the file and the files it includes; throws InputError when one cannot
+    /// be read.
     Scene(std::filesystem::path file, std::vector<ParameterOverride> overrides);
     ~Scene();
 
@@ -135,9 +153,15 @@ namespace cellmech
     bool
     is_json() const;
 
+    /// The file and line that line `line` of the expanded contents came from (line 0: the scene
+    /// file itself, no line).
+    SceneSource
+    source_of(unsigned int line) const;
+
     std::filesystem::path           scene_file;
     std::string                     file_label; ///< the file as the user spelled it
-    std::string                     contents;
+    std::string                     contents;   ///< with every include expanded
+    std::vector<SceneSource>        sources;    ///< per physical line of `contents`
     std::vector<ParameterOverride>  overrides;
     std::unique_ptr<SceneLineIndex> line_index;
   };

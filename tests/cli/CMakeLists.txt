@@ -75,6 +75,25 @@ cellmech_add_input_error_test(json_out_of_range
 cellmech_add_input_error_test(json_malformed
   "${error}.*/malformed\\.json:3: malformed JSON: "
   ARGS run ${scenes}/malformed.json)
+# Included fragments (`include FILE`): errors name the file and line they are in.
+cellmech_add_input_error_test(include_missing
+  "${error}.*/include_missing\\.prm:3: cannot open included file 'fragments/no_such_fragment\\.prm' \\(.*/scenes/fragments/no_such_fragment\\.prm\\): no such file$"
+  ARGS run ${scenes}/include_missing.prm)
+cellmech_add_input_error_test(include_bad_value
+  "${error}.*/scenes/fragments/bad_value\\.prm:3: Probe/Steps: value '5000' does not match \\[Integer range 1\\.\\.\\.1000"
+  ARGS run ${scenes}/include_bad_value.prm)
+cellmech_add_input_error_test(include_unknown_parameter
+  "${error}.*/scenes/fragments/unknown_parameter\\.prm:2: Probe/Bogus: unknown parameter \\(Probe declares: "
+  ARGS run ${scenes}/include_unknown_parameter.prm)
+cellmech_add_input_error_test(include_cycle
+  "${error}.*/scenes/fragments/cycle\\.prm:2: include cycle: .*/include_cycle\\.prm includes .*/fragments/cycle\\.prm includes .*/scenes/include_cycle\\.prm$"
+  ARGS run ${scenes}/include_cycle.prm)
+cellmech_add_input_error_test(include_unclosed
+  "${error}.*/scenes/fragments/unclosed\\.prm:1: Probe: subsection is not closed by 'end' in this included file$"
+  ARGS run ${scenes}/include_unclosed.prm)
+cellmech_add_input_error_test(include_no_name
+  "${error}.*/include_no_name\\.prm:2: 'include' needs a file name$"
+  ARGS run ${scenes}/include_no_name.prm)
 cellmech_add_input_error_test(params_bad_scene
   "${error}.*/unknown_parameter\\.prm:4: Probe/Bogus: unknown parameter"
   ARGS params ${scenes}/unknown_parameter.prm)
@@ -126,6 +145,63 @@ cellmech_add_input_error_test(bad_thread_count
   "${error}--threads: expects a positive integer, got '0'$"
   ARGS run ${scenes}/good.prm --threads 0)
 
+# `cellmech calibrate`: bad data and options (calibrate/ holds the files).
+set(calibrate_data ${CMAKE_CURRENT_SOURCE_DIR}/calibrate)
+cellmech_add_input_error_test(calibrate_missing_file
+  "${error}.*/calibrate/no_such\\.csv: cannot open: no such file$"
+  ARGS calibrate ${calibrate_data}/no_such.csv)
+cellmech_add_input_error_test(calibrate_empty_file
+  "${error}.*/calibrate/empty\\.csv: no header line \\(expected frequency_Hz, G_storage_Pa, G_loss_Pa\\)$"
+  ARGS calibrate ${calibrate_data}/empty.csv)
+cellmech_add_input_error_test(calibrate_malformed_row
+  "${error}.*/calibrate/malformed_row\\.csv:3: 2 fields, the header \\(line 1\\) has 3$"
+  ARGS calibrate ${calibrate_data}/malformed_row.csv)
+cellmech_add_input_error_test(calibrate_not_a_number
+  "${error}.*/calibrate/not_a_number\\.csv:3: G_storage_Pa: 'abc' is not a finite number$"
+  ARGS calibrate ${calibrate_data}/not_a_number.csv)
+cellmech_add_input_error_test(calibrate_negative_modulus
+  "${error}.*/calibrate/negative_modulus\\.csv:3: G_storage_Pa: negative modulus -60 \\(a Prony series has G' >= 0 and G'' >= 0 at every frequency\\)$"
+  ARGS calibrate ${calibrate_data}/negative_modulus.csv)
+cellmech_add_input_error_test(calibrate_zero_frequency
+  "${error}.*/calibrate/zero_frequency\\.csv:3: frequency_Hz: the frequency must be positive, got 0$"
+  ARGS calibrate ${calibrate_data}/zero_frequency.csv)
+cellmech_add_input_error_test(calibrate_too_few_points
+  "${error}.*/calibrate/too_few_points\\.csv: 2 data rows, a fit needs 3 at least$"
+  ARGS calibrate ${calibrate_data}/too_few_points.csv)
+cellmech_add_input_error_test(calibrate_missing_column
+  "${error}.*/calibrate/missing_column\\.csv:2: no column 'G_storage_Pa' in the header \\(expected frequency_Hz, G_storage_Pa, G_loss_Pa; the header names frequency_Hz, G_storage, G_loss_Pa\\)$"
+  ARGS calibrate ${calibrate_data}/missing_column.csv)
+cellmech_add_input_error_test(calibrate_unfinished_run
+  "${error}.*/calibrate/unfinished_run: no summary\\.json: the run did not finish$"
+  ARGS calibrate ${calibrate_data}/unfinished_run)
+cellmech_add_input_error_test(calibrate_not_a_run
+  "${error}.*/scenes: not the output folder of a cytoskeleton_rheology run: no moduli\\.csv$"
+  ARGS calibrate ${scenes})
+cellmech_add_input_error_test(calibrate_no_output_folder
+  "${error}no_such_folder/bulk\\.prm: cannot write: no folder no_such_folder$"
+  ARGS calibrate ${calibrate_data}/good.csv --output no_such_folder/bulk.prm)
+cellmech_add_input_error_test(calibrate_bad_branches
+  "${error}--branches-per-decade: expects a number in \\(0, 20\\], got 0$"
+  ARGS calibrate ${calibrate_data}/good.csv --branches-per-decade 0)
+cellmech_add_input_error_test(calibrate_bad_poisson_ratio
+  "${error}--poisson-ratio: expects a number in \\(-1, 0\\.5\\), got 0\\.5$"
+  ARGS calibrate ${calibrate_data}/good.csv --poisson-ratio 0.5)
+cellmech_add_input_error_test(calibrate_no_input
+  "${error}calibrate: missing the input \\(a CSV file or a cytoskeleton_rheology results folder\\)"
+  ARGS calibrate --poisson-ratio 0.3)
+cellmech_add_input_error_test(calibrate_units_without_units_block
+  "${error}.*/scenes/good\\.prm: Units: the case 'cli_probe' declares no Units block"
+  ARGS calibrate ${calibrate_data}/good.csv --units ${scenes}/good.prm)
+
+# Successful calibrations: the fragment, its report, and a scene that includes it (through the
+# real `cellmech`, whose continuum and whole-cell cases declare Continuum/Material and Units).
+foreach(scenario si_csv rheology_run included_by_a_scene units_of_a_scene)
+  add_test(NAME cli.calibrate.${scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate.sh ${scenario}
+            $<TARGET_FILE:cellmech> ${calibrate_data} ${PROJECT_SOURCE_DIR} ${work}/calibrate.${scenario})
+  set_tests_properties(cli.calibrate.${scenario} PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()
+
 # The output folder: a plain file where the folder (or one of its parents) should be. A
 # permission-based test would pass for root, who may write anywhere.
 cellmech_add_input_error_test(output_is_a_file
@@ -139,7 +215,7 @@ cellmech_add_input_error_test(output_below_a_file
 
 # Successful runs and the files they leave.
 foreach(scenario set_override summary_contents default_output_folder quiet json_scene run_failure
-                 params_all params_scene)
+                 params_all params_scene include)
   add_test(NAME cli.run.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_run.sh ${scenario}
             $<TARGET_FILE:cellmech_test_driver> ${scenes} ${work}/run.${scenario})

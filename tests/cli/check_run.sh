@@ -99,6 +99,15 @@ case $scenario in
     grep -q "value:   20" steps.txt || fail "no scene value"
     [[ -z $(ls -A | grep -v -e stdout.txt -e stderr.txt -e steps.txt) ]] || fail "params wrote files"
     ;;
+  include)
+    # An included fragment's values (and a nested include's) reach the run; lines after the
+    # include override it; a relative include is found from any working folder.
+    "$driver" run "$scenes/include_good.prm" --output out >stdout.txt 2>stderr.txt || fail "exit code $?"
+    json_check out/summary.json 's["scene"]["Probe"]["Radius"] == 4.0 and s["scene"]["Probe"]["Steps"] == 12'
+    json_check out/summary.json 's["scene"]["Probe"]["Loading"]["Amplitude"] == 3.0'
+    "$driver" params "$scenes/include_good.prm" >stdout.txt 2>stderr.txt || fail "params: exit code $?"
+    grep -A3 "^  Probe/Radius$" stdout.txt | grep -q "value:   4" || fail "params: included value missing"
+    ;;
   *)
     fail "unknown scenario"
     ;;

@@ -14,3 +14,11 @@ if(CELLMECH_MPIEXEC)
     LABELS unit TIMEOUT 300
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
+
+# The calibrated bulk of docs/bulk.md: the committed fragment cases/common/calibrated_bulk.prm is the
+# Prony fit of its data, and the finite-element solid with it reproduces the data's G', G''.
+cellmech_add_gtest(test_calibrated_bulk
+  SOURCES test_calibrated_bulk.cc mpi_main.cc
+  LIBRARIES cellmech_cases_common cellmech_continuum cellmech_analysis
+  TIMEOUT 300)
+target_compile_definitions(test_calibrated_bulk PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

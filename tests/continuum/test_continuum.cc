@@ -8,6 +8,7 @@
 #include "continuum/contacts/placed_contact.h"
 #include "continuum/viscoelastic_solid.h"
 #include "measure.h"
+#include "oscillatory_shear.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
@@ -283,26 +284,12 @@ TEST(ContinuumViscoelasticity, OscillatoryShearRecoversComplexModulus)
   double       worst                    = 0;
   for (const double omega : {0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0})
     {
-      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-      for (unsigned int b = 0; b < 6; ++b)
-        solid.add_dirichlet(b, {true, true, true}, [=](const Vec3 &x, double t) {
-          return Vec3{gamma0 * std::sin(omega * t) * x[2], 0, 0};
-        });
-      solid.setup();
-      const double period = 2 * M_PI / omega;
       // Start-up transients decay with the longest relaxation time.
-      const double t_skip = std::max(2 * period, 10.0);
-      solid.advance_to(t_skip);
-      std::vector<double> t, stress;
-      solid.advance_to(t_skip + 3 * period, period / 40, [&](double time) {
-        t.push_back(time);
-        stress.push_back(solid.boundary_reaction(5)[0]);
-      });
-      const auto fit = cellmech::analysis::complex_modulus(
-          cellmech::analysis::fit_sinusoid(t, stress, omega), gamma0);
-      const auto   g  = p.material.complex_shear_modulus(omega);
-      const double e1 = std::abs(fit.storage / g.real() - 1),
-                   e2 = std::abs(fit.loss / g.imag() - 1);
+      const double t_skip = std::max(2 * 2 * M_PI / omega, 10.0);
+      const auto   fit    = oscillatory_shear_modulus(p, omega, gamma0, t_skip);
+      const auto   g      = p.material.complex_shear_modulus(omega);
+      const double e1     = std::abs(fit.storage / g.real() - 1),
+                   e2     = std::abs(fit.loss / g.imag() - 1);
       measure("G* omega " + sci(omega) + ": G' " + sci(fit.storage) + " (exact " + sci(g.real()) +
               ", rel err " + sci(e1) + "), G'' " + sci(fit.loss) + " (exact " + sci(g.imag()) +
               ", rel err " + sci(e2) + ")");

@@ -2,35 +2,24 @@
 
 #include "cases/common/errors.h"
 #include "cases/common/result_sink.h"
+#include "temporary_folder.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 namespace
 {
   namespace fs = std::filesystem;
 
   /// A fresh, empty folder per test, removed afterwards.
-  class ResultSinkTest : public ::testing::Test
+  class ResultSinkTest : public cellmech::testing::TemporaryFolderTest
   {
   protected:
-    void
-    SetUp() override
+    ResultSinkTest()
+        : TemporaryFolderTest("cellmech_result_sink_")
     {
-      folder = fs::temp_directory_path() /
-               ("cellmech_result_sink_" + std::to_string(::getpid()) + "_" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-      fs::remove_all(folder);
-      fs::create_directories(folder);
-    }
-
-    void
-    TearDown() override
-    {
-      fs::remove_all(folder);
     }
 
     static std::string
@@ -41,8 +30,6 @@ namespace
       text << in.rdbuf();
       return text.str();
     }
-
-    fs::path folder;
   };
 
 
