@@ -41,6 +41,8 @@ namespace cellmech
       Run the scene a sweep file names once per combination of its parameter lists, each run in
       DIR/<values>/ (default DIR: results/sweeps/<sweep file name>/), N runs at a time; a re-run
       skips runs that finished. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
+      Under `mpirun -np R` (or srun) the runs are spread over the R ranks, N at a time per rank;
+      rank 0 writes the results (DIR on a file system every node sees).
   cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
                            [--units SCENE.prm]
       Fit a Prony series to a measured complex shear modulus and write it as a scene fragment

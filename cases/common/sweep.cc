@@ -6,6 +6,7 @@
 #include "cases/common/json.h"
 #include "cases/common/plotting.h"
 #include "cases/common/scene.h"
+#include "continuum/mpi_environment.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/utilities.h>
@@ -14,6 +15,7 @@
 #include <boost/property_tree/ptree.hpp>
 
 #include <fcntl.h>
+#include <mpi.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,8 +24,11 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -31,6 +36,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 extern char **environ;
 
@@ -157,16 +163,10 @@ namespace cellmech
         overrides.push_back(ParameterOverride::parse(path + "=" + value));
       try
         {
-          const Scene              scene(sweep.scene, overrides);
-          std::vector<std::string> cases;
-          for (const auto &entry : ExperimentRegistry::instance().entries())
-            cases.push_back(entry.first);
-          const std::string           case_name  = scene.case_name(cases);
-          std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
+          const Scene                 scene(sweep.scene, overrides);
           dealii::ParameterHandler    prm;
-          Scene::declare_case_parameter(prm, cases, case_name);
-          experiment->declare_parameters(prm);
-          scene.parse(prm);
+          std::string                 case_name;
+          std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name);
           try
             {
               experiment->parse_parameters(prm);
@@ -229,7 +229,8 @@ namespace cellmech
     pid_t
     spawn(const std::filesystem::path    &program,
           const std::vector<std::string> &args,
-          const std::filesystem::path    &log)
+          const std::filesystem::path    &log,
+          const std::vector<std::string> &environment)
     {
       std::vector<std::string> argv_storage{program.string()};
       argv_storage.insert(argv_storage.end(), args.begin(), args.end());
@@ -237,16 +238,25 @@ namespace cellmech
       for (std::string &a : argv_storage)
         argv.push_back(a.data());
       argv.push_back(nullptr);
+      std::vector<std::string> envp_storage = environment;
+      std::vector<char *>      envp;
+      for (std::string &e : envp_storage)
+        envp.push_back(e.data());
+      envp.push_back(nullptr);
 
+      // posix_spawn (vfork-like in glibc: no copy of the parent's memory, so safe in an MPI
+      // process with registered memory); the run gets no descriptor of this process but its
+      // log and /dev/null (under MPI: no socket of the launcher's).
       posix_spawn_file_actions_t actions;
       posix_spawn_file_actions_init(&actions);
       posix_spawn_file_actions_addopen(
           &actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
       posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+      posix_spawn_file_actions_addclosefrom_np(&actions, STDERR_FILENO + 1);
       pid_t     pid = 0;
       const int status =
-          posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+          posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), envp.data());
       posix_spawn_file_actions_destroy(&actions);
       if (status != 0)
         throw RunFailure("sweep: cannot start " + program.string() + ": " + std::strerror(status));
@@ -357,6 +367,428 @@ for curve in spec["curves"]:
       }
       std::filesystem::rename(temporary, path);
     }
+
+
+    /// What one run of the sweep left: its record, and (when it succeeded) the results of its
+    /// summary.json. Under MPI the rank that ran it sends this to rank 0.
+    struct RunOutcome
+    {
+      RunRecord                          record;
+      double                             wall = 0; ///< summary.json wall_seconds
+      std::map<std::string, std::string> results;
+      std::string note; ///< a line printed before the run's report (a damaged summary.json)
+      int         rank = 0;
+    };
+
+
+    /// Byte strings for the messages between ranks (the ranks of one job run the same program on
+    /// machines of one kind: numbers travel as their bytes).
+    class Packer
+    {
+    public:
+      template <typename T>
+      void
+      put(const T value)
+      {
+        bytes.append(reinterpret_cast<const char *>(&value), sizeof(T));
+      }
+      void
+      put(const std::string &text)
+      {
+        put<std::uint64_t>(text.size());
+        bytes += text;
+      }
+      std::string bytes;
+    };
+
+    class Unpacker
+    {
+    public:
+      explicit Unpacker(const std::string &bytes)
+          : bytes(bytes)
+      {
+      }
+      template <typename T>
+      T
+      get()
+      {
+        if (position + sizeof(T) > bytes.size())
+          throw std::logic_error("sweep: truncated message from a rank");
+        T value;
+        std::memcpy(&value, bytes.data() + position, sizeof(T));
+        position += sizeof(T);
+        return value;
+      }
+      std::string
+      get_string()
+      {
+        const auto size = static_cast<std::size_t>(get<std::uint64_t>());
+        if (position + size > bytes.size())
+          throw std::logic_error("sweep: truncated message from a rank");
+        std::string text = bytes.substr(position, size);
+        position += size;
+        return text;
+      }
+
+    private:
+      const std::string &bytes;
+      std::size_t        position = 0;
+    };
+
+    std::string
+    pack(const std::size_t r, const RunOutcome &outcome)
+    {
+      Packer p;
+      p.put<std::uint64_t>(r);
+      p.put<int>(static_cast<int>(outcome.record.status));
+      p.put<int>(outcome.record.exit_code);
+      p.put<double>(outcome.record.seconds);
+      p.put<double>(outcome.record.started);
+      p.put<double>(outcome.record.finished);
+      p.put(outcome.record.reason);
+      p.put<double>(outcome.wall);
+      p.put<std::uint64_t>(outcome.results.size());
+      for (const auto &[name, value] : outcome.results)
+        {
+          p.put(name);
+          p.put(value);
+        }
+      p.put(outcome.note);
+      p.put<int>(outcome.rank);
+      return p.bytes;
+    }
+
+    std::pair<std::size_t, RunOutcome>
+    unpack(const std::string &bytes)
+    {
+      Unpacker          u(bytes);
+      RunOutcome        outcome;
+      const std::size_t r      = static_cast<std::size_t>(u.get<std::uint64_t>());
+      outcome.record.status    = static_cast<RunStatus>(u.get<int>());
+      outcome.record.exit_code = u.get<int>();
+      outcome.record.seconds   = u.get<double>();
+      outcome.record.started   = u.get<double>();
+      outcome.record.finished  = u.get<double>();
+      outcome.record.reason    = u.get_string();
+      outcome.wall             = u.get<double>();
+      const auto n             = u.get<std::uint64_t>();
+      for (std::uint64_t k = 0; k < n; ++k)
+        {
+          std::string name      = u.get_string();
+          outcome.results[name] = u.get_string();
+        }
+      outcome.note = u.get_string();
+      outcome.rank = u.get<int>();
+      return {r, std::move(outcome)};
+    }
+
+
+    /// Whether this process was started by an MPI launcher (mpirun/mpiexec of Open MPI, MPICH or
+    /// Intel MPI, srun with a PMI or PMIx plugin): only then does the sweep initialise MPI.
+    bool
+    launched_by_mpi()
+    {
+      for (const char *name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+        if (std::getenv(name) != nullptr)
+          return true;
+      return false;
+    }
+
+
+    /// The environment of a run's process: this one's without the variables by which an MPI
+    /// launcher tells a process that it is a rank of its job (Open MPI's OMPI_* but the
+    /// run-as-root permissions, PMIx's PMIX_*, PMI's PMI_*, Hydra's). A run that initialises MPI
+    /// (a continuum case) then starts as a singleton of its own instead of trying to join the
+    /// sweep's job as a rank it is not (Open MPI sets OMPI_MCA_ess=^singleton for its ranks).
+    std::vector<std::string>
+    run_environment()
+    {
+      const auto starts_with = [](const std::string &text, const char *prefix) {
+        return text.rfind(prefix, 0) == 0;
+      };
+      std::vector<std::string> kept;
+      for (char **entry = environ; *entry != nullptr; ++entry)
+        {
+          const std::string variable = *entry;
+          const bool        launcher = (starts_with(variable, "OMPI_") &&
+                                 !starts_with(variable, "OMPI_ALLOW_RUN_AS_ROOT")) ||
+                                starts_with(variable, "PMIX_") || starts_with(variable, "PMI_") ||
+                                starts_with(variable, "HYDRA_") || starts_with(variable, "HYDI_") ||
+                                starts_with(variable, "MPI_LOCALRANKID=") ||
+                                starts_with(variable, "MPI_LOCALNRANKS=");
+          if (!launcher)
+            kept.push_back(variable);
+        }
+      return kept;
+    }
+
+
+    /// The processes that share one sweep: just this one, or under an MPI launcher every rank of
+    /// the job, rank 0 handing out the runs and gathering their outcomes.
+    class SweepGroup
+    {
+    public:
+      SweepGroup()
+      {
+        if (!launched_by_mpi())
+          return;
+        continuum::ensure_mpi_initialized();
+        MPI_Comm_dup(MPI_COMM_WORLD, &comm);
+        MPI_Comm_rank(comm, &rank_);
+        MPI_Comm_size(comm, &size_);
+        MPI_Comm node = MPI_COMM_NULL;
+        MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node);
+        MPI_Comm_size(node, &on_node);
+        MPI_Comm_free(&node);
+      }
+      ~SweepGroup()
+      {
+        if (comm != MPI_COMM_NULL)
+          MPI_Comm_free(&comm);
+      }
+      SweepGroup(const SweepGroup &) = delete;
+      SweepGroup &
+      operator=(const SweepGroup &) = delete;
+
+      int
+      rank() const
+      {
+        return rank_;
+      }
+      int
+      size() const
+      {
+        return size_;
+      }
+      /// Ranks of this job on this machine (they share its cores).
+      int
+      ranks_on_node() const
+      {
+        return on_node;
+      }
+      bool
+      distributed() const
+      {
+        return size_ > 1;
+      }
+      MPI_Comm
+      communicator() const
+      {
+        return comm;
+      }
+
+      /// Rank 0's value, on every rank.
+      int
+      broadcast(int value) const
+      {
+        if (distributed())
+          MPI_Bcast(&value, 1, MPI_INT, 0, comm);
+        return value;
+      }
+      /// The largest value of all ranks, on every rank.
+      int
+      maximum(int value) const
+      {
+        if (distributed())
+          MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_INT, MPI_MAX, comm);
+        return value;
+      }
+      void
+      barrier() const
+      {
+        if (distributed())
+          MPI_Barrier(comm);
+      }
+      /// Stop every rank of the job: what is left when one rank cannot go on (the others would
+      /// wait for it for ever).
+      [[noreturn]] void
+      abort(const std::string &message) const
+      {
+        std::cerr << "cellmech: internal error: sweep, rank " << rank_ << ": " << message
+                  << std::endl;
+        MPI_Abort(MPI_COMM_WORLD, 1);
+        std::abort();
+      }
+
+    private:
+      MPI_Comm comm    = MPI_COMM_NULL;
+      int      rank_   = 0;
+      int      size_   = 1;
+      int      on_node = 1;
+    };
+
+    /// Message tags between the ranks of a sweep.
+    enum Tag : int
+    {
+      tag_request = 1, ///< worker -> 0: give me a run (no data)
+      tag_assign  = 2, ///< 0 -> worker: the run's index, or -1: none left
+      tag_outcome = 3  ///< worker -> 0: a finished run (pack())
+    };
+
+
+    /// The runs this process has started: each its own `cellmech run` process, at most `jobs`
+    /// at a time. A run that finished earlier (its summary.json exists) or cannot be started is
+    /// concluded at once, without a process.
+    class RunSlots
+    {
+    public:
+      RunSlots(const SweepFile                            &sweep,
+               const std::vector<SweepRun>                &runs,
+               const std::filesystem::path                &output,
+               const unsigned int                          threads,
+               const std::chrono::steady_clock::time_point sweep_start,
+               const int                                   rank)
+          : sweep(sweep)
+          , runs(runs)
+          , output(output)
+          , threads(threads)
+          , sweep_start(sweep_start)
+          , rank(rank)
+          , self(own_executable())
+          , environment(run_environment())
+      {
+      }
+
+      std::size_t
+      running() const
+      {
+        return children.size();
+      }
+
+      void
+      start(const std::size_t r)
+      {
+        const std::filesystem::path folder = output / runs[r].name;
+        RunRecord                   record;
+        if (std::filesystem::exists(folder / "summary.json"))
+          {
+            record.status = RunStatus::reused;
+            concluded.emplace_back(r, conclude(r, record));
+            return;
+          }
+        std::vector<std::string> args{"run", sweep.scene.string()};
+        for (const auto &[path, value] : runs[r].overrides)
+          {
+            args.push_back("--set");
+            args.push_back(path + "=" + value);
+          }
+        args.insert(args.end(),
+                    {"--output", folder.string(), "--threads", std::to_string(threads), "--quiet"});
+        const auto start = std::chrono::steady_clock::now();
+        record.started   = since_start(start);
+        try
+          {
+            std::filesystem::create_directories(folder);
+            children[spawn(self, args, folder / "run.log", environment)] = {r, start};
+          }
+        catch (const std::exception &error)
+          {
+            // A run that cannot start fails alone, like one that crashes.
+            record.status    = RunStatus::failed;
+            record.exit_code = -1;
+            record.finished  = record.started;
+            record.reason    = error.what();
+            concluded.emplace_back(r, conclude(r, record));
+          }
+      }
+
+      /// The runs concluded since the last call. With `block`, wait for one if none is and some
+      /// run.
+      std::vector<std::pair<std::size_t, RunOutcome>>
+      reap(const bool block)
+      {
+        while (!children.empty())
+          {
+            int         status = 0;
+            const bool  wait   = block && concluded.empty();
+            const pid_t pid    = waitpid(-1, &status, wait ? 0 : WNOHANG);
+            if (pid == 0)
+              break;
+            if (pid < 0)
+              {
+                if (errno == EINTR)
+                  continue;
+                throw RunFailure(std::string("sweep: waitpid failed: ") + std::strerror(errno));
+              }
+            const auto it = children.find(pid);
+            if (it == children.end())
+              continue;
+            const auto [r, start] = it->second;
+            children.erase(it);
+            RunRecord  record;
+            const auto end  = std::chrono::steady_clock::now();
+            record.seconds  = std::chrono::duration<double>(end - start).count();
+            record.started  = since_start(start);
+            record.finished = since_start(end);
+            if (WIFEXITED(status))
+              record.exit_code = WEXITSTATUS(status);
+            else
+              record.exit_code = WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
+            const std::filesystem::path folder = output / runs[r].name;
+            if (record.exit_code == 0 && std::filesystem::exists(folder / "summary.json"))
+              record.status = RunStatus::done;
+            else
+              {
+                record.status          = RunStatus::failed;
+                record.reason          = WIFSIGNALED(status)
+                                             ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                             : "exit " + std::to_string(record.exit_code);
+                const std::string last = last_line(folder / "run.log");
+                if (!last.empty())
+                  record.reason += ": " + last;
+              }
+            concluded.emplace_back(r, conclude(r, record));
+          }
+        return std::exchange(concluded, {});
+      }
+
+    private:
+      double
+      since_start(const std::chrono::steady_clock::time_point t) const
+      {
+        return std::chrono::duration<double>(t - sweep_start).count();
+      }
+
+      /// The outcome of a finished run, with the results of its summary.json. A damaged
+      /// summary.json makes the run a failed one and is moved aside (kept for a look), so that
+      /// the next re-run repeats the run.
+      RunOutcome
+      conclude(const std::size_t r, const RunRecord &record)
+      {
+        RunOutcome outcome;
+        outcome.record = record;
+        outcome.rank   = rank;
+        if (record.status == RunStatus::failed)
+          return outcome;
+        const std::filesystem::path summary = output / runs[r].name / "summary.json";
+        try
+          {
+            outcome.results = read_results(summary, outcome.wall);
+          }
+        catch (const RunFailure &failure)
+          {
+            outcome.record.status    = RunStatus::failed;
+            outcome.record.exit_code = -1;
+            outcome.record.reason    = failure.what();
+            outcome.note =
+                runs[r].name + ": FAILED (" + failure.what() + "; moved to summary.json.damaged)";
+            std::error_code error;
+            std::filesystem::rename(summary, summary.string() + ".damaged", error);
+          }
+        return outcome;
+      }
+
+      const SweepFile                                                               &sweep;
+      const std::vector<SweepRun>                                                   &runs;
+      const std::filesystem::path                                                   &output;
+      const unsigned int                                                             threads;
+      const std::chrono::steady_clock::time_point                                    sweep_start;
+      const int                                                                      rank;
+      const std::filesystem::path                                                    self;
+      const std::vector<std::string>                                                 environment;
+      std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> children;
+      std::vector<std::pair<std::size_t, RunOutcome>>                                concluded;
+    };
   } // namespace
 
 
@@ -562,43 +994,314 @@ for curve in spec["curves"]:
   }
 
 
-  int
-  sweep_command(const std::vector<std::string> &arguments)
+  namespace
   {
-    const SweepOptions          options = parse_sweep_options(arguments);
-    const SweepFile             sweep   = SweepFile::read(options.file);
-    const std::vector<SweepRun> runs    = expand_sweep(sweep);
-    for (const SweepRun &run : runs)
-      check_run_input(sweep, run);
-
-    const std::filesystem::path output =
-        options.output ? *options.output
-                       : std::filesystem::path("results") / "sweeps" / options.file.stem();
+    /// Everything a sweep needs before its first run, read and checked on every rank.
+    struct PreparedSweep
     {
+      SweepFile             sweep;
+      std::vector<SweepRun> runs;
+      std::filesystem::path output;
+    };
+
+    PreparedSweep
+    prepare_sweep(const SweepOptions &options)
+    {
+      PreparedSweep prepared{SweepFile::read(options.file), {}, {}};
+      prepared.runs = expand_sweep(prepared.sweep);
+      for (const SweepRun &run : prepared.runs)
+        check_run_input(prepared.sweep, run);
+
+      prepared.output = options.output
+                            ? *options.output
+                            : std::filesystem::path("results") / "sweeps" / options.file.stem();
       std::error_code error;
-      std::filesystem::create_directories(output, error);
-      if (error || !std::filesystem::is_directory(output))
-        throw InputError::at(output.string(),
+      std::filesystem::create_directories(prepared.output, error);
+      if (error || !std::filesystem::is_directory(prepared.output))
+        throw InputError::at(prepared.output.string(),
                              0,
                              "",
                              "cannot create output folder: " +
                                  (error ? error.message() : std::string("not a directory")));
+      return prepared;
     }
 
-    const unsigned int cores = std::max(1u, std::thread::hardware_concurrency());
-    const unsigned int threads =
-        options.threads ? options.threads : std::max(1u, cores / options.jobs);
-    const std::filesystem::path self = own_executable();
 
-    const auto sweep_start = std::chrono::steady_clock::now();
-    const auto since_start = [&](const std::chrono::steady_clock::time_point t) {
-      return std::chrono::duration<double>(t - sweep_start).count();
-    };
-    std::vector<RunRecord> records(runs.size());
-    std::size_t            finished = 0;
-    const auto             report   = [&](const std::size_t r) {
+    /// Run the sweep's runs on this process's slots; under MPI the runs are handed out one by
+    /// one by rank 0 as slots free up (a queue: long and short runs mix), rank 0 running runs
+    /// of its own as well. Returns, on rank 0 (or alone), the outcome of every run; on the
+    /// other ranks nothing. `report` is called on rank 0 for each run as it concludes.
+    std::vector<std::optional<RunOutcome>>
+    execute_runs(const PreparedSweep                                        &prepared,
+                 const SweepGroup                                           &group,
+                 const unsigned int                                          jobs,
+                 const unsigned int                                          threads,
+                 const std::function<void(std::size_t, const RunOutcome &)> &report)
+    {
+      const std::size_t n = prepared.runs.size();
+      group.barrier(); // the ranks' clocks for started_s / finished_s start together
+      RunSlots                               slots(prepared.sweep,
+                     prepared.runs,
+                     prepared.output,
+                     threads,
+                     std::chrono::steady_clock::now(),
+                     group.rank());
+      std::vector<std::optional<RunOutcome>> outcomes(group.rank() == 0 ? n : 0);
+      std::size_t                            received = 0;
+      const auto                             accept   = [&](const std::size_t r, RunOutcome o) {
+        if (r >= n || outcomes[r])
+          throw std::logic_error("sweep: run " + std::to_string(r) + " reported twice");
+        outcomes[r] = std::move(o);
+        ++received;
+        report(r, *outcomes[r]);
+      };
+
+      if (!group.distributed())
+        {
+          std::size_t next = 0;
+          while (next < n || slots.running() > 0)
+            {
+              while (next < n && slots.running() < jobs)
+                slots.start(next++);
+              for (auto &[r, outcome] : slots.reap(/*block=*/true))
+                accept(r, std::move(outcome));
+            }
+          return outcomes;
+        }
+
+      const MPI_Comm comm = group.communicator();
+      if (group.rank() == 0)
+        {
+          // Rank 0 never blocks: it polls its own runs and the messages of the others.
+          long long next    = 0;
+          int       retired = 0; // ranks told that no run is left
+          while (received < n || retired < group.size() - 1)
+            {
+              bool busy = false;
+              while (next < static_cast<long long>(n) && slots.running() < jobs)
+                slots.start(static_cast<std::size_t>(next++));
+              for (auto &[r, outcome] : slots.reap(/*block=*/false))
+                {
+                  accept(r, std::move(outcome));
+                  busy = true;
+                }
+              int        flag = 0;
+              MPI_Status status;
+              while (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm, &flag, &status) == MPI_SUCCESS &&
+                     flag)
+                {
+                  busy = true;
+                  if (status.MPI_TAG == tag_request)
+                    {
+                      MPI_Recv(nullptr,
+                               0,
+                               MPI_INT,
+                               status.MPI_SOURCE,
+                               tag_request,
+                               comm,
+                               MPI_STATUS_IGNORE);
+                      long long assigned = next < static_cast<long long>(n) ? next++ : -1;
+                      retired += assigned < 0;
+                      MPI_Send(&assigned, 1, MPI_LONG_LONG, status.MPI_SOURCE, tag_assign, comm);
+                    }
+                  else if (status.MPI_TAG == tag_outcome)
+                    {
+                      int size = 0;
+                      MPI_Get_count(&status, MPI_CHAR, &size);
+                      std::string bytes(static_cast<std::size_t>(size), '\0');
+                      MPI_Recv(bytes.data(),
+                               size,
+                               MPI_CHAR,
+                               status.MPI_SOURCE,
+                               tag_outcome,
+                               comm,
+                               MPI_STATUS_IGNORE);
+                      auto [r, outcome] = unpack(bytes);
+                      accept(r, std::move(outcome));
+                    }
+                  else
+                    throw std::logic_error("sweep: unexpected message tag " +
+                                           std::to_string(status.MPI_TAG));
+                }
+              if (!busy)
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            }
+          return outcomes;
+        }
+
+      // The other ranks ask for a run whenever a slot is free and wait for their runs.
+      bool more = true;
+      while (more || slots.running() > 0)
+        {
+          while (more && slots.running() < jobs)
+            {
+              MPI_Send(nullptr, 0, MPI_INT, 0, tag_request, comm);
+              long long assigned = -1;
+              MPI_Recv(&assigned, 1, MPI_LONG_LONG, 0, tag_assign, comm, MPI_STATUS_IGNORE);
+              if (assigned < 0)
+                more = false;
+              else
+                slots.start(static_cast<std::size_t>(assigned));
+            }
+          for (auto &[r, outcome] : slots.reap(/*block=*/true))
+            {
+              std::string bytes = pack(r, outcome);
+              MPI_Send(
+                  bytes.data(), static_cast<int>(bytes.size()), MPI_CHAR, 0, tag_outcome, comm);
+            }
+        }
+      return outcomes;
+    }
+
+
+    /// Rank 0 (or alone): sweep_results.csv and the plots from every run's outcome. Returns the
+    /// number of failed runs.
+    std::size_t
+    write_sweep_results(const PreparedSweep                          &prepared,
+                        const std::vector<std::optional<RunOutcome>> &outcomes)
+    {
+      const SweepFile             &sweep  = prepared.sweep;
+      const std::vector<SweepRun> &runs   = prepared.runs;
+      const std::filesystem::path &output = prepared.output;
+
+      // One row per run, the varied parameters, then every result any run reported (in the order
+      // first seen).
+      std::vector<std::string> result_names;
+      for (std::size_t r = 0; r < runs.size(); ++r)
+        for (const auto &entry : outcomes[r]->results)
+          if (std::find(result_names.begin(), result_names.end(), entry.first) ==
+              result_names.end())
+            result_names.push_back(entry.first);
+      std::ostringstream csv;
+      csv << "run,status,exit_code,wall_seconds,process_seconds,started_s,finished_s";
+      for (const auto &axis : sweep.axes)
+        csv << ',' << csv_field(axis.path);
+      for (const std::string &name : result_names)
+        csv << ',' << csv_field(name);
+      csv << '\n';
+      std::size_t failed = 0, reused = 0;
+      for (std::size_t r = 0; r < runs.size(); ++r)
+        {
+          const RunOutcome &outcome = *outcomes[r];
+          const RunRecord  &record  = outcome.record;
+          failed += record.status == RunStatus::failed;
+          reused += record.status == RunStatus::reused;
+          csv << csv_field(runs[r].name) << ','
+              << (record.status == RunStatus::done     ? "done"
+                  : record.status == RunStatus::reused ? "reused"
+                                                       : "failed")
+              << ',' << record.exit_code << ',';
+          if (record.status != RunStatus::failed)
+            csv << std::setprecision(6) << outcome.wall;
+          csv << ',';
+          if (record.status != RunStatus::reused)
+            csv << std::setprecision(6) << record.seconds << ',' << record.started << ','
+                << record.finished;
+          else
+            csv << ",,";
+          for (const std::string &value : runs[r].values)
+            csv << ',' << csv_field(value);
+          for (const std::string &name : result_names)
+            {
+              const auto it = outcome.results.find(name);
+              csv << ',' << (it == outcome.results.end() ? "" : csv_field(it->second));
+            }
+          csv << '\n';
+        }
+      write_atomically(output / "sweep_results.csv", csv.str());
+
+      if (!sweep.plots.empty() || !sweep.curves.empty())
+        {
+          JsonValue spec       = JsonValue::object();
+          JsonValue parameters = JsonValue::array();
+          JsonValue labels     = JsonValue::object();
+          for (const auto &axis : sweep.axes)
+            {
+              parameters.push_back(JsonValue::string(axis.path));
+              labels[axis.path] = JsonValue::string(axis.label);
+            }
+          spec["parameters"] = parameters;
+          spec["labels"]     = labels;
+          JsonValue plots    = JsonValue::array();
+          for (const auto &plot : sweep.plots)
+            {
+              JsonValue p = JsonValue::object();
+              p["x"]      = JsonValue::string(plot.parameter);
+              p["y"]      = JsonValue::string(plot.result);
+              p["file"]   = JsonValue::string("plot_" + file_name_safe(plot.result) + "_vs_" +
+                                            file_name_safe(default_label(plot.parameter)) + ".png");
+              plots.push_back(p);
+            }
+          spec["plots"]    = plots;
+          JsonValue curves = JsonValue::array();
+          for (const auto &curve : sweep.curves)
+            {
+              JsonValue c = JsonValue::object();
+              c["csv"]    = JsonValue::string(curve.csv);
+              c["x"]      = JsonValue::string(curve.x);
+              c["y"]      = JsonValue::string(curve.y);
+              c["file"]   = JsonValue::string("curve_" + file_name_safe(curve.y) + "_vs_" +
+                                            file_name_safe(curve.x) + ".png");
+              curves.push_back(c);
+            }
+          spec["curves"] = curves;
+          write_atomically(output / "sweep_plots.json", spec.to_string() + "\n");
+          write_atomically(output / "plot_sweep.py", plot_script);
+          draw_plots(output / "plot_sweep.py", output, false);
+        }
+
+      std::cout << runs.size() << " runs: " << runs.size() - failed - reused << " done, " << reused
+                << " finished earlier, " << failed << " failed\n"
+                << "Results: " << (output / "sweep_results.csv").string() << std::endl;
+      return failed;
+    }
+  } // namespace
+
+
+  int
+  sweep_command(const std::vector<std::string> &arguments)
+  {
+    const SweepOptions options = parse_sweep_options(arguments);
+    const SweepGroup   group;
+
+    // The input is read and checked on every rank; all agree on whether it is good before any
+    // run starts. Only rank 0 reports an error that every rank found.
+    std::optional<PreparedSweep> prepared;
+    std::optional<InputError>    input_error;
+    try
+      {
+        prepared = prepare_sweep(options);
+      }
+    catch (const InputError &error)
+      {
+        input_error = error;
+      }
+    const bool root_failed = group.broadcast(input_error ? 1 : 0) != 0;
+    const bool any_failed  = group.maximum(input_error ? 1 : 0) != 0;
+    if (input_error && (group.rank() == 0 || !root_failed))
+      throw InputError(
+          input_error->what() +
+          std::string(group.rank() == 0 ? "" : " (rank " + std::to_string(group.rank()) + ")"));
+    if (any_failed)
+      {
+        if (group.rank() == 0)
+          throw InputError("sweep: another rank of the job could not read the input (its error "
+                           "is above)");
+        return 2;
+      }
+
+    // Threads per run: the cores of this machine shared by the ranks on it and their runs.
+    const unsigned int cores   = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned int share   = options.jobs * static_cast<unsigned int>(group.ranks_on_node());
+    const unsigned int threads = options.threads ? options.threads : std::max(1u, cores / share);
+
+    const std::vector<SweepRun> &runs     = prepared->runs;
+    std::size_t                  finished = 0;
+    const auto                   report   = [&](const std::size_t r, const RunOutcome &outcome) {
       ++finished;
-      const RunRecord &record = records[r];
+      const RunRecord &record = outcome.record;
+      if (!outcome.note.empty())
+        std::cout << outcome.note << '\n';
       std::cout << "[" << finished << "/" << runs.size() << "] " << runs[r].name << ": ";
       if (record.status == RunStatus::reused)
         std::cout << "finished earlier, skipped";
@@ -606,194 +1309,61 @@ for curve in spec["curves"]:
         std::cout << "done in " << std::fixed << std::setprecision(1) << record.seconds << " s";
       else
         std::cout << "FAILED (" << record.reason
-                  << "), log: " << (output / runs[r].name / "run.log").string();
+                  << "), log: " << (prepared->output / runs[r].name / "run.log").string();
+      if (group.distributed())
+        std::cout << " [rank " << outcome.rank << "]";
       std::cout << std::defaultfloat << std::endl;
     };
 
-    std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> running;
-    std::size_t                                                                    next = 0;
-    while (next < runs.size() || !running.empty())
+    std::vector<std::optional<RunOutcome>> outcomes;
+    try
       {
-        while (next < runs.size() && running.size() < options.jobs)
-          {
-            const std::size_t           r      = next++;
-            const std::filesystem::path folder = output / runs[r].name;
-            if (std::filesystem::exists(folder / "summary.json"))
-              {
-                records[r].status = RunStatus::reused;
-                report(r);
-                continue;
-              }
-            std::filesystem::create_directories(folder);
-            std::vector<std::string> args{"run", sweep.scene.string()};
-            for (const auto &[path, value] : runs[r].overrides)
-              {
-                args.push_back("--set");
-                args.push_back(path + "=" + value);
-              }
-            args.insert(
-                args.end(),
-                {"--output", folder.string(), "--threads", std::to_string(threads), "--quiet"});
-            const auto start                               = std::chrono::steady_clock::now();
-            records[r].started                             = since_start(start);
-            running[spawn(self, args, folder / "run.log")] = {r, start};
-          }
-        if (running.empty())
-          continue;
-
-        int         status = 0;
-        const pid_t pid    = waitpid(-1, &status, 0);
-        if (pid < 0)
-          {
-            if (errno == EINTR)
-              continue;
-            throw RunFailure(std::string("sweep: waitpid failed: ") + std::strerror(errno));
-          }
-        const auto it = running.find(pid);
-        if (it == running.end())
-          continue;
-        const auto [r, start] = it->second;
-        running.erase(it);
-        RunRecord &record = records[r];
-        const auto end    = std::chrono::steady_clock::now();
-        record.seconds    = std::chrono::duration<double>(end - start).count();
-        record.finished   = since_start(end);
-        if (WIFEXITED(status))
-          record.exit_code = WEXITSTATUS(status);
-        else
-          record.exit_code = WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
-        const std::filesystem::path folder = output / runs[r].name;
-        if (record.exit_code == 0 && std::filesystem::exists(folder / "summary.json"))
-          record.status = RunStatus::done;
-        else
-          {
-            record.status          = RunStatus::failed;
-            record.reason          = WIFSIGNALED(status)
-                                         ? "killed by signal " + std::to_string(WTERMSIG(status))
-                                         : "exit " + std::to_string(record.exit_code);
-            const std::string last = last_line(folder / "run.log");
-            if (!last.empty())
-              record.reason += ": " + last;
-          }
-        report(r);
+        outcomes = execute_runs(*prepared, group, options.jobs, threads, report);
+      }
+    catch (const std::exception &error)
+      {
+        if (group.distributed())
+          group.abort(error.what()); // the other ranks would wait for this one for ever
+        throw;
       }
 
-    // Gather: one row per run, the varied parameters, then every result any run reported (in the
-    // order first seen).
-    std::vector<std::map<std::string, std::string>> results(runs.size());
-    std::vector<double>                             wall(runs.size(), 0.0);
-    std::vector<std::string>                        result_names;
-    for (std::size_t r = 0; r < runs.size(); ++r)
-      if (records[r].status != RunStatus::failed)
-        {
-          try
-            {
-              results[r] = read_results(output / runs[r].name / "summary.json", wall[r]);
-            }
-          catch (const RunFailure &failure)
-            {
-              // A damaged summary.json: counted as failed and moved aside (kept for a look),
-              // so that the next re-run repeats the run.
-              records[r].status    = RunStatus::failed;
-              records[r].exit_code = -1;
-              std::cout << runs[r].name << ": FAILED (" << failure.what()
-                        << "; moved to summary.json.damaged)" << std::endl;
-              std::error_code error;
-              std::filesystem::rename(output / runs[r].name / "summary.json",
-                                      output / runs[r].name / "summary.json.damaged",
-                                      error);
-              continue;
-            }
-          for (const auto &entry : results[r])
-            if (std::find(result_names.begin(), result_names.end(), entry.first) ==
-                result_names.end())
-              result_names.push_back(entry.first);
-        }
-    std::ostringstream csv;
-    csv << "run,status,exit_code,wall_seconds,process_seconds,started_s,finished_s";
-    for (const auto &axis : sweep.axes)
-      csv << ',' << csv_field(axis.path);
-    for (const std::string &name : result_names)
-      csv << ',' << csv_field(name);
-    csv << '\n';
-    std::size_t failed = 0, reused = 0;
-    for (std::size_t r = 0; r < runs.size(); ++r)
+    // Rank 0 gathers and writes; every rank leaves with its exit code.
+    std::size_t        failed = 0;
+    std::exception_ptr error;
+    int                code = 0;
+    if (group.rank() == 0)
       {
-        const RunRecord &record = records[r];
-        failed += record.status == RunStatus::failed;
-        reused += record.status == RunStatus::reused;
-        csv << csv_field(runs[r].name) << ','
-            << (record.status == RunStatus::done     ? "done"
-                : record.status == RunStatus::reused ? "reused"
-                                                     : "failed")
-            << ',' << record.exit_code << ',';
-        if (record.status != RunStatus::failed)
-          csv << std::setprecision(6) << wall[r];
-        csv << ',';
-        if (record.status != RunStatus::reused)
-          csv << std::setprecision(6) << record.seconds << ',' << record.started << ','
-              << record.finished;
-        else
-          csv << ",,";
-        for (const std::string &value : runs[r].values)
-          csv << ',' << csv_field(value);
-        for (const std::string &name : result_names)
+        try
           {
-            const auto it = results[r].find(name);
-            csv << ',' << (it == results[r].end() ? "" : csv_field(it->second));
+            failed = write_sweep_results(*prepared, outcomes);
+            code   = failed > 0 ? 3 : 0;
           }
-        csv << '\n';
+        catch (const InputError &)
+          {
+            error = std::current_exception();
+            code  = 2;
+          }
+        catch (const RunFailure &)
+          {
+            error = std::current_exception();
+            code  = 3;
+          }
+        catch (...)
+          {
+            error = std::current_exception();
+            code  = 1;
+          }
       }
-    write_atomically(output / "sweep_results.csv", csv.str());
-
-    if (!sweep.plots.empty() || !sweep.curves.empty())
-      {
-        JsonValue spec       = JsonValue::object();
-        JsonValue parameters = JsonValue::array();
-        JsonValue labels     = JsonValue::object();
-        for (const auto &axis : sweep.axes)
-          {
-            parameters.push_back(JsonValue::string(axis.path));
-            labels[axis.path] = JsonValue::string(axis.label);
-          }
-        spec["parameters"] = parameters;
-        spec["labels"]     = labels;
-        JsonValue plots    = JsonValue::array();
-        for (const auto &plot : sweep.plots)
-          {
-            JsonValue p = JsonValue::object();
-            p["x"]      = JsonValue::string(plot.parameter);
-            p["y"]      = JsonValue::string(plot.result);
-            p["file"]   = JsonValue::string("plot_" + file_name_safe(plot.result) + "_vs_" +
-                                          file_name_safe(default_label(plot.parameter)) + ".png");
-            plots.push_back(p);
-          }
-        spec["plots"]    = plots;
-        JsonValue curves = JsonValue::array();
-        for (const auto &curve : sweep.curves)
-          {
-            JsonValue c = JsonValue::object();
-            c["csv"]    = JsonValue::string(curve.csv);
-            c["x"]      = JsonValue::string(curve.x);
-            c["y"]      = JsonValue::string(curve.y);
-            c["file"]   = JsonValue::string("curve_" + file_name_safe(curve.y) + "_vs_" +
-                                          file_name_safe(curve.x) + ".png");
-            curves.push_back(c);
-          }
-        spec["curves"] = curves;
-        write_atomically(output / "sweep_plots.json", spec.to_string() + "\n");
-        write_atomically(output / "plot_sweep.py", plot_script);
-        draw_plots(output / "plot_sweep.py", output, false);
-      }
-
-    std::cout << runs.size() << " runs: " << runs.size() - failed - reused << " done, " << reused
-              << " finished earlier, " << failed << " failed\n"
-              << "Results: " << (output / "sweep_results.csv").string() << std::endl;
+    code = group.broadcast(code);
+    if (group.rank() != 0)
+      return code;
+    if (error)
+      std::rethrow_exception(error);
     if (failed > 0)
       throw RunFailure("sweep: " + std::to_string(failed) + " of " + std::to_string(runs.size()) +
                        " runs failed (their logs are run.log in each run's folder); the others' "
                        "results are in " +
-                       (output / "sweep_results.csv").string());
+                       (prepared->output / "sweep_results.csv").string());
     return 0;
   }
 } // namespace cellmech

@@ -2,7 +2,11 @@
 // `cellmech sweep`: one scene run over lists of parameter values, each run in its own folder and
 // its own process (the same `cellmech` program with --set overrides), several at a time; results
 // gathered into sweep_results.csv and overlaid plots. The file format is in docs/analysis.md and
-// in SweepFile below.
+// in SweepFile below. Under an MPI launcher (`mpirun -np N cellmech sweep FILE`, srun) the runs
+// are spread over the ranks of the job: rank 0 hands them out one at a time as ranks free up, each
+// rank starts its runs as processes of their own (with the launcher's variables taken out of
+// their environment, so that a run that initialises MPI is a singleton), and rank 0 alone gathers
+// the outcomes, writes sweep_results.csv and draws the plots (docs/analysis.md, docs/bulk.md).
 
 #include <filesystem>
 #include <string>
@@ -71,7 +75,8 @@ namespace cellmech
   /// `cellmech sweep FILE [--jobs N] [--threads N] [--output DIR]`; returns the exit code (0 when
   /// every run succeeded). Bad input throws InputError before anything runs or is written; when a
   /// run fails the others go on, and a RunFailure naming the failed runs is thrown at the end,
-  /// after sweep_results.csv has been written.
+  /// after sweep_results.csv has been written. Under MPI, --jobs is per rank; every rank returns
+  /// the same exit code, and only rank 0 throws (the others return it silently).
   int
   sweep_command(const std::vector<std::string> &arguments);
 } // namespace cellmech

@@ -73,3 +73,15 @@ cellmech_add_sweep_input_error_test(bad_jobs
 cellmech_add_sweep_input_error_test(unknown_option
   "${error}sweep: unknown option '--frobnicate'"
   sweep ${files}/product.sweep --frobnicate)
+
+# Sweeps over MPI ranks: `mpirun -np 2` and `-np 3` give the sweep_results.csv of `--jobs 2`
+# (timing columns aside), skip finished runs, and isolate a failing run (check_mpi_sweep.sh).
+find_program(CELLMECH_SWEEP_MPIEXEC NAMES mpiexec mpirun)
+if(CELLMECH_SWEEP_MPIEXEC)
+  add_test(NAME cli.sweep.mpi
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi_sweep.sh ${CELLMECH_SWEEP_MPIEXEC}
+            $<TARGET_FILE:cellmech> $<TARGET_FILE:cellmech_test_driver> ${files} ${work}/mpi)
+  set_tests_properties(cli.sweep.mpi PROPERTIES
+    LABELS regression TIMEOUT 400
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
