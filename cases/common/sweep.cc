@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <functional>
 #include <iomanip>
@@ -1265,29 +1266,46 @@ for curve in spec["curves"]:
     const SweepGroup   group;
 
     // The input is read and checked on every rank; all agree on whether it is good before any
-    // run starts. Only rank 0 reports an error that every rank found.
+    // run starts (a rank that left alone would leave the others waiting). Only rank 0 reports an
+    // error that every rank found; a rank that alone found one reports it with its number.
     std::optional<PreparedSweep> prepared;
-    std::optional<InputError>    input_error;
+    std::exception_ptr           prepare_error;
+    int                          prepare_code = 0; // 2: bad input, 1: anything else
     try
       {
         prepared = prepare_sweep(options);
       }
-    catch (const InputError &error)
+    catch (const InputError &)
       {
-        input_error = error;
+        prepare_error = std::current_exception();
+        prepare_code  = 2;
       }
-    const bool root_failed = group.broadcast(input_error ? 1 : 0) != 0;
-    const bool any_failed  = group.maximum(input_error ? 1 : 0) != 0;
-    if (input_error && (group.rank() == 0 || !root_failed))
-      throw InputError(
-          input_error->what() +
-          std::string(group.rank() == 0 ? "" : " (rank " + std::to_string(group.rank()) + ")"));
-    if (any_failed)
+    catch (...)
+      {
+        prepare_error = std::current_exception();
+        prepare_code  = 1;
+      }
+    const int root_code  = group.broadcast(prepare_code);
+    const int worst_code = group.maximum(prepare_code);
+    if (prepare_error && group.rank() == 0)
+      std::rethrow_exception(prepare_error);
+    if (prepare_error && root_code == 0)
+      {
+        try
+          {
+            std::rethrow_exception(prepare_error);
+          }
+        catch (const InputError &error)
+          {
+            throw InputError(error.what() + (" (rank " + std::to_string(group.rank()) + ")"));
+          }
+      }
+    if (worst_code != 0)
       {
         if (group.rank() == 0)
           throw InputError("sweep: another rank of the job could not read the input (its error "
                            "is above)");
-        return 2;
+        return worst_code;
       }
 
     // Threads per run: the cores of this machine shared by the ranks on it and their runs.
