@@ -1,5 +1,6 @@
 #include "cases/common/cli.h"
 
+#include "cases/common/calibration.h"
 #include "cases/common/command_line_options.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
@@ -41,6 +42,15 @@ namespace cellmech
       Run the scene a sweep file names once per combination of its parameter lists, each run in
       DIR/<values>/ (default DIR: results/sweeps/<sweep file name>/), N runs at a time; a re-run
       skips runs that finished. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
+      Under `mpirun -np R` (or srun) the runs are spread over the R ranks, N at a time per rank;
+      rank 0 writes the results (DIR on a file system every node sees).
+  cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
+                           [--units SCENE.prm]
+      Fit a Prony series to a measured complex shear modulus and write it as a scene fragment
+      (subsection Continuum / subsection Material; default FILE: calibrated_bulk.prm) that a
+      scene includes with `include FILE`. INPUT: a CSV with columns frequency_Hz, G_storage_Pa,
+      G_loss_Pa (SI, converted with the default unit mapping or that of SCENE's Units block), or
+      the output folder of a cytoskeleton_rheology run (its moduli.csv). docs/bulk.md.
   cellmech params [SCENE.prm]
       List every parameter of the scene's case (of all cases without a scene) with its default,
       allowed values, unit and documentation.
@@ -71,16 +81,6 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
             line += c;
           }
       return line;
-    }
-
-
-    std::vector<std::string>
-    registered_case_names()
-    {
-      std::vector<std::string> names;
-      for (const auto &entry : ExperimentRegistry::instance().entries())
-        names.push_back(entry.first);
-      return names;
     }
 
 
@@ -164,26 +164,6 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
     }
 
 
-    /// The scene's case, with every parameter declared and read (both passes of the scene file)
-    /// and its `Units` resolved.
-    std::unique_ptr<Experiment>
-    read_scene(const Scene              &scene,
-               dealii::ParameterHandler &prm,
-               std::string              &case_name,
-               particles::Units         &units)
-    {
-      const std::vector<std::string> cases   = registered_case_names();
-      case_name                              = scene.case_name(cases);
-      std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
-      Scene::declare_case_parameter(prm, cases, case_name);
-      declare_scene_units(prm);
-      experiment->declare_parameters(prm);
-      scene.parse(prm);
-      units = resolve_scene_units(prm, scene);
-      return experiment;
-    }
-
-
     int
     run_command(const std::vector<std::string> &arguments)
     {
@@ -194,7 +174,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       dealii::ParameterHandler    prm;
       std::string                 case_name;
       particles::Units            units;
-      std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name, units);
+      std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name, &units);
       try
         {
           experiment->parse_parameters(prm);
@@ -313,7 +293,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       dealii::ParameterHandler prm;
       std::string              case_name;
       particles::Units         units;
-      read_scene(scene, prm, case_name, units);
+      read_scene(scene, prm, case_name, &units);
       std::cout << "Case " << case_name << ": " << entries.at(case_name).description << "\n"
                 << "(values from " << scene.file().string() << " where they differ)\n";
       print_parameter_list(std::cout, ParameterCatalog(prm), true);
@@ -358,6 +338,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
           return params_command(rest);
         if (command == "sweep")
           return sweep_command(rest);
+        if (command == "calibrate")
+          return calibrate_command(rest);
         if (command == "--version" || command == "version")
           {
             std::cout << "cellmech " << version_string << " (git " << git_hash << ")\n";

@@ -1,6 +1,10 @@
 #include "cases/common/experiment.h"
 
 #include "cases/common/errors.h"
+#include "cases/common/scene.h"
+#include "cases/common/scene_units.h"
+
+#include <deal.II/base/parameter_handler.h>
 
 #include <stdexcept>
 
@@ -34,5 +38,35 @@ namespace cellmech
     if (entry == registry.end())
       throw InputError::at("", 0, "Case", "unknown case '" + name + "'");
     return entry->second.factory();
+  }
+
+
+  std::vector<std::string>
+  registered_case_names()
+  {
+    std::vector<std::string> names;
+    for (const auto &entry : ExperimentRegistry::instance().entries())
+      names.push_back(entry.first);
+    return names;
+  }
+
+
+  std::unique_ptr<Experiment>
+  read_scene(const Scene              &scene,
+             dealii::ParameterHandler &prm,
+             std::string              &case_name,
+             particles::Units         *units)
+  {
+    const std::vector<std::string> cases   = registered_case_names();
+    case_name                              = scene.case_name(cases);
+    std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
+    Scene::declare_case_parameter(prm, cases, case_name);
+    declare_scene_units(prm);
+    experiment->declare_parameters(prm);
+    scene.parse(prm);
+    const particles::Units resolved = resolve_scene_units(prm, scene);
+    if (units)
+      *units = resolved;
+    return experiment;
   }
 } // namespace cellmech
