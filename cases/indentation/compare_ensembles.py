@@ -1,0 +1,88 @@
+#!/usr/bin/python3
+"""Force-depth curves of two seed ensembles of one indentation scene (e.g. Model=particles against
+Model=coupled): binned means with standard errors over the seeds, and the bins where the two
+differ by more than two combined standard errors.
+
+    compare_ensembles.py OUT.png --a LABEL RUN... --b LABEL RUN... [--bin 0.05] [--max-depth 1]
+
+RUN: a run's output folder (force_indentation.csv). Prints one line per bin and a summary."""
+import argparse
+import csv
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+
+def curve(folder):
+    with open(os.path.join(folder, "force_indentation.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return [(float(r["depth_um"]), float(r["force_nN"])) for r in rows]
+
+
+def binned(runs, width, top):
+    n = int(round(top / width))
+    per_run = []
+    for run in runs:
+        sums, counts = [0.0] * n, [0] * n
+        for d, f in curve(run):
+            k = int(d / width)
+            if 0 <= k < n:
+                sums[k] += f
+                counts[k] += 1
+        per_run.append([s / c if c else None for s, c in zip(sums, counts)])
+    stats = []
+    for k in range(n):
+        values = [r[k] for r in per_run if r[k] is not None]
+        if len(values) < 2:
+            stats.append(None)
+            continue
+        m = sum(values) / len(values)
+        var = sum((v - m) ** 2 for v in values) / (len(values) - 1)
+        stats.append((m, math.sqrt(var / len(values)), len(values)))
+    return stats
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("png")
+    p.add_argument("--a", nargs="+", required=True)
+    p.add_argument("--b", nargs="+", required=True)
+    p.add_argument("--bin", type=float, default=0.05)
+    p.add_argument("--max-depth", type=float, default=1.0)
+    args = p.parse_args()
+    label_a, runs_a = args.a[0], args.a[1:]
+    label_b, runs_b = args.b[0], args.b[1:]
+    a = binned(runs_a, args.bin, args.max_depth)
+    b = binned(runs_b, args.bin, args.max_depth)
+    within = compared = 0
+    xs, fig = [], plt.figure(figsize=(6, 4))
+    for k, (sa, sb) in enumerate(zip(a, b)):
+        if sa is None or sb is None:
+            continue
+        d = (k + 0.5) * args.bin
+        se = math.hypot(sa[1], sb[1])
+        ok = abs(sa[0] - sb[0]) <= 2 * se
+        compared += 1
+        within += ok
+        xs.append(d)
+        print(f"depth {d:.3f} um: {label_a} {sa[0]:.4f} +- {sa[1]:.4f} nN ({sa[2]} runs), "
+              f"{label_b} {sb[0]:.4f} +- {sb[1]:.4f} nN ({sb[2]} runs), "
+              f"{'within' if ok else 'OUTSIDE'} 2 SE")
+    for stats, label in ((a, label_a), (b, label_b)):
+        pts = [((k + 0.5) * args.bin, s) for k, s in enumerate(stats) if s is not None]
+        plt.errorbar([x for x, _ in pts], [s[0] for _, s in pts], yerr=[s[1] for _, s in pts],
+                     marker="o", ms=3, capsize=2, label=f"{label} ({len(runs_a if label == label_a else runs_b)} seeds)")
+    plt.xlabel("depth [um]")
+    plt.ylabel("probe force [nN]")
+    plt.legend()
+    plt.tight_layout()
+    plt.savefig(args.png, dpi=120)
+    print(f"{within} of {compared} depth bins within 2 combined standard errors")
+
+
+if __name__ == "__main__":
+    main()
