@@ -100,27 +100,12 @@ TEST(CoupledVolume, ForceOnAWeightedCapIsMinusTheEnergyGradient)
   cap.set_target_volume(4);
   cap.set_continuum_part(3.2, 0, 0, false);
   jiggle(m.system, 0.08, 5);
-  const auto      e0   = evaluate(cap, m.system, m.box);
-  ParticleSystem &s    = m.system;
-  const double    h    = 1e-6;
-  double          diff = 0, norm = 0;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (int d = 0; d < 3; ++d)
-      {
-        std::vector<double> &coord = d == 0 ? s.x : d == 1 ? s.y : s.z;
-        const double         keep  = coord[i];
-        coord[i]                   = keep + h;
-        const double up            = evaluate(cap, s, m.box).energy;
-        coord[i]                   = keep - h;
-        const double down          = evaluate(cap, s, m.box).energy;
-        coord[i]                   = keep;
-        const double fd            = -(up - down) / (2 * h);
-        diff += std::pow(e0.f[3 * i + d] - fd, 2);
-        norm += fd * fd;
-      }
-  const double error = std::sqrt(diff / norm);
+  const auto   e0    = evaluate(cap, m.system, m.box);
+  const auto   check = check_gradient(cap, m.system, m.box, e0);
+  const double error = check.error;
+  const double norm  = check.norm2;
   std::cout << "weighted cap of " << triangles.size() << " triangles: V_p "
-            << cap.patch_volume(s, m.box) << ", pressure " << cap.last_pressure()
+            << cap.patch_volume(m.system, m.box) << ", pressure " << cap.last_pressure()
             << ", |F - F_fd| / |F_fd| = " << error << "\n";
   EXPECT_GT(triangles.size(), 20u);
   EXPECT_GT(norm, 1e-6);

@@ -123,25 +123,10 @@ namespace cellmech::particles::testing
     auto term = rig.make();
     rig.weigh(*term, linear_in_x(rig.system));
     rig.deform();
-    ParticleSystem  &s    = rig.system;
-    const Evaluation e0   = evaluate(*term, s, rig.box);
-    const double     h    = 1e-6;
-    double           diff = 0, norm = 0;
-    for (std::size_t i = 0; i < s.size(); ++i)
-      for (int d = 0; d < 3; ++d)
-        {
-          std::vector<double> &coord = d == 0 ? s.x : d == 1 ? s.y : s.z;
-          const double         keep  = coord[i];
-          coord[i]                   = keep + h;
-          const double up            = evaluate(*term, s, rig.box).energy;
-          coord[i]                   = keep - h;
-          const double down          = evaluate(*term, s, rig.box).energy;
-          coord[i]                   = keep;
-          const double fd            = -(up - down) / (2 * h);
-          diff += std::pow(e0.f[3 * i + d] - fd, 2);
-          norm += fd * fd;
-        }
-    const double error = std::sqrt(diff / norm);
+    const Evaluation e0    = evaluate(*term, rig.system, rig.box);
+    const auto       check = check_gradient(*term, rig.system, rig.box, e0);
+    const double     error = check.error;
+    const double     norm  = check.norm2;
     std::cout << name << " (weighted, linear in x): |F| " << std::sqrt(norm)
               << ", relative |F - F_fd| / |F_fd| = " << error << "\n";
     EXPECT_GT(norm, 1e-6) << name;

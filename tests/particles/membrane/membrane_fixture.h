@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 namespace cellmech::particles::testing
 {
@@ -43,6 +44,35 @@ namespace cellmech::particles::testing
     for (std::size_t i = 0; i < s.size(); ++i)
       e.f.insert(e.f.end(), {fb.x(i), fb.y(i), fb.z(i)});
     return e;
+  }
+
+  /// F = -grad U of one term by central differences of its tallied energy: the forces of `e0`
+  /// (the term evaluated at the current positions) against the differences.
+  struct GradientCheck
+  {
+    double error = 0; ///< |F - F_fd| / |F_fd|
+    double norm2 = 0; ///< |F_fd|^2
+  };
+  inline GradientCheck
+  check_gradient(ForceTerm &term, ParticleSystem &s, const Box &box, const Evaluation &e0)
+  {
+    const double h    = 1e-6;
+    double       diff = 0, norm = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      for (int d = 0; d < 3; ++d)
+        {
+          std::vector<double> &coord = d == 0 ? s.x : d == 1 ? s.y : s.z;
+          const double         keep  = coord[i];
+          coord[i]                   = keep + h;
+          const double up            = evaluate(term, s, box).energy;
+          coord[i]                   = keep - h;
+          const double down          = evaluate(term, s, box).energy;
+          coord[i]                   = keep;
+          const double fd            = -(up - down) / (2 * h);
+          diff += std::pow(e0.f[3 * i + d] - fd, 2);
+          norm += fd * fd;
+        }
+    return {std::sqrt(diff / norm), norm};
   }
 
   /// A deterministic pseudo-random number in [-1, 1) (portable across standard libraries).

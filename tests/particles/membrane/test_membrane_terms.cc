@@ -125,25 +125,10 @@ TEST(MembraneTerms, ForceIsMinusGradientOfEnergy)
       SmallMembrane m;
       auto          term = c.make(m);
       m.deform();
-      const auto      e0   = evaluate(*term, m.system, m.box);
-      ParticleSystem &s    = m.system;
-      const double    h    = 1e-6;
-      double          diff = 0, norm = 0;
-      for (std::size_t i = 0; i < s.size(); ++i)
-        for (int d = 0; d < 3; ++d)
-          {
-            std::vector<double> &coord = d == 0 ? s.x : d == 1 ? s.y : s.z;
-            const double         keep  = coord[i];
-            coord[i]                   = keep + h;
-            const double up            = evaluate(*term, s, m.box).energy;
-            coord[i]                   = keep - h;
-            const double down          = evaluate(*term, s, m.box).energy;
-            coord[i]                   = keep;
-            const double fd            = -(up - down) / (2 * h);
-            diff += std::pow(e0.f[3 * i + d] - fd, 2);
-            norm += fd * fd;
-          }
-      const double error = std::sqrt(diff / norm);
+      const auto   e0    = evaluate(*term, m.system, m.box);
+      const auto   check = check_gradient(*term, m.system, m.box, e0);
+      const double error = check.error;
+      const double norm  = check.norm2;
       std::cout << c.name << ": energy " << e0.energy << ", |F| " << std::sqrt(norm)
                 << ", relative |F - F_fd| / |F_fd| = " << error << "\n";
       EXPECT_GT(norm, 1e-6) << c.name;
