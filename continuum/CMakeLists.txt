@@ -21,7 +21,7 @@ add_library(cellmech_continuum
   time_integration.cc
   transfer_operators.cc
   viscoelastic_solid.cc
-  volume_coupling.cc
+  shared_constraints.cc
 )
 target_include_directories(cellmech_continuum PUBLIC ${PROJECT_SOURCE_DIR})
 # CHOLMOD (SuiteSparse, a dependency of libdeal.ii-dev): the supernodal Cholesky behind

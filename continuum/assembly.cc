@@ -333,8 +333,7 @@ namespace cellmech::continuum
     res.block(0) -= point_load;
     if (!spring_points.empty())
       add_spring_residual(res.block(0));
-    if (volume.active())
-      res.block(0).add(volume_pressure(yy.block(0)), volume.load);
+    add_shared_constraint_loads(res.block(0), yy.block(0), -1); // the residual holds -loads
     update_constraints(t);
     MPIVector target(yy.block(0));
     constraints_t.distribute(target);

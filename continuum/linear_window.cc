@@ -208,8 +208,7 @@ namespace cellmech::continuum
         rhs.add(2.0 * branch.shear_modulus / (1.0 + dt / branch.relaxation_time),
                 cache.history_load[k]);
       }
-    if (volume.active())
-      rhs.add(-volume_pressure(y.block(0)), volume.load);
+    add_shared_constraint_loads(rhs, y.block(0));
     for (const auto i : owned_constrained)
       rhs[i] = 0;
     rhs.compress(VectorOperation::insert);

@@ -18,6 +18,7 @@
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/fe_values_extractors.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/lac/affine_constraints.h>
@@ -115,21 +116,28 @@ namespace cellmech::continuum
     std::function<double(const Vec3 &)> weight; ///< of the reference position; empty: 1
   };
 
-  /// The volume constraint shared with another body (set_volume_coupling, volume_coupling.cc):
-  /// V = V_o + V_s(u), V_s(u) = V_s0 + l . u, energy k (V - V0)^2 / (2 V0).
-  struct VolumeCoupling
+  /// A constraint on a measure of the boundary (its enclosed volume, its area) shared with
+  /// another body (set_volume_coupling, set_area_coupling; shared_constraints.cc):
+  /// M = M_o + M_s(u), M_s(u) = M_s0 + l . u, energy k (M - M0)^2 / (2 M0).
+  struct SharedConstraint
   {
     std::function<double(const Vec3 &)> weight;
-    Vec3                                origin{0, 0, 0};
-    double                              stiffness = 0, target = 0, other = 0; ///< k, V0, V_o
-    double                              reference_part = 0;                   ///< V_s0
-    MPIVector                           load;     ///< l = int w phi . N dA (rows condensed)
+    Vec3                                origin{0, 0, 0}; ///< the volume's; unused by the area
+    double                              stiffness = 0, target = 0, other = 0; ///< k, M0, M_o
+    double                              reference_part = 0;                   ///< M_s0
+    MPIVector                           load;     ///< l (rows condensed)
     MPIVector                           response; ///< J^-1 l of the matrix build `built_for`
     unsigned long                       built_for = 0;
     bool
     active() const
     {
       return stiffness > 0 && target > 0;
+    }
+    /// p = k (M_o + M_s(u) - M0) / M0 at the displacement u (owned).
+    double
+    conjugate(const MPIVector &u) const
+    {
+      return stiffness * (other + reference_part + (load * u) - target) / target;
     }
   };
 
@@ -209,7 +217,7 @@ namespace cellmech::continuum
     std::vector<Vec3>   spring_points, spring_anchors;
     std::vector<double> spring_stiffness;
     PointMap            spring_map;
-    VolumeCoupling      volume;
+    SharedConstraint    volume, area;
     /// Set by anything that changes the equilibrium other than time: the next window starts
     /// from a re-equilibrated state with a re-initialised integrator.
     bool                              loads_changed = true;
@@ -349,15 +357,25 @@ namespace cellmech::continuum
         }
     }
 
-    // volume_coupling.cc
-    /// l and V_s0 of the current mesh and weight.
+    // shared_constraints.cc
+    /// The value of a boundary measure's integrand at face point q (V: (X - o) . N / 3, A: 1),
+    /// with its first variation in the cell's shape functions in `shape_part`.
+    using BoundaryIntegrand = std::function<
+        double(const dealii::FEFaceValues<dim> &, unsigned int q, dealii::Vector<double> &)>;
+    /// c.load and c.reference_part: int w f dA and its first variation over the boundary.
+    void
+    build_boundary_load(SharedConstraint &c, const BoundaryIntegrand &integrand);
+    /// l and V_s0 (A_s0) of the current mesh and weight.
     void
     build_volume_load();
-    /// p = k (V_o + V_s(u) - V0) / V0 at the displacement u (owned).
-    double
-    volume_pressure(const MPIVector &u) const;
-    /// x = (J + (k / V0) l l^T)^-1 b for the current system_matrix J (Sherman-Morrison with the
-    /// solver's J^-1; without an active volume coupling the plain solve); the iteration count.
+    void
+    build_area_load();
+    /// v += sign * (-sum_c p_c l_c), the active shared constraints' load at the displacement u.
+    void
+    add_shared_constraint_loads(MPIVector &v, const MPIVector &u, double sign = 1) const;
+    /// x = (J + sum_c (k_c / M0_c) l_c l_c^T)^-1 b for the current system_matrix J (Woodbury
+    /// with the solver's J^-1; without an active shared constraint the plain solve); the
+    /// iteration count.
     unsigned int
     solve_displacement(MPIVector &x, const MPIVector &b);
 

@@ -202,6 +202,26 @@ namespace cellmech::continuum
     /// p of the current state (0 without an active volume coupling).
     double
     coupled_volume_pressure() const;
+    /// An area constraint shared with another body, built like the volume's: the solid's part
+    /// of the membrane's area is A_s = int w da over its boundary (w of the reference
+    /// position), to first order in u A_s(u) = A_s0 + m . u with
+    ///   m . u = int w [div u - N . (grad u N)] dA,
+    /// the tangential divergence. With the other body's part A_o the energy
+    /// k (A_o + A_s - A0)^2 / (2 A0) loads the surface with the tension tau = k (A - A0) / A0,
+    /// through the load -tau m, and its stiffness (k / A0) m m^T joins the volume's in every
+    /// Newton solve (Woodbury). Call after setup(); inactive until set_area_coupling_state
+    /// gives A0 > 0. Counts as a load change.
+    void
+    set_area_coupling(std::function<double(const Vec3 &)> weight, double stiffness);
+    /// A_o and A0 (the same on every rank); counts as a load change.
+    void
+    set_area_coupling_state(double other_area, double target_area);
+    /// A_s(u) and its rate m . u' of the current state.
+    std::pair<double, double>
+    coupled_area() const;
+    /// tau of the current state (0 without an active area coupling).
+    double
+    coupled_area_tension() const;
     /// u and du/dt at points (same list on every rank; result on every rank).
     PointValues
     evaluate(const std::vector<Vec3> &points) const;

@@ -5,7 +5,7 @@ add_library(cellmech_coupling
   coupled_driver.cc
   handshake_tether.cc
   handshake_zone.cc
-  patch_volume.cc
+  patch_constraint.cc
 )
 target_link_libraries(cellmech_coupling
   PUBLIC cellmech_particles cellmech_continuum

@@ -43,13 +43,16 @@ namespace cellmech::coupling
                       "1 - alpha, under one pressure (docs/coupling.md, Volume). Off by default: "
                       "with it the cap takes the volume the ball gives up and swells (docs). "
                       "false: the cap has no volume term and the ball only its bulk modulus.");
-    prm.declare_entry("Cap area constraint",
+    prm.declare_entry("Area constraint",
                       "false",
                       Bool(),
-                      "[-] The cap's own area term, weighted by alpha: its weighted area held with "
-                      "the membrane's k_a, its triangles with k_d, as if the ball's surface kept "
-                      "its area (the particles-only cell holds its whole area with k_a; "
-                      "docs/coupling.md, Volume).");
+                      "[-] The membrane keeps its total area across both halves with its global "
+                      "k_a: the cap's triangles, weighted by alpha, and the finite-element ball's "
+                      "surface, weighted by 1 - alpha, under one tension; the cap's triangles "
+                      "keep their own areas with k_d and the ball's surface membrane gets the "
+                      "area modulus 2 mu0 + k_d (docs/coupling.md, Volume and area). false: the "
+                      "cap has no area term and the ball's surface membrane holds 2 mu0 + k_a + "
+                      "k_d locally.");
     prm.leave_subsection();
   }
 
@@ -63,7 +66,7 @@ namespace cellmech::coupling
     extrapolate       = prm.get_bool("Extrapolate targets");
     material_floor    = prm.get_double("Material weight floor");
     volume_constraint = prm.get_bool("Volume constraint");
-    cap_area          = prm.get_bool("Cap area constraint");
+    area_constraint   = prm.get_bool("Area constraint");
     prm.leave_subsection();
     if (!(material_floor > 0))
       throw particles::ParameterError("Coupling/Material weight floor",
@@ -144,13 +147,26 @@ namespace cellmech::coupling
         const auto [part, rate] = solid.coupled_volume();
         volume->set_continuum_part(part, rate, solid.time(), extrapolate);
       }
+    if (area)
+      {
+        const auto [part, rate] = solid.coupled_area();
+        area->set_continuum_part(part, rate, solid.time(), extrapolate);
+      }
   }
 
   void
   CoupledDriver::couple_volume(PatchVolume &term)
   {
     volume = &term;
-    average.average_volume(term);
+    average.average_constraint(term);
+    refresh_targets();
+  }
+
+  void
+  CoupledDriver::couple_area(PatchArea &term)
+  {
+    area = &term;
+    average.average_constraint(term);
     refresh_targets();
   }
 
@@ -205,7 +221,9 @@ namespace cellmech::coupling
       dealii::TimerOutput::Scope scope(timings, "transfer");
       solid.set_point_spring_anchors(as_points(average.mean_coarse_displacement()));
       if (volume)
-        solid.set_volume_coupling_state(average.mean_patch_volume(), volume->target_volume());
+        solid.set_volume_coupling_state(average.mean_patch_part(*volume), volume->target());
+      if (area)
+        solid.set_area_coupling_state(average.mean_patch_part(*area), area->target());
     }
     tether_energy = average.mean_energy();
     {

@@ -11,6 +11,8 @@
 
 #include "coupling/handshake_tether.h"
 #include "coupling/handshake_zone.h"
+#include "coupling/patch_area.h"
+#include "coupling/patch_volume.h"
 #include "particles/engine.h"
 
 #include <deal.II/base/timer.h>
@@ -38,7 +40,7 @@ namespace cellmech::coupling
     bool             extrapolate       = true;  ///< move the targets on with the FE velocity
     double           material_floor    = 1e-3;  ///< smallest weight of the FE material (inside P)
     bool             volume_constraint = false; ///< the cell's volume over both halves
-    bool             cap_area          = false; ///< the cap's weighted area held on its own
+    bool             area_constraint   = false; ///< the membrane's area over both halves
 
     /// Declares the subsection `Coupling`.
     static void
@@ -75,6 +77,9 @@ namespace cellmech::coupling
     /// window hands the continuum the mean of the cap's part and the particles the ball's.
     void
     couple_volume(PatchVolume &term);
+    /// The same for the membrane's area (coupling/patch_area.h, the solid's area coupling).
+    void
+    couple_area(PatchArea &term);
 
     /// Targets from the solid's current state (call once before the first window, and after
     /// reading a checkpoint of the solid).
@@ -157,6 +162,7 @@ namespace cellmech::coupling
     HandshakeTether              &tether;
     WindowLoadAverage            &average;
     PatchVolume                  *volume = nullptr;
+    PatchArea                    *area   = nullptr;
     unsigned int                  substeps;
     bool                          extrapolate;
     unsigned int                  pending       = 0;

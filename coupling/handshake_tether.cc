@@ -269,17 +269,18 @@ namespace cellmech::coupling
         coarse_sum += tether.last_coarse_displacement();
       }
     energy_sum += tether.last_energy();
-    if (volume)
-      volume_sum += volume->last_patch_volume();
+    for (auto &[term, part_sum] : constraints)
+      part_sum += term->last_patch_part();
     ++steps;
   }
 
   double
-  WindowLoadAverage::mean_patch_volume() const
+  WindowLoadAverage::mean_patch_part(const PatchConstraint &term) const
   {
-    if (!volume)
-      return 0.0;
-    return steps ? volume_sum / steps : volume->last_patch_volume();
+    for (const auto &[averaged, part_sum] : constraints)
+      if (averaged == &term)
+        return steps ? part_sum / steps : term.last_patch_part();
+    return 0.0;
   }
 
   Field3
@@ -295,6 +296,7 @@ namespace cellmech::coupling
   {
     steps      = 0;
     energy_sum = 0;
-    volume_sum = 0;
+    for (auto &constraint : constraints)
+      constraint.second = 0;
   }
 } // namespace cellmech::coupling

@@ -24,7 +24,7 @@
 
 #include "coupling/coarse_projection.h"
 #include "coupling/handshake_zone.h"
-#include "coupling/patch_volume.h"
+#include "coupling/patch_constraint.h"
 #include "particles/forces/force_term.h"
 #include "particles/plugins/engine_plugin.h"
 
@@ -215,15 +215,17 @@ namespace cellmech::coupling
     {
       return steps ? energy_sum / steps : 0.0;
     }
-    /// Average the cap's part of the coupled volume too (mean_patch_volume).
+    /// Average the cap's part of a coupled constraint (its volume, its area) too
+    /// (mean_patch_part).
     void
-    average_volume(const PatchVolume &term)
+    average_constraint(const PatchConstraint &term)
     {
-      volume = &term;
+      constraints.push_back({&term, 0.0});
     }
-    /// Mean V_p over the same steps (its current value before any step).
+    /// Mean M_p of `term` over the same steps (its current value before any step; 0 for a term
+    /// not averaged).
     double
-    mean_patch_volume() const;
+    mean_patch_part(const PatchConstraint &term) const;
     void
     reset();
 
@@ -234,8 +236,8 @@ namespace cellmech::coupling
     const HandshakeTether &tether;
     Field3                 sum, coarse_sum;
     double                 energy_sum = 0;
-    const PatchVolume     *volume     = nullptr;
-    double                 volume_sum = 0;
-    unsigned int           steps      = 0;
+    /// Each averaged constraint with the sum of its M_p.
+    std::vector<std::pair<const PatchConstraint *, double>> constraints;
+    unsigned int                                            steps = 0;
   };
 } // namespace cellmech::coupling

@@ -182,11 +182,13 @@ namespace cellmech
     for (auto *angles : {terms.filament_angles, terms.acp_angles})
       if (angles)
         angles->set_weight_field(alpha, system, box);
-    if (scene.coupling.cap_area)
+    if (scene.coupling.area_constraint)
       {
-        // An open cap has no area of its own in the whole cell's sense; held on its own, as if
-        // the ball's surface (whose membrane carries k_a locally) kept its area.
-        auto cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, cell.area);
+        // The cap's triangles keep their own areas with k_d; its total area is the whole
+        // membrane's business (couple_area below), not the cap's alone.
+        MembraneArea::Parameters local = cell.area;
+        local.ka                       = 0;
+        auto cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, local);
         cap_area->set_weight_field(alpha, system, box);
         engine.add_force_term(std::move(cap_area));
       }
@@ -231,10 +233,12 @@ namespace cellmech
       ball->add_contact(contact);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
     const double mu0 = cell.wlc.mu0;
-    ball->set_surface_membrane(
-        0, mu0, 2 * mu0 + cell.area.ka + cell.area.kd, [zone](const continuum::Vec3 &x) {
-          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
-        });
+    // Without the area constraint across both halves the global k_a can only act locally.
+    const double area_modulus =
+        2 * mu0 + cell.area.kd + (scene.coupling.area_constraint ? 0.0 : cell.area.ka);
+    ball->set_surface_membrane(0, mu0, area_modulus, [zone](const continuum::Vec3 &x) {
+      return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
+    });
     try
       {
         ball->setup();
@@ -304,6 +308,8 @@ namespace cellmech
     window_driver->refresh_targets();
     if (scene.coupling.volume_constraint && cell.volume.kv > 0)
       couple_volume(cell, *patch, engine);
+    if (scene.coupling.area_constraint && cell.area.ka > 0)
+      couple_area(cell, *patch, engine);
 
     run.set_window_runner([this, &engine](unsigned long long                             steps,
                                           const std::function<void(unsigned long long)> &tick) {
@@ -349,18 +355,44 @@ namespace cellmech
         },
         {cell.centre.x(), cell.centre.y(), cell.centre.z()},
         cell.volume.kv);
-    const double cap_part  = term->patch_volume(engine.system(), engine.box());
+    const double cap_part  = term->patch_part(engine.system(), engine.box());
     const double ball_part = ball->coupled_volume().first;
     const double V0        = cap_part + ball_part;
     if (!(cap_part > 0 && V0 > 0))
       throw std::logic_error("CoupledCell: the cap's triangles are not oriented outwards (cap "
                              "volume " +
                              std::to_string(cap_part) + ")");
-    term->set_target_volume(V0);
+    term->set_target(V0);
     ball->set_volume_coupling_state(cap_part, V0);
     volume_term = term.get();
     engine.add_force_term(std::move(term));
     window_driver->couple_volume(*volume_term);
+  }
+
+  void
+  CoupledCell::couple_area(const WholeCellParameters &cell, const CellPatch &patch, Engine &engine)
+  {
+    // The target is the two parts' sum as built: the membrane starts stress-free in area, as
+    // the particles-only cell's does (its A0 is its initial area).
+    const auto zone = handshake;
+    auto       term = std::make_unique<coupling::PatchArea>(patch.cell.mesh.triangle_ids(),
+                                                      engine.system(),
+                                                      engine.box(),
+                                                      handshake,
+                                                      cell.centre,
+                                                      cell.area.ka);
+    ball->set_area_coupling(
+        [zone](const continuum::Vec3 &x) {
+          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
+        },
+        cell.area.ka);
+    const double cap_part = term->patch_part(engine.system(), engine.box());
+    const double A0       = cap_part + ball->coupled_area().first;
+    term->set_target(A0);
+    ball->set_area_coupling_state(cap_part, A0);
+    area_term = term.get();
+    engine.add_force_term(std::move(term));
+    window_driver->couple_area(*area_term);
   }
 
   void
@@ -369,10 +401,16 @@ namespace cellmech
     if (volume_term)
       {
         // The ball's part at the last window's end, the cap's of the last particle step.
-        const double V = ball->coupled_volume().first + volume_term->last_patch_volume();
-        results.set_result("coupled_volume_target", volume_term->target_volume());
+        const double V = ball->coupled_volume().first + volume_term->last_patch_part();
+        results.set_result("coupled_volume_target", volume_term->target());
         results.set_result("coupled_volume_change",
-                           (V - volume_term->target_volume()) / volume_term->target_volume());
+                           (V - volume_term->target()) / volume_term->target());
+      }
+    if (area_term)
+      {
+        const double A = ball->coupled_area().first + area_term->last_patch_part();
+        results.set_result("coupled_area_target", area_term->target());
+        results.set_result("coupled_area_change", (A - area_term->target()) / area_term->target());
       }
     results.set_result("coupling_particles", static_cast<double>(tether_term->ids().size()));
     results.set_result("coupling_fe_dofs", static_cast<double>(ball->n_dofs()));

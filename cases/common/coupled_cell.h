@@ -11,6 +11,7 @@
 #include "continuum/parameters.h"
 #include "continuum/viscoelastic_solid.h"
 #include "coupling/coupled_driver.h"
+#include "coupling/patch_area.h"
 #include "coupling/patch_volume.h"
 #include "particles/builders/cell_patch.h"
 
@@ -115,12 +116,18 @@ namespace cellmech
     couple_volume(const particles::WholeCellParameters &cell,
                   const particles::CellPatch           &patch,
                   particles::Engine                    &engine);
+    /// The membrane's area constraint over the cap and the ball (coupling/patch_area.h).
+    void
+    couple_area(const particles::WholeCellParameters &cell,
+                const particles::CellPatch           &patch,
+                particles::Engine                    &engine);
 
     coupling::HandshakeZone                       handshake;
     std::unique_ptr<continuum::ViscoelasticSolid> ball;
     coupling::HandshakeTether                    *tether_term = nullptr;
     coupling::WindowLoadAverage                  *average     = nullptr;
     coupling::PatchVolume                        *volume_term = nullptr;
+    coupling::PatchArea                          *area_term   = nullptr;
     std::unique_ptr<coupling::CoupledDriver>      window_driver;
     double                                        particles_per_cell = 0;
   };

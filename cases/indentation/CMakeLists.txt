@@ -16,13 +16,13 @@ cellmech_add_regression(indentation_coupled_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_reference.json
   ARGS --threads 1
   TIMEOUT 600)
-# The same with the volume constraint across both halves (Coupling/Volume constraint, off by
-# default): the pipeline with the cap's force term and the ball's rank-one pressure load; the
-# total volume stays within 1 % of V0.
-cellmech_add_regression(indentation_coupled_small_volume
+# The same with the volume and area constraints across both halves (Coupling/Volume constraint,
+# Coupling/Area constraint): the pipeline with the cap's force terms and the ball's rank-one
+# loads; the total volume and area stay within 1 % of their targets.
+cellmech_add_regression(indentation_coupled_small_constraints
   SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
-  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_volume_reference.json
-  ARGS --threads 1 --set "Coupling/Volume constraint=true"
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_constraints_reference.json
+  ARGS --threads 1 --set "Coupling/Volume constraint=true" --set "Coupling/Area constraint=true"
   TIMEOUT 600)
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES

@@ -215,7 +215,7 @@ namespace
              const unsigned int n,
              const double       dt,
              const std::string &direct,
-             const bool         volume = false)
+             const bool         shared = false)
   {
     Parameters p                          = coupled_block(1);
     p.linear_solver.solver                = "direct";
@@ -234,11 +234,15 @@ namespace
     const auto springs = random_points(6, 11);
     solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
     solid.apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0.01, -0.02, 0.005}));
-    // A volume shared with another body whose part changes every window (a coupled cell's
-    // cap): the pressure is several times the point loads.
-    if (volume)
-      solid.set_volume_coupling(
-          [](const Vec3 &x) { return x[2] > 0.5 ? 1.0 : 0.5; }, {0.5, 0.4, 0.6}, 3.0);
+    // A volume and an area shared with another body whose parts change every window (a coupled
+    // cell's cap): the pressure is several times the point loads, the two constraints' stiffness
+    // joins each solve as a rank-two update.
+    if (shared)
+      {
+        solid.set_volume_coupling(
+            [](const Vec3 &x) { return x[2] > 0.5 ? 1.0 : 0.5; }, {0.5, 0.4, 0.6}, 3.0);
+        solid.set_area_coupling([](const Vec3 &x) { return x[1] > 0.5 ? 1.0 : 0.3; }, 2.0);
+      }
     for (unsigned int k = 0; k < n; ++k)
       {
         if (k == n / 2)
@@ -246,8 +250,11 @@ namespace
         const double      s = 0.01 * (k + 1);
         std::vector<Vec3> anchors(springs.size(), Vec3{s, 0.5 * s, -s});
         solid.set_point_spring_anchors(anchors);
-        if (volume)
-          solid.set_volume_coupling_state(0.2 + 0.01 * k, 1.2);
+        if (shared)
+          {
+            solid.set_volume_coupling_state(0.2 + 0.01 * k, 1.2);
+            solid.set_area_coupling_state(0.5 - 0.02 * k, 4.6);
+          }
         solid.advance_window(dt);
       }
     return sampled(solid, pts);
@@ -354,7 +361,64 @@ TEST(ContinuumCoupling, VolumeCouplingIsExactForAffineFieldsAndInTheNewtonMatrix
     }
 }
 
-TEST(ContinuumCoupling, BackwardEulerWindowsCarryTheVolumeCoupling)
+TEST(ContinuumCoupling, AreaCouplingIsExactForAffineFieldsAndJoinsTheVolumeInTheNewtonMatrix)
+{
+  {
+    // Weight one over the unit cube's boundary: A_s0 = 6, and m . u the tangential divergence
+    // of u over the faces, exact on flat faces for affine fields: 2 e per unit area for a
+    // dilation, e on the four faces parallel to x for a stretch along x, 0 for a rotation.
+    Parameters p = coupled_block(1);
+    p.material.branches.clear();
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.setup();
+    solid.set_area_coupling({}, 10.0);
+    const double A_s0 = solid.coupled_area().first;
+    const double e    = 1e-3;
+    solid.interpolate_displacement([e](const Vec3 &x, double) {
+      return Vec3{e * (x[0] - 0.2), e * (x[1] - 0.7), e * (x[2] + 0.1)};
+    });
+    const double dilation = solid.coupled_area().first - A_s0;
+    solid.interpolate_displacement([e](const Vec3 &x, double) {
+      return Vec3{e * (x[0] - 0.3), 0, 0};
+    });
+    const double stretch = solid.coupled_area().first - A_s0;
+    solid.interpolate_displacement([e](const Vec3 &x, double) {
+      return Vec3{e * (0.3 * x[2] - 0.5 * x[1]),
+                  e * (0.5 * x[0] - 0.2 * x[2]),
+                  e * (0.2 * x[1] - 0.3 * x[0])};
+    });
+    const double rotation = solid.coupled_area().first - A_s0;
+    measure("area coupling on the unit cube: A_s0 - 6 = " + sci(A_s0 - 6) + ", dilation against " +
+            "12 e: " + sci(dilation / (12 * e) - 1) + " relative, stretch along x against 4 e: " +
+            sci(stretch / (4 * e) - 1) + " relative, rotation " + sci(rotation));
+    EXPECT_NEAR(A_s0, 6.0, 1e-12);
+    EXPECT_NEAR(dilation, 12 * e, 1e-12 * e);
+    EXPECT_NEAR(stretch, 4 * e, 1e-12 * e);
+    EXPECT_NEAR(rotation, 0.0, 1e-15);
+  }
+  // Both constraints' stiffness, (k_V / V0) l l^T + (k_A / A0) m m^T, is in every Newton solve
+  // (Woodbury): the solver's J^-1 inverts the finite-difference Jacobian of the residual.
+  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
+    {
+      Parameters p           = coupled_block(1);
+      p.linear_solver.solver = "direct";
+      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+      solid.add_dirichlet(4, {true, true, true}, zero, false);
+      solid.set_surface_membrane(5, 0.3, 0.8);
+      solid.setup();
+      solid.set_volume_coupling(
+          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
+      solid.set_volume_coupling_state(0.3, 1.0);
+      solid.set_area_coupling([](const Vec3 &x) { return 0.2 + 0.8 * x[1]; }, 30.0);
+      solid.set_area_coupling_state(1.5, 4.0);
+      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
+      measure("volume and area coupling, alpha = " + sci(a) +
+              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
+      EXPECT_LT(error, 1e-6);
+    }
+}
+
+TEST(ContinuumCoupling, BackwardEulerWindowsCarryTheVolumeAndAreaCouplings)
 {
   const unsigned int n         = 16;
   const double       dt        = 0.02;
@@ -369,9 +433,10 @@ TEST(ContinuumCoupling, BackwardEulerWindowsCarryTheVolumeCoupling)
   const std::vector<Vec3> u_without(without.values.begin(), without.values.begin() + 10);
   const double            error  = max_abs_diff(u_linear, u_reference, n2);
   const double            effect = max_abs_diff(u_linear, u_without, n3);
-  measure("backward-Euler windows with the volume coupling: linear shortcut vs Newton path " +
+  measure("backward-Euler windows with the volume and area couplings: linear shortcut vs Newton "
+          "path " +
           sci(shortcut / norm) + "; displacement against IDA " + sci(error / n2) +
-          "; the pressure's share of the displacement " + sci(effect / n2) +
+          "; the constraints' share of the displacement " + sci(effect / n2) +
           "; matrix setups of the shortcut " + std::to_string(linear.stats.preconditioner_setups));
   EXPECT_LT(shortcut, 1e-10 * norm);
   EXPECT_LT(error, 5e-2 * n2);

@@ -3,7 +3,7 @@
 # transfer tests run once more under mpirun -np 2 (the finite elements distributed, the particles
 # replicated).
 cellmech_add_gtest(test_coupling
-  SOURCES test_coupling.cc test_coupled_restart.cc test_patch_volume.cc ../continuum/mpi_main.cc
+  SOURCES test_coupling.cc test_coupled_restart.cc test_patch_constraints.cc ../continuum/mpi_main.cc
   LIBRARIES cellmech_coupling
   TIMEOUT 600)
 
