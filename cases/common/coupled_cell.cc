@@ -151,6 +151,39 @@ namespace cellmech
     }
   } // namespace
 
+  continuum::Parameters
+  continuum_cell_parameters(const CoupledCellScene    &scene,
+                            const WholeCellParameters &cell,
+                            const Eigen::Vector3d     &refinement_centre,
+                            const double               refinement_radius)
+  {
+    continuum::Parameters p        = scene.continuum;
+    p.geometry.shape               = "ball";
+    p.geometry.ball_center         = {cell.centre.x(), cell.centre.y(), cell.centre.z()};
+    p.geometry.ball_radius         = cell.radius;
+    p.geometry.flattening_fraction = scene.flattening;
+    p.geometry.refinement_center   = {
+          refinement_centre.x(), refinement_centre.y(), refinement_centre.z()};
+    if (!(p.geometry.refinement_radius > 0))
+      p.geometry.refinement_radius = refinement_radius;
+    if (scene.dish && scene.flattening > 0)
+      {
+        // The flat contact is refined as the patch is: on the coarse cells of a ball of two
+        // refinements a contact of 0.3 R holds no whole face, and the ball would have no
+        // clamped boundary (setup refuses that).
+        const double a = scene.flattening * cell.radius;
+        const double z = cell.centre.z() - std::sqrt(cell.radius * cell.radius - a * a);
+        p.geometry.extra_refinements.push_back({{cell.centre.x(), cell.centre.y(), z}, a});
+      }
+    return p;
+  }
+
+  double
+  surface_membrane_area_modulus(const WholeCellParameters &cell, const bool global_area)
+  {
+    return 2 * cell.wlc.mu0 + cell.area.kd + (global_area ? 0.0 : cell.area.ka);
+  }
+
   CoupledCell::CoupledCell(const CoupledCellScene                                         &scene,
                            const WholeCellParameters                                      &cell,
                            WholeCellRun                                                   &run,
@@ -202,23 +235,8 @@ namespace cellmech
 
     // ... the ball's material by 1 - alpha, its surface membrane (the particle membrane's
     // continuum moduli) by 1 - alpha as well.
-    continuum::Parameters p        = scene.continuum;
-    p.geometry.shape               = "ball";
-    p.geometry.ball_center         = {cell.centre.x(), cell.centre.y(), cell.centre.z()};
-    p.geometry.ball_radius         = cell.radius;
-    p.geometry.flattening_fraction = scene.flattening;
-    p.geometry.refinement_center   = {patch->centre.x(), patch->centre.y(), patch->centre.z()};
-    if (!(p.geometry.refinement_radius > 0))
-      p.geometry.refinement_radius = handshake.outer_radius() + 1.0;
-    if (scene.dish && scene.flattening > 0)
-      {
-        // The flat contact is refined as the patch is: on the coarse cells of a ball of two
-        // refinements a contact of 0.3 R holds no whole face, and the ball would have no
-        // clamped boundary (setup refuses that).
-        const double a = scene.flattening * cell.radius;
-        const double z = cell.centre.z() - std::sqrt(cell.radius * cell.radius - a * a);
-        p.geometry.extra_refinements.push_back({{cell.centre.x(), cell.centre.y(), z}, a});
-      }
+    const continuum::Parameters p =
+        continuum_cell_parameters(scene, cell, patch->centre, handshake.outer_radius() + 1.0);
     continuum::ensure_mpi_initialized();
     // The particles are replicated on every rank and fail together: rank 0 writes their last
     // good state (MPI is up only now, so the run set the path on every rank).
@@ -232,10 +250,8 @@ namespace cellmech
     for (const auto &contact : supports)
       ball->add_contact(contact);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
-    const double mu0 = cell.wlc.mu0;
-    // Without the area constraint across both halves the global k_a can only act locally.
-    const double area_modulus =
-        2 * mu0 + cell.area.kd + (scene.coupling.area_constraint ? 0.0 : cell.area.ka);
+    const double mu0          = cell.wlc.mu0;
+    const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
     ball->set_surface_membrane(0, mu0, area_modulus, [zone](const continuum::Vec3 &x) {
       return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
     });

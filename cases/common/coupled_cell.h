@@ -62,6 +62,21 @@ namespace cellmech
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
+  /// The finite-element ball of the cell `cell` (the scene's Continuum section, shaped as the
+  /// cell, flattened on the dish if the scene has one, refined within `refinement_radius` of
+  /// `refinement_centre`): the continuum half of a coupled run, and the whole cell of
+  /// `Model = continuum`.
+  continuum::Parameters
+  continuum_cell_parameters(const CoupledCellScene               &scene,
+                            const particles::WholeCellParameters &cell,
+                            const Eigen::Vector3d                &refinement_centre,
+                            double                                refinement_radius);
+
+  /// The area modulus of the ball's surface membrane, 2 mu0 + k_d, plus k_a where the membrane's
+  /// total area is not held across both halves (only locally, then).
+  double
+  surface_membrane_area_modulus(const particles::WholeCellParameters &cell, bool global_area);
+
   class CoupledCell
   {
   public:

@@ -10,19 +10,19 @@ cellmech_add_regression(indentation_small
   TIMEOUT 600)
 
 # The coupled pipeline (Model = coupled) end to end on the small cell: set-up, windows, analysis
-# and the coupled keys (particles, FE dofs, handshake particles per cell); under two minutes.
+# and the coupled keys (particles, FE dofs, handshake particles per cell), with the volume and
+# area constraints across both halves (the cap's force terms, the ball's rank-one loads; the
+# total volume and area stay within 1 % of their targets); under two minutes.
 cellmech_add_regression(indentation_coupled_small
   SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_reference.json
   ARGS --threads 1
   TIMEOUT 600)
-# The same with the volume and area constraints across both halves (Coupling/Volume constraint,
-# Coupling/Area constraint): the pipeline with the cap's force terms and the ball's rank-one
-# loads; the total volume and area stay within 1 % of their targets.
-cellmech_add_regression(indentation_coupled_small_constraints
+# The same without them: the ball's surface membrane holds k_a locally.
+cellmech_add_regression(indentation_coupled_small_unconstrained
   SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
-  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_constraints_reference.json
-  ARGS --threads 1 --set "Coupling/Volume constraint=true" --set "Coupling/Area constraint=true"
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_unconstrained_reference.json
+  ARGS --threads 1 --set "Coupling/Volume constraint=false" --set "Coupling/Area constraint=false"
   TIMEOUT 600)
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES
