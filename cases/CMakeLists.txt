@@ -9,6 +9,7 @@ add_library(cellmech_cases_common
   common/plotting.cc
   common/progress.cc
   common/result_sink.cc
+  common/run_checkpoint.cc
   common/scene.cc
   common/scene_units.cc
   common/summary.cc

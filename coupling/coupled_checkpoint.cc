@@ -1,9 +1,8 @@
-// Checkpoint and restart of a coupled run at a window boundary (CoupledDriver::write_checkpoint,
-// read_checkpoint). At a window boundary the run's state is the engine's (particles, terms with
-// the tether's targets, step and time: the counter-based random streams follow from the step),
-// the solid's and the window counter; the window load average is reset at the start of every
-// window, and the point-spring anchors are set before every continuum window, so neither needs
-// saving.
+// Checkpoint and restart of a coupled run (CoupledDriver::write_checkpoint, read_checkpoint). The
+// run's state is the engine's (particles, terms with the tether's targets, step and time: the
+// counter-based random streams follow from the step; the window load average's partial sums),
+// the solid's, the window counter and the particle steps taken in the current window; the
+// point-spring anchors are set before every continuum window, so they need no saving.
 #include "continuum/viscoelastic_solid.h"
 #include "coupling/coupled_driver.h"
 #include "particles/io/hdf5_file.h"
@@ -32,12 +31,9 @@ namespace cellmech::coupling
   void
   CoupledDriver::write_checkpoint(const std::filesystem::path &prefix) const
   {
-    // Inside a window the particles are ahead of the continuum and the load average holds a
-    // partial sum: the set would not continue the run.
-    if (pending != 0)
-      throw std::logic_error("CoupledDriver::write_checkpoint: " + std::to_string(pending) +
-                             " particle steps of the current window are pending; checkpoint "
-                             "between windows");
+    // Inside a window the particles are ahead of the continuum, which is still at the window's
+    // start: the set holds the particle steps taken in it, and the load average its partial sums
+    // (an engine plugin's state).
     const auto particles_file = part(prefix, "particles");
     const auto continuum_file = part(prefix, "continuum");
     const auto coupling_file  = part(prefix, "coupling");
@@ -51,6 +47,7 @@ namespace cellmech::coupling
     {
       particles::io::Hdf5File h5(temporary(coupling_file), particles::io::Hdf5File::Mode::create);
       h5.write_attribute("windows", static_cast<std::uint64_t>(n_windows));
+      h5.write_attribute("pending", static_cast<std::uint64_t>(pending));
       h5.write_attribute("tether_energy", tether_energy);
       h5.write_attribute("substeps", static_cast<std::uint64_t>(substeps));
       h5.write_attribute("handshake_particles", static_cast<std::uint64_t>(tether.ids().size()));
@@ -80,6 +77,7 @@ namespace cellmech::coupling
                                "_*.h5: the particle, continuum and coupling files are not of "
                                "the same checkpoint");
     n_windows     = static_cast<unsigned int>(h5.read_uint_attribute("windows"));
+    pending       = static_cast<unsigned int>(h5.read_uint_attribute("pending"));
     tether_energy = h5.read_double_attribute("tether_energy");
   }
 } // namespace cellmech::coupling

@@ -137,11 +137,12 @@ namespace cellmech::coupling
       return tether_energy;
     }
 
-    /// Everything the continuation needs, at a window boundary (between two advance_window
-    /// calls): <prefix>_particles.h5 (the engine: particles, its terms' state with the tether's
-    /// targets, step and time, so also the random streams), <prefix>_continuum.h5 (the solid,
-    /// with what its lagged preconditioner was built for) and <prefix>_coupling.h5 (the window
-    /// counter; written last: a set without it is incomplete). One MPI rank only, as the
+    /// Everything the continuation needs, between two particle steps (at a window boundary or
+    /// inside a window): <prefix>_particles.h5 (the engine: particles, its terms' state with the
+    /// tether's targets, step and time, so also the random streams, and the load average's
+    /// partial sums), <prefix>_continuum.h5 (the solid, with what its lagged preconditioner was
+    /// built for) and <prefix>_coupling.h5 (the window counter and the steps taken in the
+    /// current window; written last: a set without it is incomplete). One MPI rank only, as the
     /// solid's checkpoint (coupling/coupled_checkpoint.cc).
     void
     write_checkpoint(const std::filesystem::path &prefix) const;

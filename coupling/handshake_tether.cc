@@ -274,6 +274,37 @@ namespace cellmech::coupling
     ++steps;
   }
 
+  void
+  WindowLoadAverage::write_state(particles::io::Hdf5File &file, const std::string &group) const
+  {
+    file.write(group + "scalars",
+               std::vector<double>{static_cast<double>(steps),
+                                   energy_sum,
+                                   volume_sum,
+                                   static_cast<double>(sum.rows()),
+                                   static_cast<double>(coarse_sum.rows())});
+    file.write(group + "sum", std::vector<double>(sum.data(), sum.data() + sum.size()));
+    file.write(group + "coarse_sum",
+               std::vector<double>(coarse_sum.data(), coarse_sum.data() + coarse_sum.size()));
+  }
+
+  void
+  WindowLoadAverage::read_state(const particles::io::Hdf5File &file, const std::string &group)
+  {
+    const auto s = file.read<double>(group + "scalars");
+    const auto a = file.read<double>(group + "sum");
+    const auto b = file.read<double>(group + "coarse_sum");
+    if (s.size() != 5 || a.size() != 3 * static_cast<std::size_t>(s[3]) ||
+        b.size() != 3 * static_cast<std::size_t>(s[4]))
+      throw std::runtime_error(file.path().string() + ": " + group +
+                               ": not a handshake load average");
+    steps      = static_cast<unsigned int>(s[0]);
+    energy_sum = s[1];
+    volume_sum = s[2];
+    sum        = Eigen::Map<const Field3>(a.data(), static_cast<Eigen::Index>(s[3]), 3);
+    coarse_sum = Eigen::Map<const Field3>(b.data(), static_cast<Eigen::Index>(s[4]), 3);
+  }
+
   double
   WindowLoadAverage::mean_patch_volume() const
   {

@@ -196,6 +196,11 @@ namespace cellmech::coupling
     }
     void
     end_of_step(particles::PluginContext &) override;
+    /// The partial sums of a window not yet complete (a checkpoint inside it).
+    void
+    write_state(particles::io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const particles::io::Hdf5File &file, const std::string &group) override;
     /// The means since the last reset (zero before any step) of the load g and of the coarse
     /// displacement (the continuum's point-spring anchors).
     Field3

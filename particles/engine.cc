@@ -693,8 +693,11 @@ namespace cellmech::particles
     for (std::size_t k = 0; k < attached_plugins.size(); ++k)
       attached_plugins[k]->read_state(h5, state_group("hooks", k, attached_plugins[k]->name()));
     // Set up lists and kernel state, then restore the exact forces of the checkpointed step (the
-    // next half kick uses them, and the predicted velocities depend on them).
-    setup();
+    // next half kick uses them, and the predicted velocities depend on them). The plugins' setup
+    // hooks ran before the checkpoint and are not repeated: some act (an assembly shrinks its
+    // bonds, a rupture check breaks bonds), which would change the restored state.
+    prepare();
+    poll_stop_requests();
     const auto fx = h5.read<std::int64_t>("force_fixed_point_x");
     const auto fy = h5.read<std::int64_t>("force_fixed_point_y");
     const auto fz = h5.read<std::int64_t>("force_fixed_point_z");

@@ -6,6 +6,7 @@
 #include "cases/common/experiment.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 #include "cases/common/scene.h"
 #include "cases/common/scene_units.h"
 #include "cases/common/summary.h"
@@ -22,6 +23,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -34,14 +36,19 @@ namespace cellmech
     const char *const usage_text =
         R"(Usage:
   cellmech run SCENE.prm [--set 'Section/Subsection/Name=value']... [--output DIR]
-                         [--threads N] [--quiet]
+                         [--resume DIR] [--threads N] [--quiet]
       Run the virtual experiment the scene names in its top-level `Case` parameter. Results go
       to DIR (default results/<case>/): summary.json, CSV time series, and whatever the case
-      writes besides. Scene files may also be JSON (SCENE.json).
+      writes besides. Scene files may also be JSON (SCENE.json). A run keeps checkpoints in
+      DIR/checkpoint/ (Output/Checkpoint interval, Output/Checkpoint wall interval); SIGINT or
+      SIGTERM ends it after the current step with a checkpoint (exit 130, 143). --resume DIR
+      continues the interrupted run in DIR from its newest checkpoint, with the same scene and
+      --set options (a changed physics parameter is refused; Output parameters may change).
   cellmech sweep SWEEP_FILE [--jobs N] [--threads N] [--output DIR]
       Run the scene a sweep file names once per combination of its parameter lists, each run in
       DIR/<values>/ (default DIR: results/sweeps/<sweep file name>/), N runs at a time; a re-run
-      skips runs that finished. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
+      skips runs that finished and resumes interrupted ones from their checkpoints; a failed run
+      is retried once. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
       Under `mpirun -np R` (or srun) the runs are spread over the R ranks, N at a time per rank;
       rank 0 writes the results (DIR on a file system every node sees).
   cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
@@ -59,7 +66,8 @@ namespace cellmech
   cellmech help
       Print this text.
 
-Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
+Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed, 130/143 interrupted by
+SIGINT/SIGTERM (resumable with --resume).
 )";
 
 
@@ -89,8 +97,10 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       std::filesystem::path                scene;
       std::vector<ParameterOverride>       overrides;
       std::optional<std::filesystem::path> output;
+      std::optional<std::filesystem::path> resume;
       std::optional<unsigned int>          threads;
       bool                                 quiet = false;
+      std::vector<std::string>             arguments; ///< as given
     };
 
 
@@ -98,7 +108,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
     RunOptions
     parse_run_options(const std::vector<std::string> &arguments)
     {
-      RunOptions                 options;
+      RunOptions options;
+      options.arguments = arguments;
       std::optional<std::string> scene;
       OptionReader               reader(arguments);
       while (reader.next())
@@ -111,6 +122,8 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
             options.overrides.push_back(ParameterOverride::parse(value()));
           else if (name == "--output")
             options.output = value();
+          else if (name == "--resume")
+            options.resume = value();
           else if (name == "--threads")
             options.threads = parse_positive_count("--threads", value());
           else if (name == "--quiet" && !reader.has_inline_value())
@@ -125,6 +138,13 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
         }
       if (!scene)
         throw InputError("run: missing the scene file; try 'cellmech help'");
+      if (options.resume && options.output &&
+          std::filesystem::weakly_canonical(*options.resume) !=
+              std::filesystem::weakly_canonical(*options.output))
+        throw InputError("run: --resume " + options.resume->string() + " and --output " +
+                         options.output->string() +
+                         " name different folders (a resumed run writes where it was "
+                         "interrupted)");
       options.scene = *scene;
       return options;
     }
@@ -164,6 +184,45 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
     }
 
 
+    /// A word as the shell reads it back ('...' where needed).
+    std::string
+    shell_quoted(const std::string &word)
+    {
+      if (!word.empty() &&
+          word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                 "0123456789_-+=/.,:@%") == std::string::npos)
+        return word;
+      std::string quoted = "'";
+      for (const char c : word)
+        quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return quoted + "'";
+    }
+
+
+    /// The command that continues an interrupted run: its own arguments, with --resume DIR in
+    /// place of --output and --resume.
+    std::string
+    resume_command(const RunOptions &options, const std::filesystem::path &output)
+    {
+      std::string  command = "cellmech run";
+      OptionReader reader(options.arguments);
+      while (reader.next())
+        {
+          const std::string &name = reader.name();
+          if (name == "--output" || name == "--resume")
+            {
+              if (!reader.has_inline_value())
+                reader.value();
+              continue;
+            }
+          command += " " + shell_quoted(reader.argument());
+          if ((name == "--set" || name == "--threads") && !reader.has_inline_value())
+            command += " " + shell_quoted(reader.value());
+        }
+      return command + " --resume " + shell_quoted(output.string());
+    }
+
+
     int
     run_command(const std::vector<std::string> &arguments)
     {
@@ -192,8 +251,38 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
         }
 
       const std::filesystem::path output =
-          options.output ? *options.output : std::filesystem::path("results") / case_name;
+          options.resume
+              ? *options.resume
+              : (options.output ? *options.output : std::filesystem::path("results") / case_name);
+      CheckpointSettings checkpoint_settings;
+      checkpoint_settings.parse_parameters(prm);
+      ResultSink                     results(output);
+      std::unique_ptr<RunCheckpoint> checkpoint;
+      // A resume reads and compares before anything is written; a new run starts its
+      // checkpoint folder once the output folder is there.
+      // Under an MPI launcher the ranks would write one checkpoint folder together.
+      const bool mpi_launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") ||
+                                std::getenv("PMI_RANK") || std::getenv("PMI_SIZE");
+      if (mpi_launched && options.resume)
+        throw InputError("run: --resume continues a run of one process, not one under mpirun");
+      if (mpi_launched)
+        checkpoint = std::make_unique<RunCheckpoint>(results);
+      if (options.resume)
+        {
+          if (std::filesystem::exists(output / "summary.json") &&
+              !std::filesystem::exists(output / "checkpoint" / "manifest"))
+            throw InputError::at(output.string(),
+                                 0,
+                                 "",
+                                 "--resume: the run finished already (summary.json, no "
+                                 "checkpoint)");
+          checkpoint = std::make_unique<RunCheckpoint>(
+              output, checkpoint_settings, physics_parameters(prm), true, results);
+        }
       prepare_output_folder(output);
+      if (!checkpoint)
+        checkpoint = std::make_unique<RunCheckpoint>(
+            output, checkpoint_settings, physics_parameters(prm), false, results);
 
       if (options.threads)
         omp_set_num_threads(static_cast<int>(*options.threads));
@@ -203,12 +292,19 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       dealii::TimerOutput timer(
           std::cout, dealii::TimerOutput::never, dealii::TimerOutput::wall_times);
       Progress   progress(options.quiet);
-      ResultSink results(output);
-      RunContext context{threads, options.quiet, timer, progress, results};
+      RunContext context{threads, options.quiet, timer, progress, results, checkpoint.get()};
 
+      install_stop_signal_handlers();
       try
         {
           experiment->run(context);
+        }
+      catch (const RunInterrupted &interrupted)
+        {
+          std::cerr << "cellmech: " << interrupted.what() << "; checkpoint in "
+                    << (output / "checkpoint").string()
+                    << "; continue with: " << resume_command(options, output) << std::endl;
+          return 128 + interrupted.signal;
         }
       catch (const particles::ParameterError &error)
         {
@@ -232,6 +328,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       if (!writes_output())
         return 0;
       write_summary(output / "summary.json", summary, results);
+      checkpoint->finish();
 
       if (!options.quiet)
         timer.print_summary();
@@ -281,6 +378,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
               dealii::ParameterHandler prm;
               Scene::declare_case_parameter(prm, registered_case_names(), name);
               declare_scene_units(prm);
+              CheckpointSettings::declare_parameters(prm);
               entry.factory()->declare_parameters(prm);
               std::cout << "Case " << name << ": " << entry.description << "\n";
               print_parameter_list(std::cout, ParameterCatalog(prm), false);

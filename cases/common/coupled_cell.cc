@@ -327,6 +327,11 @@ namespace cellmech
       require_replicated_particles(engine.system());
       return result;
     });
+    // The run's checkpoints now hold the whole coupled state: particles, ball and windows.
+    if (RunCheckpoint *checkpoint = run.context().checkpoint)
+      checkpoint->set_state(
+          [this](const std::filesystem::path &prefix) { window_driver->write_checkpoint(prefix); },
+          [this](const std::filesystem::path &prefix) { window_driver->read_checkpoint(prefix); });
   }
 
   void

@@ -1,6 +1,7 @@
 #include "cases/common/experiment.h"
 
 #include "cases/common/errors.h"
+#include "cases/common/run_checkpoint.h"
 #include "cases/common/scene.h"
 #include "cases/common/scene_units.h"
 
@@ -62,6 +63,7 @@ namespace cellmech
     std::unique_ptr<Experiment> experiment = ExperimentRegistry::instance().create(case_name);
     Scene::declare_case_parameter(prm, cases, case_name);
     declare_scene_units(prm);
+    CheckpointSettings::declare_parameters(prm);
     experiment->declare_parameters(prm);
     scene.parse(prm);
     const particles::Units resolved = resolve_scene_units(prm, scene);

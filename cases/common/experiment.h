@@ -25,9 +25,11 @@ namespace cellmech
   class ResultSink;
   class Progress;
   class Scene;
+  class RunCheckpoint;
 
   /// What a running experiment may use from the program: output folder (already created, writable),
-  /// thread count, timers, progress reporting and the result sink (summary.json, CSV, HDF5 files).
+  /// thread count, timers, progress reporting, the result sink (summary.json, CSV, HDF5 files) and
+  /// the checkpoints a resumed run continues from (run_checkpoint.h; null: none).
   struct RunContext
   {
     unsigned int         threads = 1;
@@ -35,6 +37,7 @@ namespace cellmech
     dealii::TimerOutput &timer;
     Progress            &progress;
     ResultSink          &results;
+    RunCheckpoint       *checkpoint = nullptr;
   };
 
   class Experiment

@@ -4,6 +4,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <stdexcept>
+
 namespace cellmech
 {
   void
@@ -82,6 +84,26 @@ namespace cellmech
     passed      = hooks.check(context) ? passed + 1 : 0;
     plateau     = passed >= criterion.consecutive_checks && steps_done >= criterion.min_steps &&
               (!hooks.ready || hooks.ready());
+  }
+
+  void
+  PlateauWatch::write_state(particles::io::Hdf5File &file, const std::string &group) const
+  {
+    file.write(group + "counters",
+               std::vector<std::uint64_t>{started, steps_done, in_interval, passed, plateau});
+  }
+
+  void
+  PlateauWatch::read_state(const particles::io::Hdf5File &file, const std::string &group)
+  {
+    const auto c = file.read<std::uint64_t>(group + "counters");
+    if (c.size() != 5)
+      throw std::runtime_error(file.path().string() + ": " + group + "counters: 5 expected");
+    started     = c[0] != 0;
+    steps_done  = c[1];
+    in_interval = static_cast<unsigned int>(c[2]);
+    passed      = static_cast<unsigned int>(c[3]);
+    plateau     = c[4] != 0;
   }
 
   std::optional<std::string>

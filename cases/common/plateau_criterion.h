@@ -88,6 +88,11 @@ namespace cellmech
     end_of_step(particles::PluginContext &context) override;
     std::optional<std::string>
     stop_request() const override;
+    /// The counters (a checkpoint inside the phase); what the hooks compare is the case's.
+    void
+    write_state(particles::io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const particles::io::Hdf5File &file, const std::string &group) override;
 
     bool
     reached() const

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 namespace cellmech
@@ -69,7 +70,29 @@ namespace cellmech
     std::ofstream stream;
     bool          discarding = false; ///< rows are checked, not written
     bool          closed     = false; ///< only used while discarding
+    /// The sink's list of open tables this one is on (none for a table opened directly).
+    std::shared_ptr<detail::OpenCsvTables> listed_in;
+    std::string                            file_name;
+    std::filesystem::path                  temporary;
+
+    void
+    unlist();
   };
+
+
+  struct detail::OpenCsvTables
+  {
+    std::map<std::string, CsvTable::Impl *> tables;
+  };
+
+
+  void
+  CsvTable::Impl::unlist()
+  {
+    if (listed_in)
+      listed_in->tables.erase(file_name);
+    listed_in.reset();
+  }
 
 
   bool
@@ -143,6 +166,8 @@ namespace cellmech
   CsvTable::discard() noexcept
   {
     // A moved-from table owns nothing; a closed table has already been renamed.
+    if (impl)
+      impl->unlist();
     if (impl && impl->stream.is_open())
       {
         impl->stream.close();
@@ -184,6 +209,7 @@ namespace cellmech
     if (!impl || !impl->stream.is_open())
       throw std::logic_error("CsvTable::close() on a closed table " + final_path.string());
 
+    impl->unlist();
     impl->stream.close();
     if (!impl->stream)
       {
@@ -196,7 +222,8 @@ namespace cellmech
 
 
   ResultSink::ResultSink(std::filesystem::path directory)
-      : output_directory(std::move(directory))
+      : open_tables(std::make_shared<detail::OpenCsvTables>())
+      , output_directory(std::move(directory))
   {
   }
 
@@ -243,7 +270,57 @@ namespace cellmech
   {
     if (!writes_output())
       return CsvTable::discarding(output_directory / file_name, columns);
-    return CsvTable(output_directory / file_name, columns);
+    CsvTable table(output_directory / file_name, columns);
+    if (open_tables->tables.count(file_name))
+      throw std::logic_error("ResultSink::open_csv: " + file_name + " is open already");
+    table.impl->listed_in          = open_tables;
+    table.impl->file_name          = file_name;
+    table.impl->temporary          = table.temporary_path;
+    open_tables->tables[file_name] = table.impl.get();
+    return table;
+  }
+
+
+  ResultSink::Snapshot
+  ResultSink::snapshot() const
+  {
+    Snapshot s{numbers, texts, headline_lines, n_steps, n_particles, stop, {}};
+    for (const auto &[name, table] : open_tables->tables)
+      {
+        table->stream.flush();
+        std::ifstream      in(table->temporary, std::ios::binary);
+        std::ostringstream text;
+        text << in.rdbuf();
+        if (!table->stream || !in)
+          throw RunFailure("cannot read back " + table->temporary.string() + " for a checkpoint");
+        s.open_tables[name] = text.str();
+      }
+    return s;
+  }
+
+
+  void
+  ResultSink::restore(const Snapshot &s)
+  {
+    numbers        = s.numbers;
+    texts          = s.texts;
+    headline_lines = s.headlines;
+    n_steps        = s.steps;
+    n_particles    = s.particles;
+    stop           = s.stop_reason;
+    for (const auto &[name, text] : s.open_tables)
+      {
+        const auto it = open_tables->tables.find(name);
+        if (it == open_tables->tables.end())
+          throw std::runtime_error("the checkpoint has the table " + name +
+                                   " open, the resumed run does not: not the same protocol");
+        CsvTable::Impl &table = *it->second;
+        table.stream.close();
+        table.stream.open(table.temporary, std::ios::binary | std::ios::trunc);
+        table.stream << text;
+        if (!table.stream)
+          throw RunFailure("cannot write " + table.temporary.string());
+      }
   }
 
 

@@ -12,6 +12,12 @@
 
 namespace cellmech
 {
+  namespace detail
+  {
+    /// The tables a ResultSink opened and that are still open (result_sink.cc).
+    struct OpenCsvTables;
+  } // namespace detail
+
   /// A CSV table with a header line; rows are appended, the file appears atomically on close().
   /// Until close() the rows go to "<name>.tmp"; a table destroyed without close() (a run that
   /// failed half-way) removes its temporary file, so a CSV file in the output folder is always
@@ -49,6 +55,9 @@ namespace cellmech
     discarding(std::filesystem::path path, std::vector<std::string> columns);
 
   private:
+    // The sink keeps the tables it opened listed, for checkpoints.
+    friend class ResultSink;
+    friend struct detail::OpenCsvTables;
     CsvTable() = default;
 
     /// Close and remove the temporary file of a table that was not closed.
@@ -140,14 +149,33 @@ namespace cellmech
       return n_particles;
     }
 
+    /// What a checkpoint keeps of the sink (cases/common/run_checkpoint.h): results, headlines,
+    /// counts, and the rows written so far of every table still open.
+    struct Snapshot
+    {
+      std::map<std::string, double>      numbers;
+      std::map<std::string, std::string> texts;
+      std::vector<std::string>           headlines;
+      unsigned long long                 steps = 0, particles = 0;
+      std::string                        stop_reason;
+      std::map<std::string, std::string> open_tables; ///< file name -> its text so far
+    };
+    Snapshot
+    snapshot() const;
+    /// Back to a snapshot: the open tables it names get its text (each must be open now, as the
+    /// run that wrote the snapshot had them open at that point).
+    void
+    restore(const Snapshot &snapshot);
+
   private:
-    std::filesystem::path              output_directory;
-    std::map<std::string, double>      numbers;
-    std::map<std::string, std::string> texts;
-    std::vector<std::string>           headline_lines;
-    unsigned long long                 n_steps     = 0;
-    unsigned long long                 n_particles = 0;
-    std::string                        stop;
+    std::shared_ptr<detail::OpenCsvTables> open_tables;
+    std::filesystem::path                  output_directory;
+    std::map<std::string, double>          numbers;
+    std::map<std::string, std::string>     texts;
+    std::vector<std::string>               headline_lines;
+    unsigned long long                     n_steps     = 0;
+    unsigned long long                     n_particles = 0;
+    std::string                            stop;
   };
 
   /// Whether this process writes the run's files and prints its results: always, except on the

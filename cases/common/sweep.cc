@@ -630,7 +630,10 @@ for curve in spec["curves"]:
 
     /// The runs this process has started: each its own `cellmech run` process, at most `jobs`
     /// at a time. A run that finished earlier (its summary.json exists) or cannot be started is
-    /// concluded at once, without a process.
+    /// concluded at once, without a process. A run with a checkpoint in its folder (interrupted
+    /// earlier) is resumed from it (`cellmech run --resume`); a run that fails is started once
+    /// more (resumed from its newest checkpoint), unless it was interrupted (exit 130, 143) or
+    /// its input is bad (exit 2).
     class RunSlots
     {
     public:
@@ -674,8 +677,15 @@ for curve in spec["curves"]:
             args.push_back("--set");
             args.push_back(path + "=" + value);
           }
+        const bool resume = std::filesystem::exists(folder / "checkpoint" / "manifest");
+        if (resume)
+          notes[r] += std::string(notes[r].empty() ? "" : "; ") + "resumed from its checkpoint";
         args.insert(args.end(),
-                    {"--output", folder.string(), "--threads", std::to_string(threads), "--quiet"});
+                    {resume ? "--resume" : "--output",
+                     folder.string(),
+                     "--threads",
+                     std::to_string(threads),
+                     "--quiet"});
         const auto start = std::chrono::steady_clock::now();
         record.started   = since_start(start);
         try
@@ -729,6 +739,16 @@ for curve in spec["curves"]:
             const std::filesystem::path folder = output / runs[r].name;
             if (record.exit_code == 0 && std::filesystem::exists(folder / "summary.json"))
               record.status = RunStatus::done;
+            else if (retried.insert(r).second && record.exit_code != 2 && record.exit_code != 130 &&
+                     record.exit_code != 143)
+              {
+                // Once more (a node lost, memory exhausted, a numerical failure that a resume
+                // from the newest checkpoint may or may not repeat); the second outcome counts.
+                notes[r] += std::string(notes[r].empty() ? "" : "; ") + "failed (exit " +
+                            std::to_string(record.exit_code) + "), retried";
+                this->start(r);
+                continue;
+              }
             else
               {
                 record.status          = RunStatus::failed;
@@ -760,6 +780,8 @@ for curve in spec["curves"]:
         RunOutcome outcome;
         outcome.record = record;
         outcome.rank   = rank;
+        if (notes.count(r))
+          outcome.note = runs[r].name + ": " + notes[r];
         if (record.status == RunStatus::failed)
           return outcome;
         const std::filesystem::path summary = output / runs[r].name / "summary.json";
@@ -790,6 +812,8 @@ for curve in spec["curves"]:
       const std::vector<std::string>                                                 environment;
       std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> children;
       std::vector<std::pair<std::size_t, RunOutcome>>                                concluded;
+      std::set<std::size_t>              retried; ///< runs started a second time
+      std::map<std::size_t, std::string> notes;   ///< resumed, retried: reported with the run
     };
   } // namespace
 

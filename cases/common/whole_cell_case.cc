@@ -4,6 +4,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/core/instability_error.h"
 #include "particles/forces/langevin_thermostat.h"
@@ -94,23 +95,36 @@ namespace cellmech
                   : install_cell_terms(whole_cell, eng, scene.cell, CellSurface::closed);
     relaxation_damping =
         add_relaxation_damping(eng, species_table, assembly.friction, scene.pair.kBT);
+    if (run_context.checkpoint)
+      run_context.checkpoint->set_engine(eng);
     return eng;
   }
 
   Engine::RunResult
   WholeCellRun::run_phase(const std::string &name, const unsigned long long max_steps)
   {
-    run_context.progress.begin_phase(name, max_steps);
-    unsigned long long done = 0;
-    const auto         result =
-        window_runner ? window_runner(max_steps,
-                                      [&](unsigned long long steps) {
-                                        run_context.progress.update(steps, particle_system.time);
-                                      })
-                              : particle_engine->run(max_steps, [&](Engine &e) {
-                          run_context.progress.update(++done, e.system().time);
-                        });
-    run_context.progress.end_phase();
+    // Through the run's checkpoint: a resumed run reads a phase it had finished back instead of
+    // stepping it (run_checkpoint.h).
+    const RunCheckpoint::PhaseRunner runner = [&](const unsigned long long       done,
+                                                  const unsigned long long       steps,
+                                                  const RunCheckpoint::StepHook &hook) {
+      run_context.progress.begin_phase(name, steps);
+      unsigned long long taken = done;
+      const auto         result =
+          window_runner
+                      ? window_runner(steps - done,
+                              [&](unsigned long long s) {
+                                run_context.progress.update(done + s, particle_system.time);
+                                hook(done + s);
+                              })
+                      : particle_engine->run(steps - done, [&](Engine &e) {
+                  run_context.progress.update(++taken, e.system().time);
+                  hook(taken);
+                });
+      run_context.progress.end_phase();
+      return result;
+    };
+    const auto result = cellmech::run_phase(run_context.checkpoint, name, max_steps, runner);
     steps_done += result.steps;
     return result;
   }

@@ -5,6 +5,7 @@
 // points do the rest (CellAssembly, PlateauWatch, RigidBodyForceSampler, MembranePenetration).
 
 #include "cases/common/experiment.h"
+#include "cases/common/run_checkpoint.h"
 #include "particles/builders/cell_patch.h"
 #include "particles/builders/whole_cell.h"
 #include "particles/core/units.h"
@@ -108,6 +109,14 @@ namespace cellmech
     /// in a coupled run whole windows, so up to one window more); counts the steps of the run.
     particles::Engine::RunResult
     run_phase(const std::string &name, unsigned long long max_steps);
+
+    /// A case variable the steps change, kept in the run's checkpoints while the handle lives.
+    template <typename Value>
+    [[nodiscard]] RunCheckpoint::Tracked
+    track(const std::string &name, Value &value) const
+    {
+      return cellmech::track(run_context.checkpoint, name, value);
+    }
 
     /// The relaxation is over: its damping goes (the case's protocol runs without it).
     void

@@ -9,6 +9,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 #include "cases/common/scene_units.h"
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 #include "particles/builders/fluid_fill.h"
@@ -476,11 +477,23 @@ namespace cellmech
         if (acp_bonds)
           shrink = eng.attach(std::make_unique<RestLengthShrink>(
               *acp_bonds, network.acp_rest_length, shrink_per_step, system.step));
-        context.progress.begin_phase("relaxation", relaxation_steps);
-        unsigned long long done = 0;
-        eng.run(relaxation_steps,
-                [&](Engine &e) { context.progress.update(++done, e.system().time); });
-        context.progress.end_phase();
+        // The relaxation and the oscillations are the run's phases (run_checkpoint.h); the
+        // diffusive polymerization before them is not one: a resumed run repeats it.
+        if (context.checkpoint)
+          context.checkpoint->set_engine(eng);
+        run_phase(context.checkpoint,
+                  "relaxation",
+                  relaxation_steps,
+                  [&](auto done, auto steps, const auto &hook) {
+                    context.progress.begin_phase("relaxation", steps);
+                    unsigned long long taken  = done;
+                    const auto         result = eng.run(steps - done, [&](Engine &e) {
+                      context.progress.update(++taken, e.system().time);
+                      hook(taken);
+                    });
+                    context.progress.end_phase();
+                    return result;
+                  });
         if (shrink)
           eng.remove_plugin(shrink);
         total_steps += relaxation_steps;
@@ -558,9 +571,13 @@ namespace cellmech
           {
             context.progress.begin_phase("f = " + format_double(f), 0);
             auto r = rheology::run_frequency(
-                eng, f, protocol, [&](unsigned long long s, unsigned long long) {
+                eng,
+                f,
+                protocol,
+                [&](unsigned long long s, unsigned long long) {
                   context.progress.update(s, system.time);
-                });
+                },
+                context.checkpoint);
             context.progress.end_phase();
             total_steps += r.steps;
             const auto &m = r.modulus;

@@ -1,5 +1,6 @@
 #include "cases/cytoskeleton_rheology/oscillatory_shear.h"
 
+#include "cases/common/run_checkpoint.h"
 #include "particles/core/region.h"
 #include "particles/cytoskeleton/angle_harmonic.h"
 #include "particles/cytoskeleton/bond_harmonic.h"
@@ -10,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -133,7 +135,8 @@ namespace cellmech::rheology
   run_frequency(Engine                                                            &engine,
                 double                                                             frequency,
                 const OscillationProtocol                                         &protocol,
-                const std::function<void(unsigned long long, unsigned long long)> &on_step)
+                const std::function<void(unsigned long long, unsigned long long)> &on_step,
+                RunCheckpoint                                                     *checkpoint)
   {
     if (!(frequency > 0))
       throw std::invalid_argument("oscillatory shear: the frequency must be positive");
@@ -262,8 +265,32 @@ namespace cellmech::rheology
         std::make_unique<StepCallback>("oscillatory shear sampling",
                                        plates ? 0u : static_cast<unsigned int>(sample_every),
                                        sample_step));
-    set_amplitude();
-    engine.run(total, [&](Engine &) { set_amplitude(); });
+    const std::array<RunCheckpoint::Tracked, 4> kept{
+        track(
+            checkpoint,
+            "oscillation_sums",
+            [&] {
+              return std::vector<double>{temperature_sum, force_sum, time_sum, double(summed)};
+            },
+            [&](const std::vector<double> &v) {
+              temperature_sum = v.at(0), force_sum = v.at(1), time_sum = v.at(2);
+              summed = static_cast<unsigned int>(v.at(3));
+            }),
+        track(checkpoint, "oscillation_time", r.time),
+        track(checkpoint, "oscillation_strain", r.strain),
+        track(checkpoint, "oscillation_stress", r.stress)};
+    run_phase(checkpoint,
+              "oscillation at f = " + std::to_string(frequency),
+              total,
+              [&](auto done, auto steps, const auto &hook) {
+                // Before the first step: of a fresh phase, or of one continued from a checkpoint.
+                set_amplitude();
+                unsigned long long taken = done;
+                return engine.run(steps - done, [&](Engine &) {
+                  set_amplitude();
+                  hook(++taken);
+                });
+              });
     engine.remove_plugin(sampler);
     r.steps = total;
     if (r.time.size() < 8)

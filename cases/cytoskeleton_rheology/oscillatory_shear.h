@@ -20,6 +20,11 @@
 #include <functional>
 #include <vector>
 
+namespace cellmech
+{
+  class RunCheckpoint;
+}
+
 namespace cellmech::rheology
 {
   /// The other driving (Rheology/Driving = plates): the sample cut into a slab between two rigid
@@ -97,12 +102,14 @@ namespace cellmech::rheology
 
   /// Oscillate at frequency f for protocol.cycles cycles from the engine's current state (the time
   /// is reset to 0 so that the strain starts from zero; with the ramps, see OscillationProtocol);
-  /// `on_step(step, total)` reports progress.
+  /// `on_step(step, total)` reports progress. With a `checkpoint` the oscillation is one of the
+  /// run's phases (run_checkpoint.h), its samples in the checkpoints.
   FrequencyResult
   run_frequency(particles::Engine                                                 &engine,
                 double                                                             frequency,
                 const OscillationProtocol                                         &protocol,
-                const std::function<void(unsigned long long, unsigned long long)> &on_step = {});
+                const std::function<void(unsigned long long, unsigned long long)> &on_step = {},
+                RunCheckpoint *checkpoint = nullptr);
 
   struct Spectrum
   {

@@ -9,6 +9,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 #include "particles/builders/fluid_fill.h"
 #include "particles/engine.h"
 #include "particles/forces/pair_dpd.h"
@@ -315,38 +316,54 @@ namespace cellmech
     const double        volume = box.volume();
     Observables         obs;
     const auto          start = std::chrono::steady_clock::now();
-    context.progress.begin_phase(label, equilibration + production);
-    for (unsigned int s = 1; s <= equilibration + production; ++s)
-      {
-        const bool sample = s > equilibration && s % p.sample_interval == 0;
-        engine->step(sample ? &obs : nullptr);
-        if (sample)
-          {
-            const auto  &t     = obs.total;
-            const double kin   = (t.kinetic[0] + t.kinetic[1] + t.kinetic[2]) / (3 * volume);
-            auto         trace = [&](const SymmetricTensor &w) {
-              return (w[0] + w[1] + w[2]) / (3 * volume);
-            };
-            temperature.push_back(t.temperature);
-            pressure.push_back(t.pressure(volume));
-            p_kin.push_back(kin);
-            p_con.push_back(trace(t.potential.conservative));
-            p_dis.push_back(trace(t.potential.dissipative));
-            p_ran.push_back(trace(t.potential.random));
-            if (thermo)
-              thermo->add_row({static_cast<double>(obs.step),
-                               obs.time,
-                               t.temperature,
-                               pressure.back(),
-                               kin,
-                               p_con.back(),
-                               p_dis.back(),
-                               p_ran.back(),
-                               t.potential.energy / system->size()});
-          }
-        context.progress.update(s, system->time);
-      }
-    context.progress.end_phase();
+    // The series in the run's checkpoints; a resumed run continues the loop where it stopped.
+    RunCheckpoint *checkpoint = context.checkpoint;
+    if (checkpoint)
+      checkpoint->set_engine(*engine);
+    const auto tracked = track(checkpoint,
+                               {{"temperature", &temperature},
+                                {"pressure", &pressure},
+                                {"p_kinetic", &p_kin},
+                                {"p_conservative", &p_con},
+                                {"p_dissipative", &p_dis},
+                                {"p_random", &p_ran}});
+    const auto steps   = static_cast<unsigned long long>(equilibration) + production;
+    run_phase(checkpoint, label, steps, [&](auto done, auto total, const auto &hook) {
+      context.progress.begin_phase(label, total);
+      for (unsigned long long s = done + 1; s <= total; ++s)
+        {
+          const bool sample = s > equilibration && s % p.sample_interval == 0;
+          engine->step(sample ? &obs : nullptr);
+          if (sample)
+            {
+              const auto  &t     = obs.total;
+              const double kin   = (t.kinetic[0] + t.kinetic[1] + t.kinetic[2]) / (3 * volume);
+              auto         trace = [&](const SymmetricTensor &w) {
+                return (w[0] + w[1] + w[2]) / (3 * volume);
+              };
+              temperature.push_back(t.temperature);
+              pressure.push_back(t.pressure(volume));
+              p_kin.push_back(kin);
+              p_con.push_back(trace(t.potential.conservative));
+              p_dis.push_back(trace(t.potential.dissipative));
+              p_ran.push_back(trace(t.potential.random));
+              if (thermo)
+                thermo->add_row({static_cast<double>(obs.step),
+                                 obs.time,
+                                 t.temperature,
+                                 pressure.back(),
+                                 kin,
+                                 p_con.back(),
+                                 p_dis.back(),
+                                 p_ran.back(),
+                                 t.potential.energy / system->size()});
+            }
+          context.progress.update(s, system->time);
+          hook(s);
+        }
+      context.progress.end_phase();
+      return Engine::RunResult{total - done, std::nullopt};
+    });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     total_steps += equilibration + production;
@@ -400,38 +417,50 @@ namespace cellmech
                                                               "P_xy_random",
                                                               "temperature"});
     Observables         obs;
-    const auto          total = p.shear_equilibration_steps + p.shear_production_steps;
-    context.progress.begin_phase("shear", total);
-    for (unsigned int s = 1; s <= total; ++s)
-      {
-        const bool sample = s > p.shear_equilibration_steps && s % p.sample_interval == 0;
-        engine->step(sample ? &obs : nullptr);
-        if (sample)
-          {
-            const auto  &t   = obs.total;
-            const double pxy = t.pressure_tensor(volume)[3];
-            stress_xy.push_back(pxy);
-            temperature.push_back(t.temperature);
-            shear_csv.add_row({static_cast<double>(obs.step),
-                               obs.time,
-                               pxy,
-                               t.kinetic[3] / volume,
-                               t.potential.conservative[3] / volume,
-                               t.potential.dissipative[3] / volume,
-                               t.potential.random[3] / volume,
-                               t.temperature});
-            for (std::size_t i = 0; i < system.size(); ++i)
-              {
-                const auto b = std::min<std::size_t>(
-                    p.profile_bins - 1,
-                    static_cast<std::size_t>(system.y[i] / Ly * p.profile_bins));
-                profile_sum[b] += system.vx[i];
-                profile_count[b] += 1;
-              }
-          }
-        context.progress.update(s, system.time);
-      }
-    context.progress.end_phase();
+    const auto          total      = p.shear_equilibration_steps + p.shear_production_steps;
+    RunCheckpoint      *checkpoint = context.checkpoint;
+    if (checkpoint)
+      checkpoint->set_engine(*engine);
+    const auto tracked = track(checkpoint,
+                               {{"stress_xy", &stress_xy},
+                                {"temperature", &temperature},
+                                {"profile_sum", &profile_sum},
+                                {"profile_count", &profile_count}});
+    run_phase(checkpoint, "shear", total, [&](auto done, auto steps, const auto &hook) {
+      context.progress.begin_phase("shear", steps);
+      for (unsigned long long s = done + 1; s <= steps; ++s)
+        {
+          const bool sample = s > p.shear_equilibration_steps && s % p.sample_interval == 0;
+          engine->step(sample ? &obs : nullptr);
+          if (sample)
+            {
+              const auto  &t   = obs.total;
+              const double pxy = t.pressure_tensor(volume)[3];
+              stress_xy.push_back(pxy);
+              temperature.push_back(t.temperature);
+              shear_csv.add_row({static_cast<double>(obs.step),
+                                 obs.time,
+                                 pxy,
+                                 t.kinetic[3] / volume,
+                                 t.potential.conservative[3] / volume,
+                                 t.potential.dissipative[3] / volume,
+                                 t.potential.random[3] / volume,
+                                 t.temperature});
+              for (std::size_t i = 0; i < system.size(); ++i)
+                {
+                  const auto b = std::min<std::size_t>(
+                      p.profile_bins - 1,
+                      static_cast<std::size_t>(system.y[i] / Ly * p.profile_bins));
+                  profile_sum[b] += system.vx[i];
+                  profile_count[b] += 1;
+                }
+            }
+          context.progress.update(s, system.time);
+          hook(s);
+        }
+      context.progress.end_phase();
+      return Engine::RunResult{steps - done, std::nullopt};
+    });
     shear_csv.close();
     total_steps += total;
 

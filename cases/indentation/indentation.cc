@@ -28,6 +28,7 @@
 #include <deal.II/base/timer.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -355,6 +356,11 @@ namespace cellmech
   Indentation::run(RunContext &context)
   {
     Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
+    // What the steps change beyond the engine's state: in the checkpoints.
+    const std::array<RunCheckpoint::Tracked, 3> tracked{
+        run.track("travel", run.travel),
+        run.track("force", run.force),
+        run.track("puncture_travel", run.puncture_travel)};
     run_reporting_instability([&] {
       set_up(run);
       relax(run);
@@ -415,8 +421,10 @@ namespace cellmech
     auto                 &results   = run.context().results;
     CsvTable              relax_csv = results.open_csv(
         "relaxation.csv", {"step", "time", "potential_energy", "cell_height", "acp_bonds"});
-    double     last_energy = 0, last_height = 0;
-    const auto start = system.step;
+    double                                      last_energy = 0, last_height = 0;
+    const std::array<RunCheckpoint::Tracked, 2> tracked{run.track("last_energy", last_energy),
+                                                        run.track("last_height", last_height)};
+    const auto                                  start = system.step;
     wc.rupture->set_stop(true);
     auto assembly_plugin =
         std::make_unique<CellAssembly>(wc, scene.cell, assembly.shrink_rate, false);

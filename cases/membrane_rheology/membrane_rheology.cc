@@ -11,6 +11,7 @@
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 #include "cases/common/scene_units.h"
 #include "particles/core/units.h"
 #include "particles/engine.h"
@@ -30,6 +31,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -463,11 +465,67 @@ namespace cellmech
     };
     engine.add_plugin(
         std::make_unique<StepCallback>("membrane sampling", p.observe_interval, sample));
-    context.progress.begin_phase("membrane", total);
-    const auto run = engine.run(total, [&](Engine &e) {
-      context.progress.update(e.system().step - start_step, e.system().time);
-    });
-    context.progress.end_phase();
+    // What the sampling gathers, in the run's checkpoints: the sums, the frames (flattened, each
+    // of 3 x tracked.size() numbers) and the reference shape of the drift removal.
+    RunCheckpoint *checkpoint = context.checkpoint;
+    if (checkpoint)
+      checkpoint->set_engine(engine);
+    const std::array<RunCheckpoint::Tracked, 3> kept{
+        cellmech::track(
+            checkpoint,
+            "sums",
+            [&] {
+              return std::vector<double>{sum_dA, sum_dV, sum_T, double(n_obs)};
+            },
+            [&](const std::vector<double> &v) {
+              sum_dA = v.at(0), sum_dV = v.at(1), sum_T = v.at(2);
+              n_obs = static_cast<unsigned int>(v.at(3));
+            }),
+        cellmech::track(
+            checkpoint,
+            "frames",
+            [&] {
+              std::vector<double> flat;
+              for (const auto &frame : frames)
+                for (const auto &r : frame)
+                  flat.insert(flat.end(), r.begin(), r.end());
+              return flat;
+            },
+            [&](const std::vector<double> &flat) {
+              frames.clear();
+              const std::size_t per_frame = 3 * tracked.size();
+              for (std::size_t k = 0; per_frame > 0 && k < flat.size(); k += per_frame)
+                {
+                  std::vector<std::array<double, 3>> frame;
+                  for (std::size_t j = k; j < k + per_frame; j += 3)
+                    frame.push_back({flat.at(j), flat.at(j + 1), flat.at(j + 2)});
+                  frames.push_back(std::move(frame));
+                }
+            }),
+        cellmech::track(
+            checkpoint,
+            "reference_shape",
+            [&] {
+              std::vector<double> flat;
+              for (const auto &r : reference_shape)
+                flat.insert(flat.end(), {r.x(), r.y(), r.z()});
+              return flat;
+            },
+            [&](const std::vector<double> &flat) {
+              reference_shape.clear();
+              for (std::size_t k = 0; k + 2 < flat.size(); k += 3)
+                reference_shape.emplace_back(flat[k], flat[k + 1], flat[k + 2]);
+            })};
+    const auto run =
+        run_phase(checkpoint, "membrane", total, [&](auto done, auto steps, const auto &hook) {
+          context.progress.begin_phase("membrane", steps);
+          const auto result = engine.run(steps - done, [&](Engine &e) {
+            context.progress.update(e.system().step - start_step, e.system().time);
+            hook(e.system().step - start_step);
+          });
+          context.progress.end_phase();
+          return result;
+        });
     series.close();
     const unsigned long long steps_done = run.steps;
     if (run.stop_reason)

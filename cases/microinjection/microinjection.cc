@@ -39,6 +39,7 @@
 #include <deal.II/base/timer.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -608,6 +609,18 @@ namespace cellmech
     unsigned int n_L     = 0;
     const auto   start   = run.system().step;
     bool         plateau = !suction;
+    // What the checks compare and sum, in the run's checkpoints.
+    const auto kept = track(
+        run.context().checkpoint,
+        "aspiration_means",
+        [&] {
+          return std::vector<double>{last, sum_L, double(n_L)};
+        },
+        [&](const std::vector<double> &v) {
+          last  = v.at(0);
+          sum_L = v.at(1);
+          n_L   = static_cast<unsigned int>(v.at(2));
+        });
     if (suction)
       {
         PlateauWatch::Hooks hooks;
@@ -721,16 +734,18 @@ namespace cellmech
     run.t0 = system.time;
     const auto max_steps =
         static_cast<unsigned long long>(std::ceil(max_travel / speed / eng.time_step()));
-    CsvTable inj_csv   = results.open_csv("injection.csv",
+    CsvTable                                    inj_csv   = results.open_csv("injection.csv",
                                         {"time",
-                                           "depth",
-                                           "force",
-                                           "time_s",
-                                           "travel_um",
-                                           "depth_um",
-                                           "force_nN",
-                                           "max_bond_stretch"});
-    double   max_force = 0, max_stretch = 0;
+                                                                              "depth",
+                                                                              "force",
+                                                                              "time_s",
+                                                                              "travel_um",
+                                                                              "depth_um",
+                                                                              "force_nN",
+                                                                              "max_bond_stretch"});
+    double                                      max_force = 0, max_stretch = 0;
+    const std::array<RunCheckpoint::Tracked, 2> kept{run.track("max_force", max_force),
+                                                     run.track("max_stretch", max_stretch)};
     // The cell pushes back along +y, against the motion: that is the injection force.
     auto sample = [&](PluginContext &ctx, const std::vector<Eigen::Vector3d> &mean) {
       const double travel  = speed * (system.time - run.t0);

@@ -375,6 +375,33 @@ namespace cellmech::particles
     done_step = context.step;
   }
 
+  void
+  CellAssembly::write_state(io::Hdf5File &file, const std::string &group) const
+  {
+    file.write(group + "done_step_linked",
+               std::vector<std::uint64_t>{done, done_step, cell.linked});
+    std::vector<std::uint32_t> ids;
+    for (const auto &link : cell.links)
+      ids.insert(ids.end(), link.begin(), link.end());
+    file.write(group + "links", ids);
+  }
+
+  void
+  CellAssembly::read_state(const io::Hdf5File &file, const std::string &group)
+  {
+    const auto state = file.read<std::uint64_t>(group + "done_step_linked");
+    if (state.size() != 3)
+      throw std::runtime_error(file.path().string() + ": " + group +
+                               "done_step_linked: 3 values expected");
+    done           = state[0] != 0;
+    done_step      = state[1];
+    cell.linked    = state[2] != 0;
+    const auto ids = file.read<std::uint32_t>(group + "links");
+    cell.links.clear();
+    for (std::size_t k = 0; k + 1 < ids.size(); k += 2)
+      cell.links.push_back({ids[k], ids[k + 1]});
+  }
+
   std::optional<std::string>
   CellAssembly::stop_request() const
   {

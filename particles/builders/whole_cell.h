@@ -202,6 +202,12 @@ namespace cellmech::particles
     end_of_step(PluginContext &context) override;
     std::optional<std::string>
     stop_request() const override;
+    /// Whether and when it was done, and the links it made (the cell's `linked` and `links`;
+    /// the link bonds themselves are the link term's state).
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override;
 
     bool
     assembled() const

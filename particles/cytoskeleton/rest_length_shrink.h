@@ -39,6 +39,18 @@ namespace cellmech::particles::cytoskeleton
       last_step = context.step;
       bonds.shrink_rest_lengths(target, rate);
     }
+    /// The step of the last shrink: a restart's force evaluation of that step must not shrink
+    /// again.
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override
+    {
+      file.write(group + "last_step", std::vector<std::uint64_t>{last_step});
+    }
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override
+    {
+      last_step = file.read<std::uint64_t>(group + "last_step").at(0);
+    }
 
   private:
     BondHarmonic &bonds;

@@ -31,6 +31,12 @@ namespace cellmech::particles::io
     }
     template <>
     hid_t
+    native_type<std::uint64_t>()
+    {
+      return H5T_NATIVE_UINT64;
+    }
+    template <>
+    hid_t
     native_type<std::int32_t>()
     {
       return H5T_NATIVE_INT32;
@@ -218,6 +224,7 @@ namespace cellmech::particles::io
   CELLMECH_HDF5_INSTANTIATE(double)
   CELLMECH_HDF5_INSTANTIATE(float)
   CELLMECH_HDF5_INSTANTIATE(std::int64_t)
+  CELLMECH_HDF5_INSTANTIATE(std::uint64_t)
   CELLMECH_HDF5_INSTANTIATE(std::int32_t)
   CELLMECH_HDF5_INSTANTIATE(std::uint32_t)
   CELLMECH_HDF5_INSTANTIATE(std::uint8_t)

@@ -46,6 +46,30 @@ namespace cellmech::particles
     finding = check(context.system, context.box);
   }
 
+  void
+  MembranePenetration::write_state(io::Hdf5File &file, const std::string &group) const
+  {
+    file.write(group + "state",
+               std::vector<double>{static_cast<double>(steps),
+                                   finding.inside ? 1.0 : 0.0,
+                                   finding.winding,
+                                   finding.where.x(),
+                                   finding.where.y(),
+                                   finding.where.z()});
+  }
+
+  void
+  MembranePenetration::read_state(const io::Hdf5File &file, const std::string &group)
+  {
+    const auto v = file.read<double>(group + "state");
+    if (v.size() != 6)
+      throw std::runtime_error(file.path().string() + ": " + group + "state: 6 values expected");
+    steps           = static_cast<unsigned long long>(v[0]);
+    finding.inside  = v[1] != 0;
+    finding.winding = v[2];
+    finding.where   = Eigen::Vector3d(v[3], v[4], v[5]);
+  }
+
   std::optional<std::string>
   MembranePenetration::stop_request() const
   {

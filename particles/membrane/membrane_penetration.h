@@ -55,6 +55,12 @@ namespace cellmech::particles
     stop_request() const override;
 
     /// The check on a state, now (the check before a tool starts moving).
+    /// The step count and the last finding.
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override;
+
     Finding
     check(const ParticleSystem &system, const Box &box) const;
     /// What the last periodic check found.

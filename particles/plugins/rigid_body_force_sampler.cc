@@ -37,4 +37,26 @@ namespace cellmech::particles
       }
     callback(context, means);
   }
+
+  void
+  RigidBodyForceSampler::write_state(io::Hdf5File &file, const std::string &group) const
+  {
+    std::vector<double> values{static_cast<double>(steps)};
+    for (const auto &s : sums)
+      values.insert(values.end(), {s.x(), s.y(), s.z()});
+    file.write(group + "steps_and_sums", values);
+  }
+
+  void
+  RigidBodyForceSampler::read_state(const io::Hdf5File &file, const std::string &group)
+  {
+    const auto values = file.read<double>(group + "steps_and_sums");
+    if (values.size() != 1 + 3 * sums.size())
+      throw std::runtime_error(file.path().string() + ": " + group +
+                               "steps_and_sums: not a sampler of " + std::to_string(sums.size()) +
+                               " bodies");
+    steps = static_cast<unsigned long long>(values[0]);
+    for (std::size_t b = 0; b < sums.size(); ++b)
+      sums[b] = Eigen::Vector3d(values[1 + 3 * b], values[2 + 3 * b], values[3 + 3 * b]);
+  }
 } // namespace cellmech::particles

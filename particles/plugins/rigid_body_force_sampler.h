@@ -38,6 +38,11 @@ namespace cellmech::particles
     /// the callback. A step at which an earlier plugin stopped the run is not sampled.
     void
     end_of_step(PluginContext &context) override;
+    /// The partial sums of the current interval (a checkpoint inside an interval).
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override;
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override;
 
   private:
     std::vector<std::string>     bodies;

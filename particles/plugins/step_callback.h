@@ -45,6 +45,17 @@ namespace cellmech::particles
     {
       callback(context, ++steps);
     }
+    /// The step count since attaching (it decides the observation steps).
+    void
+    write_state(io::Hdf5File &file, const std::string &group) const override
+    {
+      file.write(group + "steps", std::vector<std::uint64_t>{steps});
+    }
+    void
+    read_state(const io::Hdf5File &file, const std::string &group) override
+    {
+      steps = file.read<std::uint64_t>(group + "steps").at(0);
+    }
 
   private:
     std::string        label;

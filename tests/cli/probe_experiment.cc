@@ -6,11 +6,15 @@
 #include "cases/common/experiment.h"
 #include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
+#include "cases/common/run_checkpoint.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
 
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 namespace cellmech
 {
@@ -47,6 +51,11 @@ namespace cellmech
                             dealii::Patterns::Integer(0),
                             "Throw a RunFailure at this step (0: never), after the time series "
                             "has been started, to test that a failed run leaves no results.");
+          prm.declare_entry("Step delay",
+                            "0",
+                            dealii::Patterns::Double(0.0),
+                            "[s] Wall time each step takes, for a test that signals a run "
+                            "while it runs.");
         }
         prm.leave_subsection();
       }
@@ -64,6 +73,7 @@ namespace cellmech
         prm.leave_subsection();
         prm.enter_subsection("Testing");
         fail_at_step = static_cast<unsigned int>(prm.get_integer("Fail at step"));
+        step_delay   = prm.get_double("Step delay");
         prm.leave_subsection();
 
         // Individually valid, jointly impossible: the kind of check parse_parameters() exists for.
@@ -78,20 +88,35 @@ namespace cellmech
         dealii::TimerOutput::Scope timing(context.timer, "probe loop");
 
         CsvTable history = context.results.open_csv("probe.csv", {"step", "time", "force_nN"});
-        context.progress.begin_phase("probe", steps);
-        double work = 0, peak = 0;
-        for (unsigned int step = 1; step <= steps; ++step)
-          {
-            if (step == fail_at_step)
-              throw RunFailure("probe failed at step " + std::to_string(step) + " as requested");
-            const double fraction = static_cast<double>(step) / steps;
-            const double force    = amplitude * (sine ? std::sin(2 * M_PI * fraction) : fraction);
-            work += force * radius / steps;
-            peak = std::max(peak, std::abs(force));
-            history.add_row({static_cast<double>(step), fraction, force});
-            context.progress.update(step, fraction);
-          }
-        context.progress.end_phase();
+        double   work = 0, peak = 0;
+        // One phase of the run's checkpoints (cases/common/run_checkpoint.h), so that the
+        // command line's resume, signals and sweep resume are tested without physics: the
+        // probe's state is its two sums and the step.
+        RunCheckpoint *checkpoint = context.checkpoint;
+        if (checkpoint)
+          checkpoint->set_state([](const std::filesystem::path &) {},
+                                [](const std::filesystem::path &) {});
+        const std::array<RunCheckpoint::Tracked, 2> kept{track(checkpoint, "work", work),
+                                                         track(checkpoint, "peak", peak)};
+        run_phase(checkpoint, "probe", steps, [&](auto done, auto total, const auto &hook) {
+          context.progress.begin_phase("probe", total);
+          for (unsigned long long step = done + 1; step <= total; ++step)
+            {
+              if (step == fail_at_step)
+                throw RunFailure("probe failed at step " + std::to_string(step) + " as requested");
+              const double fraction = static_cast<double>(step) / steps;
+              const double force    = amplitude * (sine ? std::sin(2 * M_PI * fraction) : fraction);
+              work += force * radius / steps;
+              peak = std::max(peak, std::abs(force));
+              history.add_row({static_cast<double>(step), fraction, force});
+              context.progress.update(step, fraction);
+              if (step_delay > 0)
+                std::this_thread::sleep_for(std::chrono::duration<double>(step_delay));
+              hook(step);
+            }
+          context.progress.end_phase();
+          return particles::Engine::RunResult{total - done, std::nullopt};
+        });
         history.close();
 
         context.results.set_steps(steps);
@@ -108,6 +133,7 @@ namespace cellmech
       bool         sine         = false;
       double       amplitude    = 0;
       unsigned int fail_at_step = 0;
+      double       step_delay   = 0;
     };
   } // namespace
 

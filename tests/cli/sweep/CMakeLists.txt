@@ -3,7 +3,7 @@
 set(files ${CMAKE_CURRENT_SOURCE_DIR}/files)
 set(work ${CMAKE_CURRENT_BINARY_DIR}/work)
 
-foreach(scenario product zip failure_and_rerun)
+foreach(scenario product zip failure_and_rerun resume)
   add_test(NAME cli.sweep.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_sweep.sh ${scenario}
             $<TARGET_FILE:cellmech_test_driver> ${files} ${work}/${scenario})

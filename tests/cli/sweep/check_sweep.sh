@@ -103,6 +103,42 @@ case $scenario in
     [[ $status -eq 3 ]] || fail "after damage: exit code $status, expected 3"
     csv_check out/sweep_results.csv 'by_run["fail_0"]["status"] == "done"'
     ;;
+  resume)
+    # The uninterrupted sweep, to compare with.
+    "$driver" sweep "$files/resume.sweep" --output reference >stdout.txt 2>stderr.txt ||
+      fail "reference: exit code $?"
+    # Every run stopped at its step 13 (as SIGINT would): both fail with exit 130, are not
+    # retried, and keep their checkpoints.
+    status=0
+    CELLMECH_TEST_STOP_AT_STEP=13 "$driver" sweep "$files/resume.sweep" --output out \
+      >stdout.txt 2>stderr.txt || status=$?
+    [[ $status -eq 3 ]] || fail "interrupted: exit code $status, expected 3"
+    grep -q "radius_1: FAILED (exit 130: cellmech: SIGINT: interrupted at step 13" stdout.txt ||
+      fail "the interrupted run is not reported"
+    ! grep -q "retried" stdout.txt || fail "an interrupted run was retried"
+    [[ -f out/radius_1/checkpoint/manifest && -f out/radius_2/checkpoint/manifest ]] ||
+      fail "no checkpoints left"
+    # The re-run resumes both; their files are the uninterrupted runs'.
+    "$driver" sweep "$files/resume.sweep" --output out >stdout.txt 2>stderr.txt ||
+      fail "resumed: exit code $?"
+    grep -q "^radius_1: resumed from its checkpoint" stdout.txt || fail "no resume reported"
+    grep -q "^2 runs: 2 done, 0 finished earlier, 0 failed$" stdout.txt || fail "resumed: count"
+    for run in radius_1 radius_2; do
+      cmp reference/$run/probe.csv out/$run/probe.csv || fail "$run: probe.csv differs"
+      [[ ! -e out/$run/checkpoint ]] || fail "$run: the finished run kept its checkpoint"
+    done
+    # A run killed in its second checkpoint write (exit 137) is retried once, from its first
+    # checkpoint, and finishes.
+    status=0
+    CELLMECH_TEST_KILL_IN_CHECKPOINT=2:2 "$driver" sweep "$files/resume.sweep" --output killed \
+      >stdout.txt 2>stderr.txt || status=$?
+    [[ $status -eq 0 ]] || fail "killed: exit code $status, expected 0 after the retry"
+    grep -q "^radius_1: failed (exit 137), retried; resumed from its checkpoint" stdout.txt ||
+      fail "the retry is not reported"
+    for run in radius_1 radius_2; do
+      cmp reference/$run/probe.csv killed/$run/probe.csv || fail "$run: retried probe.csv differs"
+    done
+    ;;
   *)
     fail "unknown scenario"
     ;;

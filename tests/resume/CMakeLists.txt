@@ -1,0 +1,66 @@
+# Resuming an interrupted run (docs/reliability.md, "Resume"): each case's small scene, run once
+# uninterrupted (the fixture), then interrupted and resumed with `cellmech run --resume`; the
+# resumed run's CSVs and summary.json (but its wall times) must be the uninterrupted run's, byte
+# for byte. check_resume.sh describes the modes.
+#
+# cellmech_add_resume_tests(<case> SCENE <scene> [RANGE "<lo> <hi>"] [MODES <mode>...]
+#                           [IGNORE <summary key>...] [CHANGE <path=value>]
+#                           [EXECUTABLE <target>] [LABEL <label>] [ARGS <run arguments>...])
+function(cellmech_add_resume_tests name)
+  cmake_parse_arguments(ARG "" "SCENE;RANGE;TIMEOUT;CHANGE;EXECUTABLE;LABEL" "MODES;IGNORE;ARGS"
+                        ${ARGN})
+  if(NOT ARG_EXECUTABLE)
+    set(ARG_EXECUTABLE cellmech)
+  endif()
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL regression)
+  endif()
+  if(NOT ARG_CHANGE)
+    set(ARG_CHANGE "Integrator/Seed=12345")
+  endif()
+  if(NOT ARG_RANGE)
+    set(ARG_RANGE "10 400")
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${name})
+  set(script ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.sh)
+  string(REPLACE ";" "," ignored "${ARG_IGNORE}")
+  set(environment "CELLMECH_RESUME_RANGE=${ARG_RANGE};CELLMECH_RESUME_IGNORE=${ignored};CELLMECH_RESUME_CHANGE=${ARG_CHANGE}")
+  add_test(NAME resume.${name}.reference
+    COMMAND ${script} reference $<TARGET_FILE:${ARG_EXECUTABLE}> ${ARG_SCENE} ${work} ${ARG_ARGS})
+  set_tests_properties(resume.${name}.reference PROPERTIES
+    LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} FIXTURES_SETUP resume_${name}
+    ENVIRONMENT "${environment}")
+  foreach(mode ${ARG_MODES})
+    add_test(NAME resume.${name}.${mode}
+      COMMAND ${script} ${mode} $<TARGET_FILE:${ARG_EXECUTABLE}> ${ARG_SCENE} ${work} ${ARG_ARGS})
+    set_tests_properties(resume.${name}.${mode} PROPERTIES
+      LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} FIXTURES_REQUIRED resume_${name}
+      ENVIRONMENT "${environment}")
+  endforeach()
+endfunction()
+
+set(cases ${PROJECT_SOURCE_DIR}/cases)
+# The machinery without physics: the test-only cli_probe case (one phase, 200 steps of 10 ms for
+# the signal test).
+cellmech_add_resume_tests(cli_probe
+  SCENE ${PROJECT_SOURCE_DIR}/tests/cli/scenes/good.prm
+  EXECUTABLE cellmech_test_driver
+  LABEL unit
+  RANGE "1 199"
+  CHANGE "Probe/Radius=3"
+  MODES stop sigterm kill changed
+  TIMEOUT 60
+  ARGS --set "Probe/Steps=200" --set "Testing/Step delay=0.01")
+# Indentation: every mode. The small scene shortened further: 6300 steps in all (relaxation 500,
+# approach, indentation at 0.5).
+set(indentation_short --set "Relaxation/Min steps=250" --set "Relaxation/Max steps=500"
+    --set "Probe/Speed=0.5" --set "Probe/Max depth=0.8" --set "Analysis/Depth max=0.8"
+    --set "Analysis/Depth min=0.3")
+cellmech_add_resume_tests(indentation
+  SCENE ${cases}/indentation/indentation_small.prm
+  RANGE "20 6200"
+  MODES stop sigterm kill changed
+  ARGS ${indentation_short})
