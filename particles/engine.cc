@@ -193,7 +193,7 @@ namespace cellmech::particles
   }
 
   void
-  Engine::prepare(Observables *observables)
+  Engine::prepare(Observables *observables, const ListBuild *list_from)
   {
     const std::size_t n = particles.size();
     particles.shrink_to_fit();
@@ -223,7 +223,7 @@ namespace cellmech::particles
       b.place(particles, simulation_box, kernel_state, particles.time);
     refresh_kernel_positions();
     if (list)
-      rebuild_neighbour_list();
+      rebuild_neighbour_list(list_from);
     else
       {
         for (const auto &term : terms)
@@ -340,9 +340,42 @@ namespace cellmech::particles
   }
 
   void
-  Engine::rebuild_neighbour_list()
+  Engine::rebuild_neighbour_list(const ListBuild *earlier)
   {
-    list->build(particles, simulation_box, particles.time);
+    if (earlier)
+      {
+        // Build from the earlier positions and time, then put the current ones back.
+        const std::size_t n = particles.size();
+        const auto        x = particles.x, y = particles.y, z = particles.z;
+        const double      t = particles.time;
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            const auto id  = particles.id[i];
+            particles.x[i] = earlier->x.at(id);
+            particles.y[i] = earlier->y.at(id);
+            particles.z[i] = earlier->z.at(id);
+          }
+        list->build(particles, simulation_box, earlier->time);
+        particles.x    = x;
+        particles.y    = y;
+        particles.z    = z;
+        particles.time = t;
+        last_build     = *earlier;
+      }
+    else
+      {
+        list->build(particles, simulation_box, particles.time);
+        const std::size_t n = particles.size();
+        last_build.x.resize(n), last_build.y.resize(n), last_build.z.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            const auto id    = particles.id[i];
+            last_build.x[id] = particles.x[i];
+            last_build.y[id] = particles.y[i];
+            last_build.z[id] = particles.z[i];
+          }
+        last_build.time = particles.time;
+      }
     // The list refers to the cell order: bring every per-particle array into it.
     const auto &order = list->order();
     // Forces are not carried along: compute_forces() follows every rebuild and overwrites them.
@@ -649,6 +682,14 @@ namespace cellmech::particles
       h5.write("image_y", in_id_order<std::int32_t>(p, p.image_y));
       h5.write("image_z", in_id_order<std::int32_t>(p, p.image_z));
       h5.write("species", in_id_order<std::uint8_t>(p, p.species));
+      // The last list build (of the live state only: a failure state is older than it).
+      if (&p == &particles && list && !last_build.x.empty())
+        {
+          h5.write("list_build/x", last_build.x);
+          h5.write("list_build/y", last_build.y);
+          h5.write("list_build/z", last_build.z);
+          h5.write("list_build/time", std::vector<double>{last_build.time});
+        }
       for (std::size_t k = 0; k < terms.size(); ++k)
         terms[k]->write_state(h5, state_group("terms", k, terms[k]->name()));
       for (std::size_t k = 0; k < attached_plugins.size(); ++k)
@@ -696,7 +737,20 @@ namespace cellmech::particles
     // next half kick uses them, and the predicted velocities depend on them). The plugins' setup
     // hooks ran before the checkpoint and are not repeated: some act (an assembly shrinks its
     // bonds, a rupture check breaks bonds), which would change the restored state.
-    prepare();
+    // The neighbour list as the run had it (a checkpoint of an older version has none: then one
+    // built now, which changes only the summation order of energies and virials).
+    std::optional<ListBuild> build;
+    if (h5.has("list_build/x"))
+      {
+        build.emplace();
+        build->x    = h5.read<double>("list_build/x");
+        build->y    = h5.read<double>("list_build/y");
+        build->z    = h5.read<double>("list_build/z");
+        build->time = h5.read<double>("list_build/time").at(0);
+        if (build->x.size() != n || build->y.size() != n || build->z.size() != n)
+          throw std::runtime_error(file.string() + ": list_build: not one position a particle");
+      }
+    prepare(nullptr, build ? &*build : nullptr);
     poll_stop_requests();
     const auto fx = h5.read<std::int64_t>("force_fixed_point_x");
     const auto fy = h5.read<std::int64_t>("force_fixed_point_y");

@@ -218,8 +218,17 @@ namespace cellmech::particles
     compute_forces(Observables *observables, const ObservationBins *bins);
     void
     refresh_kernel_positions();
+    /// The positions (by id) and the time of a neighbour-list build.
+    struct ListBuild
+    {
+      std::vector<double> x, y, z;
+      double              time = 0;
+    };
+    /// Build the list and bring the particles into its order; from the positions and time of
+    /// `from` instead of the current ones if given (a restart reproduces the interrupted run's
+    /// last build, so that its list and order, and when it is next rebuilt, are the same).
     void
-    rebuild_neighbour_list();
+    rebuild_neighbour_list(const ListBuild *from = nullptr);
     void
     finish_observation(Observables &observables, const ObservationBins *bins) const;
     void
@@ -235,7 +244,7 @@ namespace cellmech::particles
     plugins_want_observables(std::uint64_t step) const;
     /// setup() without the plugins' setup hooks; fills `observables` if given.
     void
-    prepare(Observables *observables = nullptr);
+    prepare(Observables *observables = nullptr, const ListBuild *list_from = nullptr);
     void
     run_end_of_step(const Observables *observables);
     void
@@ -251,6 +260,7 @@ namespace cellmech::particles
     std::vector<std::unique_ptr<EnginePlugin>> attached_plugins;
     std::vector<RigidBody>                     bodies;
     std::unique_ptr<NeighbourList>             list;
+    ListBuild                                  last_build; ///< of the list, for checkpoints
     KernelState                                kernel_state;
     std::vector<std::uint8_t>                  bin_of; ///< observation bin of each particle
     double                                     max_step_length = 0;

@@ -562,8 +562,12 @@ namespace cellmech
   void
   RunCheckpoint::after_step(const std::string &phase, const unsigned long long done)
   {
-    ++steps_taken;
-    if (test_stop_at_step && steps_taken == *test_stop_at_step)
+    // A coupled run calls this once a window: count the steps, not the calls.
+    const bool passed = test_stop_at_step && steps_taken < *test_stop_at_step &&
+                        steps_taken + (done - phase_steps_seen) >= *test_stop_at_step;
+    steps_taken += done - phase_steps_seen;
+    phase_steps_seen = done;
+    if (passed)
       stop_signal = SIGINT;
     const int  signal = requested_stop_signal();
     const auto now    = std::chrono::steady_clock::now();
@@ -629,6 +633,7 @@ namespace cellmech
       }
     restored.reset();
 
+    phase_steps_seen = done;
     auto result =
         runner(done, max_steps, [&](unsigned long long steps) { after_step(name, steps); });
     result.steps += done;

@@ -192,10 +192,11 @@ namespace cellmech
     std::map<std::string, Variable>         variables;
     std::unique_ptr<Manifest>               manifest;
     std::unique_ptr<Manifest>               restored; ///< what the resumed run had done
-    unsigned int                            next_phase      = 0;
-    unsigned long long                      run_steps       = 0; ///< steps of finished phases
-    unsigned long long                      steps_taken     = 0; ///< steps this process took
-    unsigned int                            snapshots_taken = 0;
+    unsigned int                            next_phase       = 0;
+    unsigned long long                      run_steps        = 0; ///< steps of finished phases
+    unsigned long long                      steps_taken      = 0; ///< steps this process took
+    unsigned long long                      phase_steps_seen = 0; ///< by after_step, this phase
+    unsigned int                            snapshots_taken  = 0;
     std::chrono::steady_clock::time_point   last_write;
     std::optional<unsigned long long>       test_stop_at_step;
     std::optional<std::pair<unsigned, int>> test_kill; ///< snapshot number, stage

@@ -6,6 +6,7 @@
 #include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/cytoskeleton/dihedral_torsion.h"
 #include "particles/forces/external_field.h"
+#include "particles/io/hdf5_file.h"
 #include "particles/plugins/step_callback.h"
 
 #include <Eigen/Dense>
@@ -265,6 +266,24 @@ namespace cellmech::rheology
         std::make_unique<StepCallback>("oscillatory shear sampling",
                                        plates ? 0u : static_cast<unsigned int>(sample_every),
                                        sample_step));
+    // The box's oscillation is not in the engine's checkpoint: a snapshot is read into the box
+    // of its time, so that the neighbour list is rebuilt with the images the run had.
+    if (checkpoint)
+      checkpoint->set_state(
+          [&engine](const std::filesystem::path &prefix) {
+            engine.write_checkpoint(prefix.string() + "_particles.h5");
+          },
+          [&](const std::filesystem::path &prefix) {
+            const std::string file = prefix.string() + "_particles.h5";
+            if (!plates)
+              {
+                const double t =
+                    io::Hdf5File(file, io::Hdf5File::Mode::read).read_double_attribute("time");
+                engine.box().set_lees_edwards(
+                    LeesEdwardsMode::oscillatory, 0, amplitude(t + 0.5 * dt), frequency);
+              }
+            engine.read_checkpoint(file);
+          });
     const std::array<RunCheckpoint::Tracked, 4> kept{
         track(
             checkpoint,
@@ -292,6 +311,8 @@ namespace cellmech::rheology
                 });
               });
     engine.remove_plugin(sampler);
+    if (checkpoint)
+      checkpoint->set_engine(engine);
     r.steps = total;
     if (r.time.size() < 8)
       throw std::invalid_argument("oscillatory shear: fewer than 8 samples in the fitted cycles");

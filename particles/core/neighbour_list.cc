@@ -163,9 +163,15 @@ namespace cellmech::particles
       cell_start[c + 1] += cell_start[c];
     cell_particles.resize(n);
     {
+      // In id order within a cell: the new order depends on the positions alone, not on the
+      // order before, so that a run restarted from a checkpoint (whose particles come back in id
+      // order) sums its energies and virials in the order of the uninterrupted run.
       std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-      for (std::size_t i = 0; i < n; ++i)
-        cell_particles[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+      for (std::size_t k = 0; k < n; ++k)
+        {
+          const std::uint32_t i              = system.index_of_id[k];
+          cell_particles[fill[cell_of[i]]++] = i;
+        }
     }
 
     // Slot-ordered copies for the distance tests.

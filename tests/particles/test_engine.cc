@@ -72,6 +72,47 @@ TEST(Engine, RestartFromCheckpointIsBitIdentical)
   fs::remove(checkpoint);
 }
 
+TEST(Engine, RestartReproducesEnergiesAndVirialsBitForBit)
+{
+  // Energies and virials are sums in the particles' memory order. A restart brings the particles
+  // back in the order of the interrupted run's last neighbour-list build (its positions are in
+  // the checkpoint) and within a cell that order is by id, so the sums are the same as those of
+  // the uninterrupted run, also at the next rebuilds. Checkpoints at steps with and without a
+  // rebuild just before.
+  namespace fs              = std::filesystem;
+  const fs::path checkpoint = fs::temp_directory_path() / "cellmech_engine_restart_obs.h5";
+  for (const int at : {137, 250, 401})
+    {
+      std::vector<double> a, b;
+      auto                record = [](Fluid &fluid, std::vector<double> &out) {
+        Observables o;
+        fluid.engine->step(&o);
+        out.push_back(o.potential_energy());
+        for (const double w : o.total.potential.conservative)
+          out.push_back(w);
+        for (const double w : o.total.potential.random)
+          out.push_back(w);
+      };
+      Fluid continuous(6.0, 3.0, 25.0, 4.5, 0.02, 29);
+      for (int s = 0; s < at; ++s)
+        continuous.engine->step();
+      continuous.engine->write_checkpoint(checkpoint);
+      for (int s = 0; s < 300; ++s)
+        record(continuous, a);
+      Fluid restarted(6.0, 3.0, 25.0, 4.5, 0.02, 29);
+      restarted.engine->read_checkpoint(checkpoint);
+      for (int s = 0; s < 300; ++s)
+        record(restarted, b);
+      std::size_t differing = 0;
+      for (std::size_t k = 0; k < a.size(); ++k)
+        differing += a[k] != b[k];
+      EXPECT_EQ(differing, 0u) << "restart at step " << at << ": " << differing << " of "
+                               << a.size() << " observables differ";
+      EXPECT_GT(continuous.engine->neighbour_list()->n_builds(), 1u);
+    }
+  fs::remove(checkpoint);
+}
+
 TEST(Engine, CheckpointOfAnotherSceneIsRejected)
 {
   namespace fs              = std::filesystem;

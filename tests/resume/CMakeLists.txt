@@ -64,3 +64,40 @@ cellmech_add_resume_tests(indentation
   RANGE "20 6200"
   MODES stop sigterm kill changed
   ARGS ${indentation_short})
+
+# The other particle cases: a stop at a random step of the whole run, resumed. dpd_fluid's
+# particle_steps_per_second is a wall-time figure.
+cellmech_add_resume_tests(dpd_fluid
+  SCENE ${PROJECT_SOURCE_DIR}/tests/regression/dpd_fluid_small.prm
+  RANGE "10 7900"
+  MODES stop sigterm
+  IGNORE results.particle_steps_per_second
+  ARGS --set "DPD fluid/Production steps=2500" --set "Shear/Production steps=1000")
+cellmech_add_resume_tests(membrane_rheology
+  SCENE ${cases}/membrane_rheology/membrane_rheology_small.prm
+  RANGE "10 2990"
+  MODES stop
+  ARGS --set "Rheology/Production steps=2000")
+cellmech_add_resume_tests(cytoskeleton_rheology
+  SCENE ${cases}/cytoskeleton_rheology/tiny.prm
+  RANGE "10 14400"
+  MODES stop
+  ARGS --set "Rheology/Cycles=8" --set "Rheology/Discarded cycles=2")
+cellmech_add_resume_tests(microinjection
+  SCENE ${cases}/microinjection/microinjection_small.prm
+  RANGE "10 5550"
+  MODES stop)
+
+# The coupled cases: the particle patch, the finite-element ball and the windows.
+cellmech_add_resume_tests(indentation_coupled
+  SCENE ${cases}/indentation/indentation_coupled_small.prm
+  RANGE "10 2650"
+  MODES stop
+  TIMEOUT 900
+  ARGS --threads 1)
+cellmech_add_resume_tests(microinjection_coupled
+  SCENE ${cases}/microinjection/microinjection_coupled_small.prm
+  RANGE "10 4300"
+  MODES stop
+  TIMEOUT 900
+  ARGS --threads 1)

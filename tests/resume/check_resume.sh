@@ -74,9 +74,13 @@ case $mode in
     set -e
     [[ $code -eq 130 ]] || fail "exit $code after the stop at step $step, expected 130"
     [[ $(wc -l <"$work/stop.first.stderr.txt") -eq 1 ]] || fail "not one line on stderr"
-    grep -Eq "^cellmech: SIGINT: interrupted at step $step \(.*\); checkpoint in .*; continue with: cellmech run .* --resume $out\$" \
+    # At that step; a coupled run stops at the end of the window it is in.
+    grep -Eq "^cellmech: SIGINT: interrupted at step [0-9]+ \(.*\); checkpoint in .*; continue with: cellmech run .* --resume $out\$" \
       "$work/stop.first.stderr.txt" || fail "message: $(cat "$work/stop.first.stderr.txt")"
     [[ ! -e $out/summary.json ]] || fail "an interrupted run wrote summary.json"
+    stopped=$(sed -E 's/.*interrupted at step ([0-9]+).*/\1/' "$work/stop.first.stderr.txt")
+    [[ $stopped -ge $step ]] || fail "stopped at step $stopped, before step $step"
+    echo "stopped at step $stopped ($(sed -E 's/.*\((.*)\); checkpoint.*/\1/' "$work/stop.first.stderr.txt"))"
     resume "$out"
     compare "$out"
     ;;
