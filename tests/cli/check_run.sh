@@ -80,7 +80,9 @@ case $scenario in
     [[ $(wc -l <stderr.txt) -eq 1 ]] || fail "stderr should be one line"
     grep -q "^cellmech: run failed: probe failed at step 5" stderr.txt || fail "message"
     [[ ! -e out/summary.json ]] || fail "summary.json exists after a failed run"
-    [[ -z $(ls -A out) ]] || fail "files left after a failed run: $(ls -A out)"
+    # Nothing but the checkpoint folder, which a resume or a sweep's retry continues from.
+    [[ -z $(ls -A out | grep -vx checkpoint) ]] || fail "files left after a failed run: $(ls -A out)"
+    [[ -f out/checkpoint/manifest ]] || fail "no checkpoint left after a failed run"
     ;;
   params_all)
     "$driver" params >stdout.txt 2>stderr.txt || fail "exit code $?"

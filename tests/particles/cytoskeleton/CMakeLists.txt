@@ -20,7 +20,7 @@ cellmech_add_gtest(test_cytoskeleton_network
 # signals) and on a small network; about a minute on one core.
 cellmech_add_gtest(test_cytoskeleton_rheology
   SOURCES test_rheology_pipeline.cc ${PROJECT_SOURCE_DIR}/cases/cytoskeleton_rheology/oscillatory_shear.cc
-  LIBRARIES cellmech_particles cellmech_analysis
+  LIBRARIES cellmech_particles cellmech_analysis cellmech_cases_common
   LABELS regression
   TIMEOUT 900)
 
