@@ -280,9 +280,12 @@ namespace cellmech::coupling
     file.write(group + "scalars",
                std::vector<double>{static_cast<double>(steps),
                                    energy_sum,
-                                   volume_sum,
                                    static_cast<double>(sum.rows()),
                                    static_cast<double>(coarse_sum.rows())});
+    std::vector<double> part_sums;
+    for (const auto &constraint : constraints)
+      part_sums.push_back(constraint.second);
+    file.write(group + "constraint_sums", part_sums);
     file.write(group + "sum", std::vector<double>(sum.data(), sum.data() + sum.size()));
     file.write(group + "coarse_sum",
                std::vector<double>(coarse_sum.data(), coarse_sum.data() + coarse_sum.size()));
@@ -294,15 +297,17 @@ namespace cellmech::coupling
     const auto s = file.read<double>(group + "scalars");
     const auto a = file.read<double>(group + "sum");
     const auto b = file.read<double>(group + "coarse_sum");
-    if (s.size() != 5 || a.size() != 3 * static_cast<std::size_t>(s[3]) ||
-        b.size() != 3 * static_cast<std::size_t>(s[4]))
+    const auto c = file.read<double>(group + "constraint_sums");
+    if (s.size() != 4 || a.size() != 3 * static_cast<std::size_t>(s[2]) ||
+        b.size() != 3 * static_cast<std::size_t>(s[3]) || c.size() != constraints.size())
       throw std::runtime_error(file.path().string() + ": " + group +
-                               ": not a handshake load average");
+                               ": not a handshake load average of this scene");
     steps      = static_cast<unsigned int>(s[0]);
     energy_sum = s[1];
-    volume_sum = s[2];
-    sum        = Eigen::Map<const Field3>(a.data(), static_cast<Eigen::Index>(s[3]), 3);
-    coarse_sum = Eigen::Map<const Field3>(b.data(), static_cast<Eigen::Index>(s[4]), 3);
+    sum        = Eigen::Map<const Field3>(a.data(), static_cast<Eigen::Index>(s[2]), 3);
+    coarse_sum = Eigen::Map<const Field3>(b.data(), static_cast<Eigen::Index>(s[3]), 3);
+    for (std::size_t k = 0; k < c.size(); ++k)
+      constraints[k].second = c[k];
   }
 
   double
