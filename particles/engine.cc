@@ -242,8 +242,9 @@ namespace cellmech::particles
       }
     catch (const InstabilityError &e)
       {
-        throw InstabilityError(std::string(e.what()) + " in the initial state (step " +
-                               std::to_string(particles.step) + ")");
+        throw InstabilityError("instability: " + std::string(e.what()) +
+                               " in the initial state (step " + std::to_string(particles.step) +
+                               ")");
       }
     take_snapshot();
     prepared = true;
@@ -454,7 +455,7 @@ namespace cellmech::particles
              << " in one step (limit " << max_step_length << ") to (" << particles.x[worst] << ", "
              << particles.y[worst] << ", " << particles.z[worst] << ") at step " << particles.step
              << ", t = " << particles.time << "; reduce Integrator/Time step (now "
-             << integrator.time_step() << ")";
+             << integrator.time_step() << ")" << forces_before_the_jump(worst);
         fail(what.str());
       }
     if (!bodies.empty())
@@ -555,10 +556,81 @@ namespace cellmech::particles
     s.valid = true;
   }
 
+  std::string
+  Engine::forces_before_the_jump(const std::size_t worst)
+  {
+    // The drift moved each dynamic particle by dt times its velocity: step back to the positions
+    // whose forces gave the jump and evaluate each term there on its own (the neighbour list was
+    // valid for them). The run ends after this, so the state may be changed freely.
+    const double dt = integrator.time_step();
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      if (particles.mobility[i] == Mobility::dynamic)
+        {
+          particles.x[i] -= dt * particles.vx[i];
+          particles.y[i] -= dt * particles.vy[i];
+          particles.z[i] -= dt * particles.vz[i];
+        }
+    const double before = particles.time - dt;
+    for (const auto &b : bodies)
+      b.place(particles, simulation_box, kernel_state, before);
+    refresh_kernel_positions();
+    struct Share
+    {
+      std::string name;
+      double      magnitude;
+    };
+    std::vector<Share> shares;
+    ForceBuffer        scratch;
+    scratch.resize(particles.size());
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (const auto &term : terms)
+      {
+        scratch.clear();
+        const ForceContext context{particles,
+                                   simulation_box,
+                                   list.get(),
+                                   kernel_state,
+                                   before,
+                                   dt,
+                                   particles.step - 1,
+                                   params.seed,
+                                   nullptr,
+                                   nullptr};
+        try
+          {
+            term->compute(context, scratch);
+          }
+        catch (const std::exception &e)
+          {
+            return "; at step " + std::to_string(particles.step - 1) + " " + term->name() +
+                   " already failed: " + e.what();
+          }
+        const Eigen::Vector3d f(scratch.x(worst), scratch.y(worst), scratch.z(worst));
+        total += f;
+        shares.push_back({term->name(), f.norm()});
+      }
+    if (shares.empty())
+      return "";
+    std::stable_sort(shares.begin(), shares.end(), [](const Share &a, const Share &b) {
+      return a.magnitude > b.magnitude;
+    });
+    std::ostringstream out;
+    out.precision(3);
+    out << "; largest force on it at step " << particles.step - 1 << ": " << shares[0].name
+        << " |F| = " << shares[0].magnitude;
+    for (std::size_t k = 1; k < std::min<std::size_t>(shares.size(), 3); ++k)
+      out << ", then " << shares[k].name << " " << shares[k].magnitude;
+    out << " (all terms " << total.norm() << ")";
+    return out.str();
+  }
+
   void
   Engine::fail(const std::string &what)
   {
-    std::string message = what;
+    // Every report of an unstable run starts alike, whatever found it (the step monitor, a term,
+    // a plugin), so that a user or a script can tell it from other failures.
+    const std::string prefix  = "instability: ";
+    std::string       message = what.rfind(prefix, 0) == 0 ? what : prefix + what;
     if (!failure_path.empty() && snapshot->valid)
       {
         // The snapshot was taken in an earlier memory order: put a copy of the system in id order

@@ -226,6 +226,10 @@ namespace cellmech::particles
     take_snapshot();
     [[noreturn]] void
     fail(const std::string &what);
+    /// "; largest force on it at step n - 1: <term> |F| = ..." for the particle that jumped in
+    /// step n: which term kicked it (each term evaluated alone at the step's start positions).
+    std::string
+    forces_before_the_jump(std::size_t worst);
     void
     evaluate_forces(Observables *observables, const ObservationBins *bins);
     PluginContext

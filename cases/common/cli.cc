@@ -11,6 +11,7 @@
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
+#include "particles/core/instability_error.h"
 #include "particles/core/parameter_error.h"
 #include "particles/core/simd_target.h"
 
@@ -362,6 +363,12 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
     catch (const RunFailure &failure)
       {
         std::cerr << "cellmech: run failed: " << one_line(failure.what()) << std::endl;
+        return 3;
+      }
+    catch (const particles::InstabilityError &instability)
+      {
+        // A case that did not turn it into a RunFailure: still a failed run, not a bug.
+        std::cerr << "cellmech: run failed: " << one_line(instability.what()) << std::endl;
         return 3;
       }
     catch (const dealii::ExceptionBase &exception)

@@ -165,8 +165,11 @@ namespace cellmech
 
     if (impl->discarding)
       return;
+    // A non-finite value (a fit that did not converge, a lag without data) is a missing value: an
+    // empty field, as summary.json writes null; no result file holds "nan" or "inf".
     for (std::size_t c = 0; c < values.size(); ++c)
-      impl->stream << (c == 0 ? "" : ",") << format_double(values[c]);
+      impl->stream << (c == 0 ? "" : ",")
+                   << (std::isfinite(values[c]) ? format_double(values[c]) : std::string());
     impl->stream << '\n';
   }
 

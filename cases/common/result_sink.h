@@ -29,7 +29,7 @@ namespace cellmech
     operator=(CsvTable &&) noexcept;
 
     /// Append one row; it must have one value per column. Values are written in the shortest form
-    /// that reads back to the same double.
+    /// that reads back to the same double; a NaN or infinity as an empty field (missing).
     void
     add_row(const std::vector<double> &values);
 

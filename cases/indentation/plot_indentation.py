@@ -2,6 +2,7 @@
 """Plots of the indentation case (like the paper's Figure 3B): the force-indentation curve with the
 Sneddon fit drawn and the fit window shaded, the raw force-travel curve, and the relaxation."""
 import csv
+import math
 import json
 import os
 import sys
@@ -15,7 +16,8 @@ import matplotlib.pyplot as plt
 def read(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+    # An empty field is a missing value (the program writes no "nan").
+    return {k: [float(r[k]) if r[k] != "" else math.nan for r in rows] for k in rows[0]} if rows else {}
 
 
 def main(folder):

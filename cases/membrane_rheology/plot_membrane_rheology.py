@@ -18,7 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 def read(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+    # An empty field is a missing value (the program writes no "nan").
+    return {k: [float(r[k]) if r[k] != "" else math.nan for r in rows] for k in rows[0]} if rows else {}
 
 
 def positive(x, y):

@@ -2,6 +2,7 @@
 """Plots of the microinjection case: heat map of the normal strain along the injection axis on the
 section through the cell centre (like Figure 5b/6), the strain histogram, and the injection force."""
 import csv
+import math
 import os
 import sys
 
@@ -15,7 +16,8 @@ def read(path, skip_comments=False):
     with open(path) as f:
         lines = [l for l in f if not (skip_comments and (l.startswith("#") or not l.strip()))]
     rows = list(csv.DictReader(lines))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+    # An empty field is a missing value (the program writes no "nan").
+    return {k: [float(r[k]) if r[k] != "" else math.nan for r in rows] for k in rows[0]} if rows else {}
 
 
 def save(fig, folder, name):

@@ -4,6 +4,9 @@
 
 #include "fluid_fixture.h"
 
+#include "particles/builders/cone_probe.h"
+#include "particles/builders/fluid_fill.h"
+#include "particles/cytoskeleton/bond_harmonic.h"
 #include "particles/forces/external_field.h"
 #include "particles/io/hdf5_file.h"
 
@@ -102,8 +105,10 @@ TEST(Engine, UnstableTimeStepStopsWithMessageAndSavesLastGoodState)
   catch (const InstabilityError &e)
     {
       const std::string what = e.what();
-      EXPECT_NE(what.find("unstable time step"), std::string::npos) << what;
+      EXPECT_EQ(what.rfind("instability: unstable time step", 0), 0u) << what;
       EXPECT_NE(what.find("Time step"), std::string::npos) << what;
+      EXPECT_NE(what.find("largest force on it at step"), std::string::npos) << what;
+      EXPECT_NE(what.find("pair dpd |F| = "), std::string::npos) << what;
       EXPECT_NE(what.find("saved to"), std::string::npos) << what;
     }
   ASSERT_TRUE(fs::exists(last));
@@ -111,6 +116,78 @@ TEST(Engine, UnstableTimeStepStopsWithMessageAndSavesLastGoodState)
   for (const double x : h5.read<double>("x"))
     ASSERT_TRUE(std::isfinite(x));
   fs::remove(last);
+}
+
+TEST(Engine, UnstableStepNamesTheTermThatKickedTheParticle)
+{
+  // Two particles on a bond far too stiff for dt (omega dt = sqrt(2 k / (m / 2)) dt = 20, the
+  // Verlet limit is 2), inside a soft fluid: the bond's oscillation grows until a particle jumps.
+  SpeciesTable species;
+  species.add("fluid", 1.0);
+  ParticleSystem s(species);
+  fill_block(s, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(6.0), 3.0, 1.0, 4);
+  Engine::Parameters p;
+  p.time_step = 0.01;
+  Engine engine(s, Box({{6, 6, 6}}, {{true, true, true}}), p);
+  engine.add_force_term(
+      std::make_unique<PairDpd>(1.0, 1, std::vector<DpdCoefficients>{{25.0, 4.5, 1.0}}));
+  const std::uint32_t a = s.id[0], b = s.id[1];
+  auto                bond = std::make_unique<cytoskeleton::BondHarmonic>("stiff bond", 1e6);
+  bond->add_bond(a, b, 0.5);
+  engine.add_force_term(std::move(bond));
+  engine.setup();
+  try
+    {
+      for (int k = 0; k < 1000; ++k)
+        engine.step();
+      FAIL() << "no instability detected";
+    }
+  catch (const InstabilityError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("largest force on it at step"), std::string::npos) << what;
+      EXPECT_NE(what.find(": stiff bond |F| = "), std::string::npos) << what;
+      const bool one_of_the_pair =
+          what.find("particle " + std::to_string(a) + " ") != std::string::npos ||
+          what.find("particle " + std::to_string(b) + " ") != std::string::npos;
+      EXPECT_TRUE(one_of_the_pair) << what;
+    }
+}
+
+TEST(Engine, CoincidentParticlesOfASoftFluidRunStably)
+{
+  // Overlapping initial particles: every particle of a fluid doubled at its very position. DPD
+  // has no force (no direction) at r = 0; the other particles push each pair apart.
+  SpeciesTable species;
+  species.add("fluid", 1.0);
+  ParticleSystem s(species);
+  fill_block(s, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(5.0), 1.5, 1.0, 6);
+  const std::vector<Eigen::Vector3d> copies = [&] {
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      points.emplace_back(s.x[i], s.y[i], s.z[i]);
+    return points;
+  }();
+  add_particles(s, 0, copies);
+  Engine::Parameters p;
+  p.time_step = 0.01;
+  Engine engine(s, Box({{5, 5, 5}}, {{true, true, true}}), p);
+  engine.add_force_term(
+      std::make_unique<PairDpd>(1.0, 1, std::vector<DpdCoefficients>{{25.0, 4.5, 1.0}}));
+  engine.setup();
+  double temperature = 0;
+  for (int k = 1; k <= 2000; ++k)
+    if (k > 1000 && k % 10 == 0)
+      {
+        Observables o;
+        engine.step(&o);
+        temperature += o.total.temperature / 100;
+      }
+    else
+      engine.step();
+  for (std::size_t i = 0; i < s.size(); ++i)
+    ASSERT_TRUE(std::isfinite(s.x[i]) && std::isfinite(s.vx[i]));
+  EXPECT_NEAR(temperature, 1.0, 0.05);
 }
 
 TEST(Engine, LastGoodStateIsTheSnapshotInIdOrder)

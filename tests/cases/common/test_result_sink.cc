@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace
@@ -44,6 +46,16 @@ namespace
     table.close();
     EXPECT_FALSE(fs::exists(folder / "series.csv.tmp"));
     EXPECT_EQ(read(folder / "series.csv"), "time,force\n0,1.5\n0.1,-2e-12\n");
+  }
+
+
+  TEST_F(ResultSinkTest, NonFiniteValuesAreEmptyFieldsNeverNan)
+  {
+    cellmech::CsvTable table(folder / "series.csv", {"a", "b", "c"});
+    table.add_row({std::nan(""), 1.0, std::numeric_limits<double>::infinity()});
+    table.add_row({2.0, -std::numeric_limits<double>::infinity(), 3.0});
+    table.close();
+    EXPECT_EQ(read(folder / "series.csv"), "a,b,c\n,1,\n2,,3\n");
   }
 
 
