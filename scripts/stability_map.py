@@ -131,7 +131,7 @@ def table(rows):
     for r in rows:
         lines.append(f"| {r['model']} | `{PROBES[r['model']][0]}` | {r['default_dt']:.3g} | "
                      f"{r['largest_stable_dt']:.3g} | {r['smallest_unstable_dt']:.3g} | "
-                     f"{r['limit_over_default']:.2f} | {r['failure'].replace('|', '/')} |")
+                     f"{r['limit_over_default']:.2f} | {r['failure'].replace('|', chr(92) + '|')} |")
     return "\n".join(lines) + "\n"
 
 

@@ -640,6 +640,16 @@ namespace cellmech
       results.set_result("aspiration_steps", 0.0);
     asp_csv.close();
     results.set_result("aspiration_plateau", plateau ? 1.0 : 0.0);
+    if (!plateau)
+      {
+        // Not an error (a short scene may stop early on purpose), but never silent: what follows
+        // starts from a cell that is still being drawn in (too strong a suction, e.g.).
+        std::ostringstream line;
+        line << "aspiration: NO plateau within Relaxation/Aspiration max steps (aspirated length "
+             << scene.units.length_um(last)
+             << " um, still changing): the injection starts from a cell still being drawn in";
+        results.add_headline(line.str());
+      }
     set_sim_result(results, scene.units, "aspirated_length", last, "um");
     run.aspirated_length = last;
     run.save_state("aspirated_state.h5");
