@@ -12,6 +12,7 @@
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
+#include "particles/core/instability_error.h"
 #include "particles/core/parameter_error.h"
 #include "particles/core/simd_target.h"
 
@@ -460,6 +461,12 @@ SIGINT/SIGTERM (resumable with --resume).
     catch (const RunFailure &failure)
       {
         std::cerr << "cellmech: run failed: " << one_line(failure.what()) << std::endl;
+        return 3;
+      }
+    catch (const particles::InstabilityError &instability)
+      {
+        // A case that did not turn it into a RunFailure: still a failed run, not a bug.
+        std::cerr << "cellmech: run failed: " << one_line(instability.what()) << std::endl;
         return 3;
       }
     catch (const dealii::ExceptionBase &exception)
