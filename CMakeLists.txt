@@ -23,6 +23,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
+include(cmake/CellMechSanitize.cmake)
 include(cmake/CellMechWarnings.cmake)
 include(cmake/CellMechDealII.cmake)
 include(cmake/CellMechVersion.cmake)

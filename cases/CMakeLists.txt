@@ -43,6 +43,8 @@ function(cellmech_add_case name)
     PUBLIC cellmech_particles cellmech_cases_common cellmech_analysis ${ARG_LIBRARIES}
     PRIVATE cellmech_warnings)
   target_link_libraries(cellmech PRIVATE ${target})
+  # For other programs with every case in them (the scene fuzzer, tests/fuzz/).
+  set_property(GLOBAL APPEND PROPERTY CELLMECH_CASE_TARGETS ${target})
 endfunction()
 
 add_subdirectory(analysis)

@@ -10,7 +10,13 @@ if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
 endif()
 add_library(cellmech_dealii INTERFACE)
 target_include_directories(cellmech_dealii SYSTEM INTERFACE ${DEAL_II_INCLUDE_DIRS})
-target_link_libraries(cellmech_dealii INTERFACE ${DEAL_II_TARGET_RELEASE})
+if(CELLMECH_DEALII_DEBUG)
+  # The Debug library and the DEBUG macro its headers test (cmake/CellMechSanitize.cmake).
+  target_link_libraries(cellmech_dealii INTERFACE ${DEAL_II_TARGET_DEBUG})
+  target_compile_definitions(cellmech_dealii INTERFACE DEBUG)
+else()
+  target_link_libraries(cellmech_dealii INTERFACE ${DEAL_II_TARGET_RELEASE})
+endif()
 # BOOST_BIND_GLOBAL_PLACEHOLDERS: deal.II's parameter_handler.h includes boost/property_tree, whose
 # use of the old boost/bind.hpp prints a deprecation "#pragma message" in every file otherwise.
 target_compile_definitions(cellmech_dealii INTERFACE BOOST_NO_AUTO_PTR BOOST_BIND_GLOBAL_PLACEHOLDERS)

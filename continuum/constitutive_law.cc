@@ -1,5 +1,7 @@
 #include "continuum/constitutive_law.h"
 
+#include "continuum/solve_failure.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -31,8 +33,8 @@ namespace cellmech::continuum
       k.F[d][d] += 1.0;
     const double J = determinant(k.F);
     if (!(J > 0))
-      throw std::runtime_error("continuum: inverted element (det F <= 0) in the finite-strain "
-                               "solid; reduce the load step");
+      throw SolveFailure("continuum: inverted element (det F <= 0) in the finite-strain solid; "
+                         "reduce the load step");
     k.Ci    = invert(symmetrize(transpose(k.F) * k.F));
     k.log_J = std::log(J);
     return k;

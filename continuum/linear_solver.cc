@@ -1,5 +1,7 @@
 #include "continuum/linear_solver.h"
 
+#include "continuum/solve_failure.h"
+
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/solver_gmres.h>
 
@@ -73,8 +75,8 @@ namespace cellmech::continuum
         cholesky = std::make_unique<Cholesky>();
         cholesky->factor.compute(lower);
         if (cholesky->factor.info() != Eigen::Success)
-          throw std::runtime_error("continuum: the CHOLMOD factorisation failed (the matrix is "
-                                   "not positive definite)");
+          throw SolveFailure("continuum: the CHOLMOD factorisation failed (the matrix is not "
+                             "positive definite)");
         cholesky->rhs.resize(n);
         return;
       }
@@ -129,15 +131,27 @@ namespace cellmech::continuum
     x = 0;
     if (norm == 0)
       return 0;
-    if (prm.solver == "gmres-amg")
+    try
       {
-        SolverGMRES<TrilinosWrappers::MPI::Vector> solver(control);
-        solver.solve(matrix, x, b, *amg);
+        if (prm.solver == "gmres-amg")
+          {
+            SolverGMRES<TrilinosWrappers::MPI::Vector> solver(control);
+            solver.solve(matrix, x, b, *amg);
+          }
+        else
+          {
+            SolverCG<TrilinosWrappers::MPI::Vector> solver(control);
+            solver.solve(matrix, x, b, *amg);
+          }
       }
-    else
+    catch (const SolverControl::NoConvergence &failure)
       {
-        SolverCG<TrilinosWrappers::MPI::Vector> solver(control);
-        solver.solve(matrix, x, b, *amg);
+        throw SolveFailure("continuum: the " + prm.solver +
+                           " linear solve did not converge: " + std::to_string(failure.last_step) +
+                           " iterations, residual " + std::to_string(failure.last_residual) +
+                           " > " + std::to_string(control.tolerance()) +
+                           " (Continuum/Linear solver/Maximum iterations, Relative tolerance, "
+                           "or Solver = direct)");
       }
     return control.last_step();
   }

@@ -1,6 +1,7 @@
 #include "continuum/time_integration.h"
 
 #include "continuum/solid_state.h"
+#include "continuum/solve_failure.h"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>
@@ -49,8 +50,8 @@ namespace cellmech::continuum
     check(const int status, const char *call)
     {
       if (status < 0)
-        throw std::runtime_error(std::string("continuum: ") + call + " failed with IDA flag " +
-                                 std::to_string(status));
+        throw SolveFailure(std::string("continuum: ") + call + " failed with IDA flag " +
+                           std::to_string(status));
     }
   } // namespace
 
@@ -214,8 +215,9 @@ namespace cellmech::continuum
               y.block(0).add(step, dx.block(0));
             }
         if (it == 49)
-          throw std::runtime_error(
-              "continuum: equilibrium Newton did not converge (contact or finite strain)");
+          throw SolveFailure(
+              "continuum: equilibrium Newton did not converge in 50 iterations (contact or finite "
+              "strain)");
       }
     update_rates();
   }
@@ -475,7 +477,7 @@ namespace cellmech::continuum
         if (norm == 0 || (it > 0 && (norm <= tol || (it >= 20 && norm <= 1e-6 * scale))))
           break;
         if (it == max_it)
-          throw std::runtime_error(
+          throw SolveFailure(
               "continuum: the backward-Euler window at t = " + std::to_string(t_end) +
               " did not converge in " + std::to_string(max_it) +
               " Newton iterations (contact or finite strain); shorten "

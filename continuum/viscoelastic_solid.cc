@@ -5,6 +5,7 @@
 #include "continuum/contacts/cone_indenter.h"
 #include "continuum/contacts/pipette.h"
 #include "continuum/solid_state.h"
+#include "continuum/solve_failure.h"
 
 #include <deal.II/numerics/vector_tools.h>
 
@@ -145,7 +146,14 @@ namespace cellmech::continuum
     impl->make_grid();
     impl->setup_system();
     impl->t_now = 0;
-    impl->equilibrate(0.0);
+    try
+      {
+        impl->equilibrate(0.0);
+      }
+    catch (const SolveFailure &failure)
+      {
+        throw SolveFailure(std::string(failure.what()) + ", in the initial equilibrium (t = 0)");
+      }
   }
 
   void
@@ -153,7 +161,16 @@ namespace cellmech::continuum
                                 const double                       output_interval,
                                 const std::function<void(double)> &observer)
   {
-    impl->advance_to(t, output_interval, observer);
+    const double from = impl->t_now;
+    try
+      {
+        impl->advance_to(t, output_interval, observer);
+      }
+    catch (const SolveFailure &failure)
+      {
+        throw SolveFailure(std::string(failure.what()) + ", advancing from t = " +
+                           std::to_string(from) + " to " + std::to_string(t));
+      }
   }
 
   void
@@ -220,7 +237,16 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::advance_window(const double dt)
   {
-    impl->advance_window(dt);
+    const double from = impl->t_now;
+    try
+      {
+        impl->advance_window(dt);
+      }
+    catch (const SolveFailure &failure)
+      {
+        throw SolveFailure(std::string(failure.what()) + ", in the window from t = " +
+                           std::to_string(from) + " to " + std::to_string(from + dt));
+      }
   }
 
   void

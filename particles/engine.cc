@@ -394,6 +394,16 @@ namespace cellmech::particles
                                    observables ? &per_term : nullptr,
                                    (observables && !bin_of.empty()) ? &bin_of : nullptr};
         term->compute(context, particles.force);
+        if (const auto i = particles.force.first_non_finite())
+          {
+            // Caught in step() (or setup()), which adds the step and saves the last good state.
+            std::ostringstream what;
+            what << "force term '" << term->name()
+                 << "' gave a non-finite force (NaN or inf) on particle " << particles.id[*i]
+                 << " (" << particles.species_table().name(particles.species[*i]) << ") at ("
+                 << particles.x[*i] << ", " << particles.y[*i] << ", " << particles.z[*i] << ")";
+            throw InstabilityError(what.str());
+          }
         if (observables)
           {
             double energy = 0;
@@ -628,9 +638,36 @@ namespace cellmech::particles
     // Written under a temporary name and renamed, so an interrupted write never leaves a truncated
     // checkpoint under the real name. Term and hook states are the current ones (for a failure
     // state, those of the failing step: bonds change rarely, and a restart re-checks them).
+    // A write that fails (a full disk, the folder removed) removes its temporary file and leaves
+    // the checkpoint already under `file` as it was.
     const std::filesystem::path temporary = file.string() + ".tmp";
+    try
+      {
+        write_checkpoint_contents(p, temporary);
+      }
+    catch (...)
+      {
+        std::error_code ignored;
+        std::filesystem::remove(temporary, ignored);
+        throw;
+      }
+    std::error_code error;
+    std::filesystem::rename(temporary, file, error);
+    if (error)
+      {
+        std::filesystem::remove(temporary, error);
+        throw io::Hdf5Error(file.string() + ": cannot rename the written checkpoint into place: " +
+                            error.message());
+      }
+  }
+
+  void
+  Engine::write_checkpoint_contents(const ParticleSystem        &p,
+                                    const std::filesystem::path &file) const
+  {
     {
-      io::Hdf5File h5(temporary, io::Hdf5File::Mode::create);
+      io::Hdf5File h5(file, io::Hdf5File::Mode::create);
+      h5.write_attribute("format_version", static_cast<std::uint64_t>(checkpoint_format_version));
       h5.write_attribute("step", static_cast<std::uint64_t>(p.step));
       h5.write_attribute("time", p.time);
       h5.write_attribute("seed", static_cast<std::uint64_t>(params.seed));
@@ -653,15 +690,23 @@ namespace cellmech::particles
         terms[k]->write_state(h5, state_group("terms", k, terms[k]->name()));
       for (std::size_t k = 0; k < attached_plugins.size(); ++k)
         attached_plugins[k]->write_state(h5, state_group("hooks", k, attached_plugins[k]->name()));
+      h5.close();
     }
-    std::filesystem::rename(temporary, file);
   }
 
   void
   Engine::read_checkpoint(const std::filesystem::path &file)
   {
-    io::Hdf5File h5(file, io::Hdf5File::Mode::read);
-    const auto   n = h5.read_uint_attribute("n_particles");
+    io::Hdf5File        h5(file, io::Hdf5File::Mode::read);
+    const std::uint64_t format =
+        h5.has_attribute("format_version") ? h5.read_uint_attribute("format_version") : 0;
+    if (format != checkpoint_format_version)
+      throw io::Hdf5Error(
+          file.string() + ": checkpoint format " + std::to_string(format) +
+          (format < checkpoint_format_version ? " (an older cellmech)" : " (a newer cellmech)") +
+          ", this cellmech reads format " + std::to_string(checkpoint_format_version) +
+          "; start the run afresh");
+    const auto n = h5.read_uint_attribute("n_particles");
     if (n != particles.size())
       throw std::runtime_error(file.string() + ": checkpoint holds " + std::to_string(n) +
                                " particles, the scene " + std::to_string(particles.size()));

@@ -136,10 +136,18 @@ namespace cellmech::particles
     /// Bit-exact state to HDF5 and back (positions, velocities, fixed-point forces, images, step,
     /// time, seed, and the state of every term and hook: bonds, records, counters). Restarting
     /// continues the identical trajectory.
+    ///
+    /// A checkpoint carries `format_version`; one of another format (none: written before format
+    /// versions existed) is refused with an io::Hdf5Error, as is a truncated or unreadable file,
+    /// before the engine's state is touched. A failed write leaves no temporary file and the
+    /// checkpoint already under `file` as it was.
     void
     write_checkpoint(const std::filesystem::path &file) const;
     void
     read_checkpoint(const std::filesystem::path &file);
+
+    /// The layout of the checkpoints this build writes and reads; raised when it changes.
+    static constexpr std::uint64_t checkpoint_format_version = 1;
 
     ParticleSystem &
     system()
@@ -242,6 +250,8 @@ namespace cellmech::particles
     poll_stop_requests();
     void
     write_checkpoint_of(const ParticleSystem &state, const std::filesystem::path &file) const;
+    void
+    write_checkpoint_contents(const ParticleSystem &state, const std::filesystem::path &file) const;
 
     ParticleSystem                            &particles;
     Box                                        simulation_box;

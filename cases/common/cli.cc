@@ -11,8 +11,10 @@
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
+#include "continuum/solve_failure.h"
 #include "particles/core/parameter_error.h"
 #include "particles/core/simd_target.h"
+#include "particles/io/hdf5_file.h"
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/logstream.h>
@@ -59,7 +61,8 @@ namespace cellmech
   cellmech help
       Print this text.
 
-Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
+Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed (an instability, a solve
+that does not converge, an output file that cannot be written). docs/reliability.md.
 )";
 
 
@@ -174,22 +177,7 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       dealii::ParameterHandler    prm;
       std::string                 case_name;
       particles::Units            units;
-      std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name, &units);
-      try
-        {
-          experiment->parse_parameters(prm);
-        }
-      catch (const InputError &error)
-        {
-          // The case knows which parameters clash but not which file they came from.
-          throw InputError::at(scene.file().string(), 0, "", error.what());
-        }
-      catch (const particles::ParameterError &error)
-        {
-          // A value the particle library refuses while the case checks its scene (a pair table,
-          // a pipette's geometry): a bad input like any other.
-          throw InputError::at(scene.file().string(), 0, error.path(), error.reason());
-        }
+      std::unique_ptr<Experiment> experiment = read_checked_scene(scene, prm, case_name, &units);
 
       const std::filesystem::path output =
           options.output ? *options.output : std::filesystem::path("results") / case_name;
@@ -215,6 +203,21 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
           // A value refused only once the run builds its system (filaments that do not fit in
           // the cell): the run failed, with the parameter named.
           throw RunFailure(error.path() + ": " + error.reason());
+        }
+      catch (const particles::io::Hdf5Error &error)
+        {
+          // An output or checkpoint file that could not be written (a full disk, the output
+          // folder removed) or read: the run failed, with the file named.
+          throw RunFailure(error.what());
+        }
+      catch (const std::filesystem::filesystem_error &error)
+        {
+          throw RunFailure(error.what());
+        }
+      catch (const continuum::SolveFailure &failure)
+        {
+          // A finite-element solve that failed (no convergence, an inverted element).
+          throw RunFailure(failure.what());
         }
 
       RunSummary summary;
@@ -300,80 +303,99 @@ Exit codes: 0 success, 1 internal error, 2 bad input, 3 the run failed.
       std::cout << describe_units(units) << '\n';
       return 0;
     }
+
+
+    /// The command and its arguments, to the function that carries it out.
+    int
+    dispatch(const std::vector<std::string> &arguments)
+    {
+      if (arguments.empty())
+        throw InputError("missing command; try 'cellmech help'");
+
+      const std::string              command = arguments.front();
+      const std::vector<std::string> rest(arguments.begin() + 1, arguments.end());
+      if (command == "run" || command == "sweep")
+        {
+          // A bad CELLMECH_SIMD_TARGET is bad input, reported before anything is written.
+          try
+            {
+              particles::select_simd_target_from_environment();
+            }
+          catch (const std::invalid_argument &error)
+            {
+              throw InputError(error.what());
+            }
+        }
+      if (command == "run")
+        return run_command(rest);
+      if (command == "params")
+        return params_command(rest);
+      if (command == "sweep")
+        return sweep_command(rest);
+      if (command == "calibrate")
+        return calibrate_command(rest);
+      if (command == "--version" || command == "version")
+        {
+          std::cout << "cellmech " << version_string << " (git " << git_hash << ")\n";
+          return 0;
+        }
+      if (command == "help" || command == "--help" || command == "-h")
+        {
+          std::cout << usage_text;
+          return 0;
+        }
+      if (!command.empty() && command[0] == '-')
+        throw InputError("unknown option '" + command + "'; try 'cellmech help'");
+      throw InputError("unknown command '" + command + "'; try 'cellmech help'");
+    }
   } // namespace
 
 
   int
   run_main(int argc, char **argv)
   {
-    // deal.II writes nothing of its own: no deallog on the console, and exceptions carry no stack
-    // trace (their messages are turned into one-line errors below).
+    quiet_dealii();
+    const std::vector<std::string> arguments(argv + 1, argv + argc);
+    return report_errors([&]() { return dispatch(arguments); }, std::cerr);
+  }
+
+
+  void
+  quiet_dealii()
+  {
     dealii::deallog.depth_console(0);
     dealii::deal_II_exceptions::disable_abort_on_exception();
     dealii::deal_II_exceptions::suppress_stacktrace_in_exceptions();
+  }
 
-    const std::vector<std::string> arguments(argv + 1, argv + argc);
+
+  int
+  report_errors(const std::function<int()> &body, std::ostream &err)
+  {
     try
       {
-        if (arguments.empty())
-          throw InputError("missing command; try 'cellmech help'");
-
-        const std::string              command = arguments.front();
-        const std::vector<std::string> rest(arguments.begin() + 1, arguments.end());
-        if (command == "run" || command == "sweep")
-          {
-            // A bad CELLMECH_SIMD_TARGET is bad input, reported before anything is written.
-            try
-              {
-                particles::select_simd_target_from_environment();
-              }
-            catch (const std::invalid_argument &error)
-              {
-                throw InputError(error.what());
-              }
-          }
-        if (command == "run")
-          return run_command(rest);
-        if (command == "params")
-          return params_command(rest);
-        if (command == "sweep")
-          return sweep_command(rest);
-        if (command == "calibrate")
-          return calibrate_command(rest);
-        if (command == "--version" || command == "version")
-          {
-            std::cout << "cellmech " << version_string << " (git " << git_hash << ")\n";
-            return 0;
-          }
-        if (command == "help" || command == "--help" || command == "-h")
-          {
-            std::cout << usage_text;
-            return 0;
-          }
-        if (!command.empty() && command[0] == '-')
-          throw InputError("unknown option '" + command + "'; try 'cellmech help'");
-        throw InputError("unknown command '" + command + "'; try 'cellmech help'");
+        return body();
       }
     catch (const InputError &error)
       {
-        std::cerr << "cellmech: error: " << one_line(error.what()) << std::endl;
+        err << "cellmech: error: " << one_line(error.what()) << std::endl;
         return 2;
       }
     catch (const RunFailure &failure)
       {
-        std::cerr << "cellmech: run failed: " << one_line(failure.what()) << std::endl;
+        err << "cellmech: run failed: " << one_line(failure.what()) << std::endl;
         return 3;
       }
     catch (const dealii::ExceptionBase &exception)
       {
         std::ostringstream info;
         exception.print_info(info);
-        std::cerr << "cellmech: internal error: " << one_line(info.str()) << std::endl;
+        err << "cellmech: internal error: " << one_line(info.str()) << std::endl;
         return 1;
       }
     catch (const std::exception &exception)
       {
-        std::cerr << "cellmech: internal error: " << one_line(exception.what()) << std::endl;
+        err << "cellmech: internal error: " << one_line(exception.what()) << std::endl;
         return 1;
       }
   }

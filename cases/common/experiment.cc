@@ -3,6 +3,7 @@
 #include "cases/common/errors.h"
 #include "cases/common/scene.h"
 #include "cases/common/scene_units.h"
+#include "particles/core/parameter_error.h"
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -67,6 +68,32 @@ namespace cellmech
     const particles::Units resolved = resolve_scene_units(prm, scene);
     if (units)
       *units = resolved;
+    return experiment;
+  }
+
+
+  std::unique_ptr<Experiment>
+  read_checked_scene(const Scene              &scene,
+                     dealii::ParameterHandler &prm,
+                     std::string              &case_name,
+                     particles::Units         *units)
+  {
+    std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name, units);
+    try
+      {
+        experiment->parse_parameters(prm);
+      }
+    catch (const InputError &error)
+      {
+        // The case knows which parameters clash but not which file they came from.
+        throw InputError::at(scene.file().string(), 0, "", error.what());
+      }
+    catch (const particles::ParameterError &error)
+      {
+        // A value the particle library refuses while the case checks its scene (a pair table,
+        // a pipette's geometry): a bad input like any other.
+        throw InputError::at(scene.file().string(), 0, error.path(), error.reason());
+      }
     return experiment;
   }
 } // namespace cellmech

@@ -98,6 +98,16 @@ namespace cellmech
              std::string              &case_name,
              particles::Units         *units = nullptr);
 
+  /// read_scene() and then the case's own parse_parameters(): every check `cellmech run` makes
+  /// before it creates the output folder, so nothing is written for a scene this rejects. An
+  /// InputError or a particles::ParameterError from parse_parameters() is rethrown as an
+  /// InputError naming the scene file.
+  std::unique_ptr<Experiment>
+  read_checked_scene(const Scene              &scene,
+                     dealii::ParameterHandler &prm,
+                     std::string              &case_name,
+                     particles::Units         *units = nullptr);
+
   /// The names of the registered cases, sorted.
   std::vector<std::string>
   registered_case_names();

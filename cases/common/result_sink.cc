@@ -4,8 +4,10 @@
 
 #include <mpi.h>
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <system_error>
 
@@ -29,6 +31,18 @@ namespace cellmech
         throw RunFailure("cannot rename " + from.string() + " to " + to.string() + ": " +
                          error.message());
     }
+
+
+    /// A file that could not be written completely: the system's reason (a full disk, "File too
+    /// large" under a size limit) when the failing write left one in errno.
+    RunFailure
+    write_failure(const std::filesystem::path &temporary, const int error_number)
+    {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      return RunFailure("cannot write " + temporary.string() +
+                        (error_number != 0 ? ": " + std::string(std::strerror(error_number)) : ""));
+    }
   } // namespace
 
 
@@ -50,15 +64,12 @@ namespace cellmech
   {
     const std::filesystem::path temporary = temporary_name_for(path);
     {
+      errno = 0;
       std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
       out << text;
       out.close();
       if (!out)
-        {
-          std::error_code ignored;
-          std::filesystem::remove(temporary, ignored);
-          throw RunFailure("cannot write " + temporary.string());
-        }
+        throw write_failure(temporary, errno);
     }
     rename_into_place(temporary, path);
   }
@@ -186,11 +197,7 @@ namespace cellmech
 
     impl->stream.close();
     if (!impl->stream)
-      {
-        std::error_code ignored;
-        std::filesystem::remove(temporary_path, ignored);
-        throw RunFailure("cannot write " + temporary_path.string());
-      }
+      throw write_failure(temporary_path, errno);
     rename_into_place(temporary_path, final_path);
   }
 

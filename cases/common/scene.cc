@@ -9,6 +9,8 @@
 #include <boost/property_tree/ptree.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <regex>
@@ -33,6 +35,65 @@ namespace cellmech
     starts_with(const std::string &text, const char *prefix)
     {
       return text.compare(0, std::strlen(prefix), prefix) == 0;
+    }
+
+
+    /// Why `text` is not text a scene may hold ("" when it is): a NUL byte or a byte sequence that
+    /// is not UTF-8. deal.II and boost pass such bytes on until a JSON writer refuses them deep
+    /// inside the program (an internal error, found by tests/fuzz/scene_fuzz.cc).
+    std::string
+    not_text(const std::string &text)
+    {
+      std::size_t i = 0;
+      while (i < text.size())
+        {
+          const auto byte   = static_cast<unsigned char>(text[i]);
+          const int  length = byte < 0x80           ? 1
+                              : (byte >> 5) == 0x6  ? 2
+                              : (byte >> 4) == 0xe  ? 3
+                              : (byte >> 3) == 0x1e ? 4
+                                                    : 0;
+          bool       valid  = length > 0 && byte != 0 && i + length <= text.size();
+          for (int k = 1; valid && k < length; ++k)
+            valid = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+          if (!valid)
+            {
+              std::ostringstream why;
+              why << (byte == 0 ? "a NUL byte" : "not UTF-8 text (byte 0x") << std::hex
+                  << std::uppercase;
+              if (byte != 0)
+                why << static_cast<unsigned int>(byte) << ")";
+              why << std::dec << " at column " << i + 1;
+              return why.str();
+            }
+          i += static_cast<std::size_t>(length);
+        }
+      return "";
+    }
+
+
+    /// A number in `value` (a list, a tuple, a single value) that strtod reads only with ERANGE: a
+    /// magnitude beyond a double's range or below its smallest normal value (1e-320). Patterns
+    /// accept some of them, deal.II's get_double() then refuses them with an exception.
+    std::optional<std::string>
+    out_of_range_number(const std::string &value)
+    {
+      std::size_t start = 0;
+      while (start < value.size())
+        {
+          const std::size_t end   = std::min(value.find_first_of(" ,;:|\t", start), value.size());
+          const std::string token = value.substr(start, end - start);
+          if (!token.empty())
+            {
+              char *parsed = nullptr;
+              errno        = 0;
+              std::strtod(token.c_str(), &parsed);
+              if (errno == ERANGE && parsed == token.c_str() + token.size())
+                return token;
+            }
+          start = end + 1;
+        }
+      return std::nullopt;
     }
 
 
@@ -196,6 +257,8 @@ namespace cellmech
       while (std::getline(in, physical))
         {
           ++number;
+          if (const std::string why = not_text(physical); !why.empty())
+            throw InputError::at(label, number, "", why);
           expanded += physical + "\n";
           sources.push_back({label, number});
           if (logical.empty() && physical_lines == 0)
@@ -459,6 +522,8 @@ namespace cellmech
       throw InputError::at("--set '" + argument + "'", 0, "", usage);
 
     parameter_override.value = trim(argument.substr(equals + 1));
+    if (const std::string why = not_text(argument); !why.empty())
+      throw InputError::at("--set", 0, join_parameter_path(parameter_override.path), why);
     return parameter_override;
   }
 
@@ -620,7 +685,15 @@ namespace cellmech
       throw InputError::at(file_label, 0, "", "cannot read scene file");
     contents = text.str();
 
-    if (!is_json())
+    if (is_json())
+      {
+        std::istringstream lines(contents);
+        std::string        line;
+        for (unsigned int number = 1; std::getline(lines, line); ++number)
+          if (const std::string why = not_text(line); !why.empty())
+            throw InputError::at(file_label, number, "", why);
+      }
+    else
       {
         std::string                        expanded;
         std::vector<std::filesystem::path> chain{std::filesystem::weakly_canonical(scene_file)};
@@ -971,14 +1044,19 @@ namespace cellmech
           {
             continue;
           }
+        const SceneSource set_at = source_of(line_index ? line_index->line_of(info.path) : 0);
         if (pattern && !pattern->match(info.value))
-          {
-            const SceneSource set_at = source_of(line_index ? line_index->line_of(info.path) : 0);
-            throw InputError::at(set_at.file,
-                                 set_at.line,
-                                 join_parameter_path(info.path),
-                                 pattern_mismatch(info.value, info.pattern_description));
-          }
+          throw InputError::at(set_at.file,
+                               set_at.line,
+                               join_parameter_path(info.path),
+                               pattern_mismatch(info.value, info.pattern_description));
+        if (const auto number = out_of_range_number(info.value))
+          throw InputError::at(origin_of(info.path).first,
+                               origin_of(info.path).second,
+                               join_parameter_path(info.path),
+                               "'" + *number +
+                                   "' is outside the range of a double (magnitudes from 2.2e-308 "
+                                   "to 1.8e308, or 0)");
       }
   }
 } // namespace cellmech

@@ -165,18 +165,10 @@ namespace cellmech
         overrides.push_back(ParameterOverride::parse(path + "=" + value));
       try
         {
-          const Scene                 scene(sweep.scene, overrides);
-          dealii::ParameterHandler    prm;
-          std::string                 case_name;
-          std::unique_ptr<Experiment> experiment = read_scene(scene, prm, case_name);
-          try
-            {
-              experiment->parse_parameters(prm);
-            }
-          catch (const InputError &error)
-            {
-              throw InputError::at(sweep.scene.string(), 0, "", error.what());
-            }
+          const Scene              scene(sweep.scene, overrides);
+          dealii::ParameterHandler prm;
+          std::string              case_name;
+          read_checked_scene(scene, prm, case_name);
         }
       catch (const InputError &error)
         {
@@ -996,6 +988,16 @@ for curve in spec["curves"]:
   }
 
 
+  std::vector<SweepRun>
+  check_sweep(const SweepFile &sweep)
+  {
+    std::vector<SweepRun> runs = expand_sweep(sweep);
+    for (const SweepRun &run : runs)
+      check_run_input(sweep, run);
+    return runs;
+  }
+
+
   namespace
   {
     /// Everything a sweep needs before its first run, read and checked on every rank.
@@ -1010,9 +1012,7 @@ for curve in spec["curves"]:
     prepare_sweep(const SweepOptions &options)
     {
       PreparedSweep prepared{SweepFile::read(options.file), {}, {}};
-      prepared.runs = expand_sweep(prepared.sweep);
-      for (const SweepRun &run : prepared.runs)
-        check_run_input(prepared.sweep, run);
+      prepared.runs = check_sweep(prepared.sweep);
 
       prepared.output = options.output
                             ? *options.output

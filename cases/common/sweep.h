@@ -72,6 +72,11 @@ namespace cellmech
   std::vector<SweepRun>
   expand_sweep(const SweepFile &sweep);
 
+  /// expand_sweep() and every run's scene read with its overrides through read_checked_scene():
+  /// all that `cellmech sweep` checks before it creates its output folder. Throws InputError.
+  std::vector<SweepRun>
+  check_sweep(const SweepFile &sweep);
+
   /// `cellmech sweep FILE [--jobs N] [--threads N] [--output DIR]`; returns the exit code (0 when
   /// every run succeeded). Bad input throws InputError before anything runs or is written; when a
   /// run fails the others go on, and a RunFailure naming the failed runs is thrown at the end,

@@ -51,7 +51,7 @@ namespace cellmech::particles::io
     [[noreturn]] void
     fail(const std::filesystem::path &file, const std::string &what)
     {
-      throw std::runtime_error(file.string() + ": " + what);
+      throw Hdf5Error(file.string() + ": " + what);
     }
   } // namespace
 
@@ -78,6 +78,15 @@ namespace cellmech::particles::io
   }
 
   void
+  Hdf5File::close()
+  {
+    const hid_t file = handle;
+    handle           = -1;
+    if (file >= 0 && (H5Fflush(file, H5F_SCOPE_LOCAL) < 0 || H5Fclose(file) < 0))
+      fail(file_path, "cannot write the file (disk full or folder removed?)");
+  }
+
+  void
   Hdf5File::ensure_groups(const std::string &name)
   {
     std::size_t pos = 0;
@@ -99,6 +108,12 @@ namespace cellmech::particles::io
   Hdf5File::has(const std::string &name) const
   {
     return H5Lexists(handle, name.c_str(), H5P_DEFAULT) > 0;
+  }
+
+  bool
+  Hdf5File::has_attribute(const std::string &name) const
+  {
+    return H5Aexists(handle, name.c_str()) > 0;
   }
 
   template <typename T>
@@ -138,7 +153,9 @@ namespace cellmech::particles::io
   {
     if (!has(name))
       fail(file_path, "dataset " + name + " is missing");
-    const hid_t    set   = H5Dopen2(handle, name.c_str(), H5P_DEFAULT);
+    const hid_t set = H5Dopen2(handle, name.c_str(), H5P_DEFAULT);
+    if (set < 0)
+      fail(file_path, "cannot open dataset " + name);
     const hid_t    space = H5Dget_space(set);
     const hssize_t n     = H5Sget_simple_extent_npoints(space);
     std::vector<T> data(static_cast<std::size_t>(n < 0 ? 0 : n));

@@ -1,15 +1,28 @@
 #pragma once
 // A small RAII layer over the HDF5 C API for checkpoints and particle output: one-dimensional
-// datasets of plain numbers and scalar attributes. Errors throw std::runtime_error naming the file
-// and dataset (HDF5's own error stack printing is switched off).
+// datasets of plain numbers and scalar attributes. Errors throw Hdf5Error naming the file and
+// dataset (HDF5's own error stack printing is switched off). A file being written is complete only
+// after close() returned: HDF5 writes its metadata there, and a full disk shows up there.
 
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace cellmech::particles::io
 {
+  /// A file that cannot be created, read or written (missing, truncated, not HDF5, a full disk):
+  /// one line naming the file and what failed.
+  class Hdf5Error : public std::runtime_error
+  {
+  public:
+    explicit Hdf5Error(const std::string &what)
+        : std::runtime_error(what)
+    {
+    }
+  };
+
   class Hdf5File
   {
   public:
@@ -20,6 +33,7 @@ namespace cellmech::particles::io
     };
 
     Hdf5File(const std::filesystem::path &path, Mode mode);
+    /// Closes the file if close() was not called, ignoring errors (an exception is unwinding).
     ~Hdf5File();
     Hdf5File(const Hdf5File &) = delete;
     Hdf5File &
@@ -48,6 +62,12 @@ namespace cellmech::particles::io
 
     bool
     has(const std::string &name) const;
+    bool
+    has_attribute(const std::string &name) const;
+
+    /// Flush and close; throws Hdf5Error when the file could not be written completely.
+    void
+    close();
 
     const std::filesystem::path &
     path() const

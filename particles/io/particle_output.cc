@@ -54,6 +54,8 @@ namespace cellmech::particles::io
   void
   ParticleOutput::finish()
   {
+    // A close that fails (a full disk) throws; the destructor then removes the temporary file.
+    file->close();
     delete file;
     file = nullptr;
     std::filesystem::rename(hdf5_temporary, hdf5_path);
@@ -84,6 +86,13 @@ namespace cellmech::particles::io
             << "/species</DataItem>\n    </Attribute>\n   </Grid>\n";
         }
       x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+      x.close();
+      if (!x)
+        {
+          std::error_code ignored;
+          std::filesystem::remove(xdmf_temporary, ignored);
+          throw Hdf5Error(xdmf_temporary.string() + ": cannot write the XDMF index");
+        }
     }
     std::filesystem::rename(xdmf_temporary, xdmf_path);
   }

@@ -98,6 +98,19 @@ cellmech_add_input_error_test(params_bad_scene
   "${error}.*/unknown_parameter\\.prm:4: Probe/Bogus: unknown parameter"
   ARGS params ${scenes}/unknown_parameter.prm)
 
+# Inputs the scene fuzzer once found faults with (tests/fuzz/corpus/, docs/reliability.md): each
+# was an internal error (exit 1) and is now bad input.
+set(corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+cellmech_add_input_error_test(fuzz_not_utf8
+  "${error}.*/corpus/not_utf8\\.prm:3: not UTF-8 text \\(byte 0x8C\\) at column 12$"
+  ARGS run ${corpus}/not_utf8.prm)
+cellmech_add_input_error_test(fuzz_underflow_in_units
+  "${error}.*/corpus/underflow_in_units\\.prm:9: Units/Time: '1e-9999' is outside the range of a double \\(magnitudes from 2\\.2e-308 to 1\\.8e308, or 0\\)$"
+  ARGS run ${corpus}/underflow_in_units.prm)
+cellmech_add_input_error_test(fuzz_underflow_in_a_sweep
+  "${error}.*/corpus/underflow_in_a_sweep\\.sweep: run 'radius_1__amplitude_1e-320': --set: Probe/Loading/Amplitude: '1e-320' is outside the range of a double"
+  ARGS sweep ${corpus}/underflow_in_a_sweep.sweep)
+
 # The scene-wide `Units` block: a bad mapping, a non-positive custom value, a value a named mapping
 # derives otherwise.
 cellmech_add_input_error_test(units_bad_mapping
@@ -247,6 +260,28 @@ foreach(scenario set_override summary_contents default_output_folder quiet json_
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_run.sh ${scenario}
             $<TARGET_FILE:cellmech_test_driver> ${scenes} ${work}/run.${scenario})
   set_tests_properties(cli.run.${scenario} PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()
+
+# Faults during a run (docs/reliability.md): a full disk (a file-size limit, and a real tmpfs where
+# a mount namespace can be made), the output folder removed, an HDF5 file that cannot be written,
+# an unstable time step, a finite-element solve that does not converge: exit 3, one line, nothing
+# half-written, no NaN in any result file.
+foreach(scenario disk_full_limit disk_full_tmpfs folder_removed)
+  add_test(NAME cli.fault.${scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.sh ${scenario}
+            $<TARGET_FILE:cellmech_test_driver> ${scenes} ${work}/fault.${scenario})
+  set_tests_properties(cli.fault.${scenario} PROPERTIES LABELS unit TIMEOUT 60 SKIP_RETURN_CODE 77)
+endforeach()
+foreach(fault hdf5_limit:tests/regression/dpd_fluid_small.prm
+              unstable_step:tests/regression/dpd_fluid_small.prm
+              fe_no_convergence:cases/continuum_indentation/continuum_indentation.prm)
+  string(REPLACE ":" ";" fault ${fault})
+  list(GET fault 0 scenario)
+  list(GET fault 1 scene)
+  add_test(NAME cli.fault.${scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.sh ${scenario}
+            $<TARGET_FILE:cellmech> ${scenes} ${work}/fault.${scenario} ${PROJECT_SOURCE_DIR}/${scene})
+  set_tests_properties(cli.fault.${scenario} PROPERTIES LABELS unit TIMEOUT 120)
 endforeach()
 
 add_test(NAME cli.version COMMAND cellmech_test_driver --version)

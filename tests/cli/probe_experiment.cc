@@ -11,6 +11,7 @@
 #include <deal.II/base/timer.h>
 
 #include <cmath>
+#include <filesystem>
 
 namespace cellmech
 {
@@ -47,6 +48,11 @@ namespace cellmech
                             dealii::Patterns::Integer(0),
                             "Throw a RunFailure at this step (0: never), after the time series "
                             "has been started, to test that a failed run leaves no results.");
+          prm.declare_entry("Remove output at step",
+                            "0",
+                            dealii::Patterns::Integer(0),
+                            "Remove the whole output folder at this step (0: never), as a user "
+                            "deleting it during a run would (docs/reliability.md).");
         }
         prm.leave_subsection();
       }
@@ -63,7 +69,8 @@ namespace cellmech
         prm.leave_subsection();
         prm.leave_subsection();
         prm.enter_subsection("Testing");
-        fail_at_step = static_cast<unsigned int>(prm.get_integer("Fail at step"));
+        fail_at_step          = static_cast<unsigned int>(prm.get_integer("Fail at step"));
+        remove_output_at_step = static_cast<unsigned int>(prm.get_integer("Remove output at step"));
         prm.leave_subsection();
 
         // Individually valid, jointly impossible: the kind of check parse_parameters() exists for.
@@ -84,6 +91,8 @@ namespace cellmech
           {
             if (step == fail_at_step)
               throw RunFailure("probe failed at step " + std::to_string(step) + " as requested");
+            if (step == remove_output_at_step)
+              std::filesystem::remove_all(context.results.directory());
             const double fraction = static_cast<double>(step) / steps;
             const double force    = amplitude * (sine ? std::sin(2 * M_PI * fraction) : fraction);
             work += force * radius / steps;
@@ -103,11 +112,12 @@ namespace cellmech
       }
 
     private:
-      double       radius       = 0;
-      unsigned int steps        = 0;
-      bool         sine         = false;
-      double       amplitude    = 0;
-      unsigned int fail_at_step = 0;
+      double       radius                = 0;
+      unsigned int steps                 = 0;
+      bool         sine                  = false;
+      double       amplitude             = 0;
+      unsigned int fail_at_step          = 0;
+      unsigned int remove_output_at_step = 0;
     };
   } // namespace
 

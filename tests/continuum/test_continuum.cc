@@ -6,6 +6,7 @@
 #include "cases/analysis/sneddon_fit.h"
 #include "continuum/contacts/pipette.h"
 #include "continuum/contacts/placed_contact.h"
+#include "continuum/solve_failure.h"
 #include "continuum/viscoelastic_solid.h"
 #include "measure.h"
 #include "oscillatory_shear.h"
@@ -868,6 +869,40 @@ TEST(ContinuumFiniteStrain, CreepInTheSmallLoadLimit)
   // finite-strain solid adds an O(strain) = O(1e-4) difference.
   EXPECT_LT(finite, 1e-2);
   EXPECT_LT(std::abs(finite - small), 1e-3);
+}
+
+// A linear solve that cannot converge in the iterations it is given is a SolveFailure naming the
+// solver, the iterations and residual, the parameter to change and when (docs/reliability.md); the
+// program reports it as a failed run (exit 3).
+TEST(ContinuumFaults, LinearSolveThatDoesNotConvergeNamesWhatAndWhen)
+{
+  Parameters p                       = unit_cube(4, 2);
+  p.material.long_term_shear_modulus = 1.0;
+  p.material.poisson_ratio           = 0.3;
+  p.linear_solver.solver             = "cg-amg";
+  p.linear_solver.tolerance          = 1e-12;
+  p.linear_solver.max_iterations     = 1;
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  clamp_all_faces(solid);
+  solid.set_body_force([](const Vec3 &x, double) { return Vec3{0, 0, std::sin(M_PI * x[0])}; });
+  try
+    {
+      solid.setup();
+      FAIL() << "no SolveFailure with one CG iteration";
+    }
+  catch (const SolveFailure &failure)
+    {
+      const std::string what = failure.what();
+      std::cout << what << "\n";
+      EXPECT_EQ(what.rfind("continuum: the cg-amg linear solve did not converge: 1 iterations, "
+                           "residual ",
+                           0),
+                0u)
+          << what;
+      EXPECT_NE(what.find("Continuum/Linear solver/Maximum iterations"), std::string::npos) << what;
+      EXPECT_NE(what.find("in the initial equilibrium (t = 0)"), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
 }
 
 TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)

@@ -13,7 +13,7 @@ cellmech_add_gtest(test_particles_forces
 target_compile_definitions(test_particles_forces PRIVATE ${particle_test_definitions})
 
 cellmech_add_gtest(test_particles_engine
-  SOURCES test_engine.cc test_engine_hooks.cc test_engine_plugins.cc
+  SOURCES test_engine.cc test_engine_faults.cc test_engine_hooks.cc test_engine_plugins.cc
   LIBRARIES cellmech_particles)
 
 # Physics validation of the engine (thermostat, equation of state, viscosity); a few minutes.
