@@ -148,8 +148,8 @@ namespace cellmech::continuum
       {
         throw SolveFailure("continuum: the " + prm.solver +
                            " linear solve did not converge: " + std::to_string(failure.last_step) +
-                           " iterations, residual " + std::to_string(failure.last_residual) +
-                           " > " + std::to_string(control.tolerance()) +
+                           " iterations, residual " + SolveFailure::number(failure.last_residual) +
+                           " > " + SolveFailure::number(control.tolerance()) +
                            " (Continuum/Linear solver/Maximum iterations, Relative tolerance, "
                            "or Solver = direct)");
       }

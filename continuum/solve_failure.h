@@ -4,6 +4,7 @@
 // inverted element. The message says what failed and at which time; the program reports it as a
 // failed run (exit 3), not as a bug. No deal.II here, so that cases can catch it.
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,15 @@ namespace cellmech::continuum
     explicit SolveFailure(const std::string &what)
         : std::runtime_error(what)
     {
+    }
+
+    /// A number for a message in its shortest ostream form ("0.0336", "1e-12", "2").
+    static std::string
+    number(const double value)
+    {
+      std::ostringstream text;
+      text << value;
+      return text.str();
     }
   };
 } // namespace cellmech::continuum

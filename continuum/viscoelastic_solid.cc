@@ -169,7 +169,7 @@ namespace cellmech::continuum
     catch (const SolveFailure &failure)
       {
         throw SolveFailure(std::string(failure.what()) + ", advancing from t = " +
-                           std::to_string(from) + " to " + std::to_string(t));
+                           SolveFailure::number(from) + " to " + SolveFailure::number(t));
       }
   }
 
@@ -245,7 +245,7 @@ namespace cellmech::continuum
     catch (const SolveFailure &failure)
       {
         throw SolveFailure(std::string(failure.what()) + ", in the window from t = " +
-                           std::to_string(from) + " to " + std::to_string(from + dt));
+                           SolveFailure::number(from) + " to " + SolveFailure::number(from + dt));
       }
   }
 

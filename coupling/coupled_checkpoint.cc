@@ -56,6 +56,7 @@ namespace cellmech::coupling
       h5.write_attribute("handshake_particles", static_cast<std::uint64_t>(tether.ids().size()));
       h5.write_attribute("particle_step", static_cast<std::uint64_t>(engine.system().step));
       h5.write_attribute("continuum_time", solid.time());
+      h5.close();
     }
     std::filesystem::rename(temporary(coupling_file), coupling_file);
   }

@@ -2,6 +2,10 @@
 
 #include <hdf5.h>
 
+#include <cerrno>
+#include <cstring>
+#include <exception>
+#include <fstream>
 #include <stdexcept>
 
 namespace cellmech::particles::io
@@ -57,10 +61,21 @@ namespace cellmech::particles::io
 
   Hdf5File::Hdf5File(const std::filesystem::path &path, Mode mode)
       : file_path(path)
+      , exceptions_at_open(std::uncaught_exceptions())
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (mode == Mode::create)
-      handle = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      {
+        // Built in memory (the core driver without a backing store) and written by close():
+        // a write that fails there (a full disk) leaves HDF5 nothing half-flushed to retry. With
+        // the default driver a failed H5Fclose left the file in HDF5's table, and its clean-up at
+        // exit crashed (found by tests/cli/check_faults.sh hdf5_limit).
+        const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+        H5Pset_fapl_core(access, 1 << 20, 0);
+        handle = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access);
+        H5Pclose(access);
+        in_memory = true;
+      }
     else
       {
         if (!std::filesystem::exists(path))
@@ -73,17 +88,62 @@ namespace cellmech::particles::io
 
   Hdf5File::~Hdf5File()
   {
-    if (handle >= 0)
-      H5Fclose(handle);
+    if (handle < 0)
+      return;
+    // A file written without close(): written now, unless an exception is unwinding (then the
+    // file is not created at all).
+    if (in_memory && std::uncaught_exceptions() == exceptions_at_open)
+      {
+        try
+          {
+            close();
+          }
+        catch (const Hdf5Error &)
+          {
+          }
+        return;
+      }
+    H5Fclose(handle);
   }
 
   void
   Hdf5File::close()
   {
+    if (handle < 0)
+      return;
     const hid_t file = handle;
     handle           = -1;
-    if (file >= 0 && (H5Fflush(file, H5F_SCOPE_LOCAL) < 0 || H5Fclose(file) < 0))
-      fail(file_path, "cannot write the file (disk full or folder removed?)");
+    if (!in_memory)
+      {
+        H5Fclose(file);
+        return;
+      }
+    // The image of the whole file; closing a core file without a backing store writes nothing.
+    std::vector<char> image;
+    bool              complete = H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0;
+    const ssize_t     size     = complete ? H5Fget_file_image(file, nullptr, 0) : -1;
+    if (size > 0)
+      {
+        image.resize(static_cast<std::size_t>(size));
+        complete = H5Fget_file_image(file, image.data(), image.size()) == size;
+      }
+    H5Fclose(file);
+    if (!complete || size <= 0)
+      fail(file_path, "cannot make the file's image");
+
+    errno = 0;
+    std::ofstream out(file_path, std::ios::binary | std::ios::trunc);
+    out.write(image.data(), static_cast<std::streamsize>(image.size()));
+    out.close();
+    if (!out)
+      {
+        const int       error_number = errno;
+        std::error_code ignored;
+        std::filesystem::remove(file_path, ignored);
+        fail(file_path,
+             std::string("cannot write the file") +
+                 (error_number != 0 ? ": " + std::string(std::strerror(error_number)) : ""));
+      }
   }
 
   void

@@ -1,8 +1,9 @@
 #pragma once
 // A small RAII layer over the HDF5 C API for checkpoints and particle output: one-dimensional
 // datasets of plain numbers and scalar attributes. Errors throw Hdf5Error naming the file and
-// dataset (HDF5's own error stack printing is switched off). A file being written is complete only
-// after close() returned: HDF5 writes its metadata there, and a full disk shows up there.
+// dataset (HDF5's own error stack printing is switched off). A file being created is built in
+// memory and written to disk, whole, by close() (or by the destructor when no exception is
+// unwinding): a full disk shows up there, as an Hdf5Error.
 
 #include <cstdint>
 #include <filesystem>
@@ -33,7 +34,8 @@ namespace cellmech::particles::io
     };
 
     Hdf5File(const std::filesystem::path &path, Mode mode);
-    /// Closes the file if close() was not called, ignoring errors (an exception is unwinding).
+    /// A created file not yet closed is written as by close() (errors ignored), unless an exception
+    /// is unwinding: then nothing is written.
     ~Hdf5File();
     Hdf5File(const Hdf5File &) = delete;
     Hdf5File &
@@ -65,7 +67,8 @@ namespace cellmech::particles::io
     bool
     has_attribute(const std::string &name) const;
 
-    /// Flush and close; throws Hdf5Error when the file could not be written completely.
+    /// Write a created file to disk and close it; throws Hdf5Error (and leaves no file) when it
+    /// could not be written completely.
     void
     close();
 
@@ -80,6 +83,8 @@ namespace cellmech::particles::io
     ensure_groups(const std::string &name);
 
     std::filesystem::path file_path;
-    std::int64_t          handle = -1;
+    std::int64_t          handle             = -1;
+    bool                  in_memory          = false; ///< created: written to file_path by close()
+    int                   exceptions_at_open = 0;
   };
 } // namespace cellmech::particles::io

@@ -100,7 +100,7 @@ case $scenario in
   fe_no_convergence)
     "$driver" run "$scene" --set "Continuum/Linear solver/Maximum iterations=1" --quiet \
       --output out >stdout.txt 2>stderr.txt || status=$?
-    expect_run_failure out "^cellmech: run failed: continuum: the cg-amg linear solve did not converge: 1 iterations, residual .* in the initial equilibrium \(t = 0\)$"
+    expect_run_failure out "^cellmech: run failed: continuum: the cg-amg linear solve did not converge: 1 iterations, residual [0-9.e+-]+ > [0-9.e+-]+ \(Continuum/Linear solver/Maximum iterations, Relative tolerance, or Solver = direct\), advancing from t = 0 to [0-9.e+-]+$"
     [[ -z $(find out -name '*.csv') ]] || fail "a CSV file from the failed run"
     ;;
   *)

@@ -56,8 +56,8 @@ namespace
     std::uint32_t id;
   };
 
-  /// Moves one particle radially outward by `speed` per step before the forces: a load that
-  /// stretches its membrane bonds however the WLC resists.
+  /// Moves one (driven) particle radially outward by `speed` per step before the forces: a load
+  /// that stretches its membrane bonds however the WLC resists.
   class PullOutward : public EnginePlugin
   {
   public:
@@ -151,6 +151,8 @@ TEST(EngineFaults, MembraneBondPastLmaxNamesTheBondAndStep)
   const Eigen::Vector3d centre(10, 10, 10);
   MembraneMesh          mesh = icosphere(1.5, 1, centre);
   mesh.add_to_system(system, 0);
+  // Driven: the integrator leaves the pulled vertex to the plugin, however hard the WLC pulls back.
+  system.set_mobility(system.index(mesh.particle_id[0]), Mobility::driven);
   Engine::Parameters p;
   p.time_step         = 0.001;
   p.snapshot_interval = 10;
