@@ -1,5 +1,5 @@
 // Faults during a run, tried on purpose (docs/reliability.md): a NaN injected into a force term and
-// a membrane bond pulled past l_max stop the run with an InstabilityError that names the term or
+// a membrane bond moved past l_max stop the run with an InstabilityError that names the term or
 // bond, the particle and the step, and the last good state is saved with finite values; a
 // checkpoint of an older format or a truncated one is refused with one line naming the file before
 // the engine's state changes; a checkpoint write that fails (the file-size limit, as a full disk)
@@ -10,7 +10,6 @@
 #include "particles/io/hdf5_file.h"
 #include "particles/membrane/membrane_mesh.h"
 #include "particles/membrane/membrane_wlc_pow.h"
-#include "particles/plugins/engine_plugin.h"
 
 #include <gtest/gtest.h>
 
@@ -54,43 +53,6 @@ namespace
   private:
     std::uint64_t at_step;
     std::uint32_t id;
-  };
-
-  /// Moves one (driven) particle radially outward by `speed` per step before the forces: a load
-  /// that stretches its membrane bonds however the WLC resists.
-  class PullOutward : public EnginePlugin
-  {
-  public:
-    PullOutward(const std::uint32_t id, const Eigen::Vector3d centre, const double speed)
-        : id(id)
-        , centre(centre)
-        , speed(speed)
-    {
-    }
-    std::string
-    name() const override
-    {
-      return "pull outward";
-    }
-    const char *
-    timer_section() const override
-    {
-      return "plugins";
-    }
-    void
-    before_forces(PluginContext &context) override
-    {
-      ParticleSystem &s = context.system;
-      const auto      i = s.index(id);
-      Eigen::Vector3d r(s.x[i], s.y[i], s.z[i]);
-      r += speed * (r - centre).normalized();
-      s.x[i] = r[0], s.y[i] = r[1], s.z[i] = r[2];
-    }
-
-  private:
-    std::uint32_t   id;
-    Eigen::Vector3d centre;
-    double          speed;
   };
 
   void
@@ -151,21 +113,25 @@ TEST(EngineFaults, MembraneBondPastLmaxNamesTheBondAndStep)
   const Eigen::Vector3d centre(10, 10, 10);
   MembraneMesh          mesh = icosphere(1.5, 1, centre);
   mesh.add_to_system(system, 0);
-  // Driven: the integrator leaves the pulled vertex to the plugin, however hard the WLC pulls back.
-  system.set_mobility(system.index(mesh.particle_id[0]), Mobility::driven);
   Engine::Parameters p;
   p.time_step         = 0.001;
   p.snapshot_interval = 10;
   Engine engine(system, Box({{20, 20, 20}}, {{false, false, false}}), p);
   engine.add_force_term(
       std::make_unique<MembraneWlcPow>(mesh, system, engine.box(), MembraneWlcPow::Parameters{}));
-  engine.add_plugin(std::make_unique<PullOutward>(mesh.particle_id[0], centre, 0.01));
   engine.set_failure_state_path(last);
   engine.setup();
+  for (int s = 0; s < 20; ++s)
+    engine.step();
+  // A load no time step survives: vertex 0 moved 2.5 outward, its bonds past l_max = 2.2 l0.
+  ParticleSystem       &state = engine.system();
+  const auto            i     = state.index(mesh.particle_id[0]);
+  const Eigen::Vector3d r(state.x[i], state.y[i], state.z[i]);
+  const Eigen::Vector3d pulled = r + 2.5 * (r - centre).normalized();
+  state.x[i] = pulled[0], state.y[i] = pulled[1], state.z[i] = pulled[2];
   try
     {
-      for (int s = 0; s < 1000; ++s)
-        engine.step();
+      engine.step();
       FAIL() << "no InstabilityError for a bond pulled past l_max";
     }
   catch (const InstabilityError &e)
@@ -177,8 +143,9 @@ TEST(EngineFaults, MembraneBondPastLmaxNamesTheBondAndStep)
                 std::string::npos)
           << what;
       EXPECT_NE(what.find(">= l_max"), std::string::npos) << what;
-      EXPECT_NE(what.find(" at step "), std::string::npos) << what;
-      EXPECT_NE(what.find("saved to " + last.string()), std::string::npos) << what;
+      EXPECT_NE(what.find(" at step 21"), std::string::npos) << what;
+      EXPECT_NE(what.find("last good state (step 20) saved to " + last.string()), std::string::npos)
+          << what;
     }
   expect_finite_state(last);
   fs::remove(last);
