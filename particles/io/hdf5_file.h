@@ -1,15 +1,29 @@
 #pragma once
 // A small RAII layer over the HDF5 C API for checkpoints and particle output: one-dimensional
-// datasets of plain numbers and scalar attributes. Errors throw std::runtime_error naming the file
-// and dataset (HDF5's own error stack printing is switched off).
+// datasets of plain numbers and scalar attributes. Errors throw Hdf5Error naming the file and
+// dataset (HDF5's own error stack printing is switched off). A file being created is built in
+// memory and written to disk, whole, by close() (or by the destructor when no exception is
+// unwinding): a full disk shows up there, as an Hdf5Error.
 
 #include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace cellmech::particles::io
 {
+  /// A file that cannot be created, read or written (missing, truncated, not HDF5, a full disk):
+  /// one line naming the file and what failed.
+  class Hdf5Error : public std::runtime_error
+  {
+  public:
+    explicit Hdf5Error(const std::string &what)
+        : std::runtime_error(what)
+    {
+    }
+  };
+
   class Hdf5File
   {
   public:
@@ -20,6 +34,8 @@ namespace cellmech::particles::io
     };
 
     Hdf5File(const std::filesystem::path &path, Mode mode);
+    /// A created file not yet closed is written as by close() (errors ignored), unless an exception
+    /// is unwinding: then nothing is written.
     ~Hdf5File();
     Hdf5File(const Hdf5File &) = delete;
     Hdf5File &
@@ -48,6 +64,13 @@ namespace cellmech::particles::io
 
     bool
     has(const std::string &name) const;
+    bool
+    has_attribute(const std::string &name) const;
+
+    /// Write a created file to disk and close it; throws Hdf5Error (and leaves no file) when it
+    /// could not be written completely.
+    void
+    close();
 
     const std::filesystem::path &
     path() const
@@ -60,6 +83,8 @@ namespace cellmech::particles::io
     ensure_groups(const std::string &name);
 
     std::filesystem::path file_path;
-    std::int64_t          handle = -1;
+    std::int64_t          handle             = -1;
+    bool                  in_memory          = false; ///< created: written to file_path by close()
+    int                   exceptions_at_open = 0;
   };
 } // namespace cellmech::particles::io

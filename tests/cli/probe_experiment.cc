@@ -14,6 +14,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <thread>
 
 namespace cellmech
@@ -56,6 +57,11 @@ namespace cellmech
                             dealii::Patterns::Double(0.0),
                             "[s] Wall time each step takes, for a test that signals a run "
                             "while it runs.");
+          prm.declare_entry("Remove output at step",
+                            "0",
+                            dealii::Patterns::Integer(0),
+                            "Remove the whole output folder at this step (0: never), as a user "
+                            "deleting it during a run would (docs/reliability.md).");
         }
         prm.leave_subsection();
       }
@@ -72,8 +78,9 @@ namespace cellmech
         prm.leave_subsection();
         prm.leave_subsection();
         prm.enter_subsection("Testing");
-        fail_at_step = static_cast<unsigned int>(prm.get_integer("Fail at step"));
-        step_delay   = prm.get_double("Step delay");
+        fail_at_step          = static_cast<unsigned int>(prm.get_integer("Fail at step"));
+        step_delay            = prm.get_double("Step delay");
+        remove_output_at_step = static_cast<unsigned int>(prm.get_integer("Remove output at step"));
         prm.leave_subsection();
 
         // Individually valid, jointly impossible: the kind of check parse_parameters() exists for.
@@ -104,6 +111,8 @@ namespace cellmech
             {
               if (step == fail_at_step)
                 throw RunFailure("probe failed at step " + std::to_string(step) + " as requested");
+              if (step == remove_output_at_step)
+                std::filesystem::remove_all(context.results.directory());
               const double fraction = static_cast<double>(step) / steps;
               const double force    = amplitude * (sine ? std::sin(2 * M_PI * fraction) : fraction);
               work += force * radius / steps;
@@ -128,12 +137,13 @@ namespace cellmech
       }
 
     private:
-      double       radius       = 0;
-      unsigned int steps        = 0;
-      bool         sine         = false;
-      double       amplitude    = 0;
-      unsigned int fail_at_step = 0;
-      double       step_delay   = 0;
+      double       radius                = 0;
+      unsigned int steps                 = 0;
+      bool         sine                  = false;
+      double       amplitude             = 0;
+      unsigned int fail_at_step          = 0;
+      double       step_delay            = 0;
+      unsigned int remove_output_at_step = 0;
     };
   } // namespace
 
