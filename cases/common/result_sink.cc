@@ -81,6 +81,9 @@ namespace cellmech
     std::ofstream stream;
     bool          discarding = false; ///< rows are checked, not written
     bool          closed     = false; ///< only used while discarding
+    /// errno of the first write that failed (the stream's buffer writes during add_row): the
+    /// system's reason survives until the table is closed or read back for a checkpoint.
+    int write_error = 0;
     /// The sink's list of open tables this one is on (none for a table opened directly).
     std::shared_ptr<detail::OpenCsvTables> listed_in;
     std::string                            file_name;
@@ -145,6 +148,8 @@ namespace cellmech
     for (std::size_t c = 0; c < columns.size(); ++c)
       impl->stream << (c == 0 ? "" : ",") << columns[c];
     impl->stream << '\n';
+    if (!impl->stream && impl->write_error == 0)
+      impl->write_error = errno;
   }
 
 
@@ -203,10 +208,13 @@ namespace cellmech
       return;
     // A non-finite value (a fit that did not converge, a lag without data) is a missing value: an
     // empty field, as summary.json writes null; no result file holds "nan" or "inf".
+    errno = 0;
     for (std::size_t c = 0; c < values.size(); ++c)
       impl->stream << (c == 0 ? "" : ",")
                    << (std::isfinite(values[c]) ? format_double(values[c]) : std::string());
     impl->stream << '\n';
+    if (!impl->stream && impl->write_error == 0)
+      impl->write_error = errno;
   }
 
 
@@ -224,9 +232,11 @@ namespace cellmech
       throw std::logic_error("CsvTable::close() on a closed table " + final_path.string());
 
     impl->unlist();
+    const bool failed_before = !impl->stream;
+    errno                    = 0;
     impl->stream.close();
-    if (!impl->stream)
-      throw write_failure(temporary_path, errno);
+    if (failed_before || !impl->stream)
+      throw write_failure(temporary_path, impl->write_error != 0 ? impl->write_error : errno);
     rename_into_place(temporary_path, final_path);
   }
 
@@ -297,12 +307,21 @@ namespace cellmech
     Snapshot s{numbers, texts, headline_lines, n_steps, n_particles, stop, {}};
     for (const auto &[name, table] : open_tables->tables)
       {
+        // A write that failed (a full disk, a size limit) is the fault to report, not the
+        // read-back that follows it.
+        errno = 0;
         table->stream.flush();
+        if (!table->stream)
+          throw write_failure(table->temporary,
+                              table->write_error != 0 ? table->write_error : errno);
+        errno = 0;
         std::ifstream      in(table->temporary, std::ios::binary);
+        const int          open_error = errno;
         std::ostringstream text;
         text << in.rdbuf();
-        if (!table->stream || !in)
-          throw RunFailure("cannot read back " + table->temporary.string() + " for a checkpoint");
+        if (!in)
+          throw RunFailure("cannot read back " + table->temporary.string() + " for a checkpoint" +
+                           (open_error != 0 ? ": " + std::string(std::strerror(open_error)) : ""));
         s.open_tables[name] = text.str();
       }
     return s;

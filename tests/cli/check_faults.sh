@@ -80,7 +80,7 @@ case $scenario in
   folder_removed)
     "$driver" "${long_probe[@]}" --set "Testing/Remove output at step=500" --output out \
       >stdout.txt 2>stderr.txt || status=$?
-    expect_run_failure out "^cellmech: run failed: cannot rename out/probe\.csv\.tmp to out/probe\.csv: No such file or directory$"
+    expect_run_failure out "^cellmech: run failed: cannot (rename out/probe\.csv\.tmp to out/probe\.csv|read back out/probe\.csv\.tmp for a checkpoint): No such file or directory$"
     [[ ! -e out ]] || fail "the removed output folder came back"
     ;;
   hdf5_limit)
@@ -88,13 +88,13 @@ case $scenario in
     (trap '' XFSZ; ulimit -f 24; exec "$driver" run "$scene" --set "Output/Checkpoint=true" \
       --set "DPD fluid/Production steps=200" --set "Shear/Enabled=false" --quiet --output out) \
       >stdout.txt 2>stderr.txt || status=$?
-    expect_run_failure out "^cellmech: run failed: .*out/checkpoint\.h5\.tmp(\.tmp)?: cannot write"
+    expect_run_failure out "^cellmech: run failed: .*out/checkpoint(\.h5\.tmp(\.tmp)?|/[a-z0-9_]+\.h5\.tmp): cannot write"
     [[ ! -e out/checkpoint.h5 ]] || fail "an incomplete checkpoint.h5"
     ;;
   unstable_step)
     "$driver" run "$scene" --set "Integrator/Time step=0.2" --quiet --output out \
       >stdout.txt 2>stderr.txt || status=$?
-    expect_run_failure out "^cellmech: run failed: unstable time step: particle [0-9]+ \(fluid\) moved .* at step [0-9]+, .*; last good state \(step [0-9]+\) saved to out/last_good_state\.h5$"
+    expect_run_failure out "^cellmech: run failed: instability: unstable time step: particle [0-9]+ \(fluid\) moved .* at step [0-9]+, .*; last good state \(step [0-9]+\) saved to out/last_good_state\.h5$"
     [[ -f out/last_good_state.h5 ]] || fail "no last_good_state.h5"
     ;;
   fe_no_convergence)
