@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <set>
 
 namespace cellmech
@@ -122,6 +123,16 @@ namespace cellmech
     // point is evaluated by the one rank that owns it, the others add zeros) and the same
     // counter-based random numbers, so their states must agree bit for bit. A hash of the
     // positions and velocities, compared across the ranks, says that they do.
+    /// The ball's share of the cell, 1 - alpha: the weight of its surface membrane and of its
+    /// parts of the shared volume and area.
+    std::function<double(const continuum::Vec3 &)>
+    ball_weight(const coupling::HandshakeZone &zone)
+    {
+      return [zone](const continuum::Vec3 &x) {
+        return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
+      };
+    }
+
     void
     require_replicated_particles(const ParticleSystem &system)
     {
@@ -252,9 +263,7 @@ namespace cellmech
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
     const double mu0          = cell.wlc.mu0;
     const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
-    ball->set_surface_membrane(0, mu0, area_modulus, [zone](const continuum::Vec3 &x) {
-      return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
-    });
+    ball->set_surface_membrane(0, mu0, area_modulus, ball_weight(handshake));
     try
       {
         ball->setup();
@@ -363,19 +372,15 @@ namespace cellmech
   {
     // One origin for both parts, the cell centre: the weights add up to one across the
     // handshake shell, so the two parts together are the volume of one closed surface.
-    const auto zone = handshake;
-    auto       term = std::make_unique<coupling::PatchVolume>(patch.cell.mesh.triangle_ids(),
+    auto term = std::make_unique<coupling::PatchVolume>(patch.cell.mesh.triangle_ids(),
                                                         engine.system(),
                                                         engine.box(),
                                                         handshake,
                                                         cell.centre,
                                                         cell.volume.kv);
-    ball->set_volume_coupling(
-        [zone](const continuum::Vec3 &x) {
-          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
-        },
-        {cell.centre.x(), cell.centre.y(), cell.centre.z()},
-        cell.volume.kv);
+    ball->set_volume_coupling(ball_weight(handshake),
+                              {cell.centre.x(), cell.centre.y(), cell.centre.z()},
+                              cell.volume.kv);
     const double cap_part  = term->patch_part(engine.system(), engine.box());
     const double ball_part = ball->coupled_volume().first;
     const double V0        = cap_part + ball_part;
@@ -395,18 +400,13 @@ namespace cellmech
   {
     // The target is the two parts' sum as built: the membrane starts stress-free in area, as
     // the particles-only cell's does (its A0 is its initial area).
-    const auto zone = handshake;
-    auto       term = std::make_unique<coupling::PatchArea>(patch.cell.mesh.triangle_ids(),
+    auto term = std::make_unique<coupling::PatchArea>(patch.cell.mesh.triangle_ids(),
                                                       engine.system(),
                                                       engine.box(),
                                                       handshake,
                                                       cell.centre,
                                                       cell.area.ka);
-    ball->set_area_coupling(
-        [zone](const continuum::Vec3 &x) {
-          return 1 - zone.alpha(Eigen::Vector3d(x[0], x[1], x[2]));
-        },
-        cell.area.ka);
+    ball->set_area_coupling(ball_weight(handshake), cell.area.ka);
     const double cap_part = term->patch_part(engine.system(), engine.box());
     const double A0       = cap_part + ball->coupled_area().first;
     term->set_target(A0);
