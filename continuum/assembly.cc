@@ -471,9 +471,15 @@ namespace cellmech::continuum
       return;
     linear_solver.initialize(system_matrix, *null_space);
     ++stats.preconditioner_setups;
-    preconditioner_g =
-        (constant || lagged_contact) ? g_alg : std::numeric_limits<double>::quiet_NaN();
+    const bool reusable    = constant || lagged_contact;
+    preconditioner_g       = reusable ? g_alg : std::numeric_limits<double>::quiet_NaN();
     preconditioner_version = stiffness_version;
+    // A later window may keep this hierarchy, so a checkpoint must be able to rebuild it (a copy
+    // of the entries costs little against the hierarchy's set-up).
+    if (reusable)
+      preconditioner_matrix_entries = system_matrix_entries();
+    else
+      preconditioner_matrix_entries.clear();
   }
 
   // J x = b with J = [[K_inst, -C], [-P/tau, (alpha + 1/tau) I]] (+ contact, + constraint

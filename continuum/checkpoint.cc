@@ -5,14 +5,18 @@
 //
 // advance_window keeps an AMG hierarchy while G_alg stays within a factor of two of the one it
 // was built for (setup_jacobian): which hierarchy preconditions CG changes the iterates in their
-// last bits. The checkpoint stores that G_alg, and the restart rebuilds the hierarchy from the
-// same matrix, so a restarted coupled run, whose windows all start afresh, continues bit for bit.
+// last bits. The checkpoint stores that G_alg and the entries of the matrix the hierarchy was
+// built from (with a contact, that of the Newton iterate that built it), and the restart builds
+// the hierarchy from them, so a restarted coupled run, whose windows all start afresh, continues
+// bit for bit.
 #include "continuum/solid_state.h"
+#include "continuum/solve_failure.h"
 
 #include <deal.II/base/hdf5.h>
 #include <deal.II/base/mpi.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -58,28 +62,47 @@ namespace cellmech::continuum
   bool
   ViscoelasticSolid::Impl::preconditioner_reusable() const
   {
-    return !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner &&
+    return !prm.discretization.finite_strain && reuse_preconditioner &&
            prm.linear_solver.solver != "direct" && preconditioner_version == stiffness_version &&
-           std::isfinite(preconditioner_g);
+           std::isfinite(preconditioner_g) && !preconditioner_matrix_entries.empty();
+  }
+
+  std::vector<double>
+  ViscoelasticSolid::Impl::system_matrix_entries() const
+  {
+    std::vector<double> entries;
+    entries.reserve(system_matrix.n_nonzero_elements());
+    for (auto it = system_matrix.begin(); it != system_matrix.end(); ++it)
+      entries.push_back(it->value());
+    return entries;
   }
 
   void
-  ViscoelasticSolid::Impl::rebuild_preconditioner(const double g_alg)
+  ViscoelasticSolid::Impl::set_system_matrix_entries(const std::vector<double> &entries,
+                                                     const std::string         &source)
   {
-    // The matrix of setup_jacobian's small-strain, contact-free branch at this G_alg, in the
-    // same order of operations: the hierarchy is then the one the writer had.
+    if (entries.size() != system_matrix.n_nonzero_elements())
+      throw std::runtime_error(
+          "continuum: checkpoint " + source + " holds " + std::to_string(entries.size()) +
+          " matrix entries, the solid's matrix " +
+          std::to_string(system_matrix.n_nonzero_elements()) + " (set up with other parameters?)");
+    std::size_t k = 0;
+    for (auto it = system_matrix.begin(); it != system_matrix.end(); ++it)
+      it->value() = entries[k++];
+  }
+
+  void
+  ViscoelasticSolid::Impl::rebuild_preconditioner(const double               g_alg,
+                                                  const std::vector<double> &entries)
+  {
+    // The hierarchy is built from the writer's matrix, in system_matrix as the writer's was (the
+    // smoothers keep working on the matrix that is updated in place): it is then the writer's,
+    // whether its matrix was contact-free or held the contact of some Newton iterate.
     ++matrix_builds;
-    system_matrix.copy_from(K_vol);
-    system_matrix.add(g_alg, K_dev);
-    if (!spring_points.empty())
-      add_spring_matrix();
-    system_matrix.compress(VectorOperation::add);
-    if (membrane.enabled)
-      system_matrix.add(1.0, K_surf);
     linear_solver.initialize(system_matrix, *null_space);
-    ++stats.preconditioner_setups;
-    preconditioner_g       = g_alg;
-    preconditioner_version = stiffness_version;
+    preconditioner_g              = g_alg;
+    preconditioner_version        = stiffness_version;
+    preconditioner_matrix_entries = entries;
     // The matrix itself is rebuilt for the next alpha: it holds no state.
     matrix_alpha = std::numeric_limits<double>::quiet_NaN();
   }
@@ -100,9 +123,24 @@ namespace cellmech::continuum
         file.write_dataset("q", values(y.block(1)));
         file.write_dataset("q_dot", values(ydot.block(1)));
       }
+    // The solver's counters are results of a run (coupling_fe_matrix_setups): a continued run
+    // reports the uninterrupted run's.
+    file.set_attribute("stat_jacobian_setups", stats.jacobian_setups);
+    file.set_attribute("stat_residuals", stats.residuals);
+    file.set_attribute("stat_time_steps", stats.time_steps);
+    file.set_attribute("stat_preconditioner_setups", stats.preconditioner_setups);
+    file.set_attribute("stat_integrator_setups", stats.integrator_setups);
+    file.set_attribute("stat_integrator_reinits", stats.integrator_reinits);
+    file.set_attribute("stat_equilibrations", stats.equilibrations);
+    file.set_attribute("stat_linear_solves",
+                       static_cast<unsigned int>(stats.linear_iterations.size()));
+    if (!stats.linear_iterations.empty())
+      file.write_dataset("stat_linear_iterations", stats.linear_iterations);
+    const bool kept = preconditioner_reusable();
     file.set_attribute("preconditioner_g",
-                       preconditioner_reusable() ? preconditioner_g
-                                                 : std::numeric_limits<double>::quiet_NaN());
+                       kept ? preconditioner_g : std::numeric_limits<double>::quiet_NaN());
+    if (kept)
+      file.write_dataset("preconditioner_matrix", preconditioner_matrix_entries);
   }
 
   void
@@ -131,8 +169,76 @@ namespace cellmech::continuum
     const double g   = file.get_attribute<double>("preconditioner_g");
     preconditioner_g = std::numeric_limits<double>::quiet_NaN();
     matrix_alpha     = std::numeric_limits<double>::quiet_NaN();
-    if (std::isfinite(g) && !prm.discretization.finite_strain && !has_contact() &&
-        reuse_preconditioner && prm.linear_solver.solver != "direct")
-      rebuild_preconditioner(g);
+    preconditioner_matrix_entries.clear();
+    if (std::isfinite(g) && !prm.discretization.finite_strain && reuse_preconditioner &&
+        prm.linear_solver.solver != "direct")
+      {
+        std::vector<double> entries;
+        try
+          {
+            entries = file.open_dataset("preconditioner_matrix").read<std::vector<double>>();
+          }
+        catch (const std::exception &)
+          {
+            throw std::runtime_error("continuum: checkpoint " + path +
+                                     " has no preconditioner_matrix (written by an older "
+                                     "cellmech): it cannot continue bit for bit");
+          }
+        set_system_matrix_entries(entries, path);
+        rebuild_preconditioner(g, entries);
+      }
+    stats.jacobian_setups       = file.get_attribute<unsigned int>("stat_jacobian_setups");
+    stats.residuals             = file.get_attribute<unsigned int>("stat_residuals");
+    stats.time_steps            = file.get_attribute<unsigned int>("stat_time_steps");
+    stats.preconditioner_setups = file.get_attribute<unsigned int>("stat_preconditioner_setups");
+    stats.integrator_setups     = file.get_attribute<unsigned int>("stat_integrator_setups");
+    stats.integrator_reinits    = file.get_attribute<unsigned int>("stat_integrator_reinits");
+    stats.equilibrations        = file.get_attribute<unsigned int>("stat_equilibrations");
+    stats.linear_iterations.clear();
+    if (file.get_attribute<unsigned int>("stat_linear_solves") > 0)
+      stats.linear_iterations =
+          file.open_dataset("stat_linear_iterations").read<std::vector<unsigned int>>();
+  }
+
+  void
+  ViscoelasticSolid::Impl::keep_good_state()
+  {
+    if (failure_state_path.empty())
+      return;
+    last_good.t          = t_now;
+    last_good.y          = y;
+    last_good.ydot       = ydot;
+    last_good.point_load = point_load;
+  }
+
+  std::string
+  ViscoelasticSolid::Impl::save_good_state()
+  {
+    if (failure_state_path.empty())
+      return "";
+    // The solve stopped mid-iteration: its vectors are not a state. The one before it is.
+    t_now      = last_good.t;
+    y          = last_good.y;
+    ydot       = last_good.ydot;
+    point_load = last_good.point_load;
+    window.reset();
+    loads_changed          = true;
+    const std::string when = "; last good state (t = " + SolveFailure::number(t_now) + ")";
+    if (Utilities::MPI::n_mpi_processes(comm) != 1)
+      return when + " not saved (a checkpoint is written on one MPI rank only)";
+    // Atomic, as every checkpoint: a file under the path is a complete state.
+    const std::string temporary = failure_state_path + ".tmp";
+    try
+      {
+        write_checkpoint(temporary);
+        std::filesystem::rename(temporary, failure_state_path);
+      }
+    catch (const std::exception &error)
+      {
+        std::error_code ignored;
+        std::filesystem::remove(temporary, ignored);
+        return when + " not saved: " + error.what();
+      }
+    return when + " saved to " + failure_state_path;
   }
 } // namespace cellmech::continuum

@@ -195,9 +195,22 @@ namespace cellmech::continuum
     unsigned long matrix_builds = 0;
     /// G_alg and stiffness version the AMG hierarchy was built for (NaN: not reusable), and
     /// whether a hierarchy built for a nearby G_alg may serve (advance_window only).
-    double            preconditioner_g       = std::numeric_limits<double>::quiet_NaN();
-    unsigned long     preconditioner_version = 0;
-    bool              lag_preconditioner     = false;
+    double        preconditioner_g       = std::numeric_limits<double>::quiet_NaN();
+    unsigned long preconditioner_version = 0;
+    bool          lag_preconditioner     = false;
+    /// The entries (row by row) of the matrix a kept hierarchy was built from: with a contact
+    /// the matrix depends on the state of the Newton iterate that built it, so a checkpoint
+    /// stores the entries, and the restart builds the writer's hierarchy from them.
+    std::vector<double> preconditioner_matrix_entries;
+    /// The state before the advance in progress, kept while failure_state_path is set.
+    struct GoodState
+    {
+      double      t = 0;
+      BlockVector y, ydot;
+      MPIVector   point_load;
+    };
+    std::string       failure_state_path;
+    GoodState         last_good;
     BlockVector       y, ydot;
     MPIVector         point_load;
     mutable MPIVector ghost_a, ghost_b;
@@ -408,8 +421,19 @@ namespace cellmech::continuum
     /// factor of two).
     bool
     preconditioner_reusable() const;
-    /// The hierarchy setup_jacobian builds for G_alg in the small-strain, contact-free case.
+    /// The entries of system_matrix, row by row (one rank), and their inverse.
+    std::vector<double>
+    system_matrix_entries() const;
     void
-    rebuild_preconditioner(double g_alg);
+    set_system_matrix_entries(const std::vector<double> &entries, const std::string &source);
+    /// Keeps the current state as the last good one (failure_state_path set), and, after a
+    /// SolveFailure, puts it back, saves it and returns what the message adds.
+    void
+    keep_good_state();
+    std::string
+    save_good_state();
+    /// The hierarchy of a writer's kept preconditioner, from the entries of its matrix.
+    void
+    rebuild_preconditioner(double g_alg, const std::vector<double> &entries);
   };
 } // namespace cellmech::continuum

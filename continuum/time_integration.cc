@@ -282,6 +282,7 @@ namespace cellmech::continuum
             ydot.block(0) = y.block(0);
             ydot.block(0) -= old;
             ydot.block(0) *= n_outputs / span;
+            keep_good_state();
             if (observer)
               observer(t);
           }
@@ -336,6 +337,7 @@ namespace cellmech::continuum
           y     = sol;
           ydot  = sol_dot;
           t_now = t;
+          keep_good_state();
           observer(t);
         };
     BlockVector y_work(y), yp_work(ydot);

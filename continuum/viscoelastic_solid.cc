@@ -162,14 +162,16 @@ namespace cellmech::continuum
                                 const std::function<void(double)> &observer)
   {
     const double from = impl->t_now;
+    impl->keep_good_state();
     try
       {
         impl->advance_to(t, output_interval, observer);
       }
     catch (const SolveFailure &failure)
       {
-        throw SolveFailure(std::string(failure.what()) + ", advancing from t = " +
-                           SolveFailure::number(from) + " to " + SolveFailure::number(t));
+        throw SolveFailure(std::string(failure.what()) +
+                           ", advancing from t = " + SolveFailure::number(from) + " to " +
+                           SolveFailure::number(t) + impl->save_good_state());
       }
   }
 
@@ -238,14 +240,16 @@ namespace cellmech::continuum
   ViscoelasticSolid::advance_window(const double dt)
   {
     const double from = impl->t_now;
+    impl->keep_good_state();
     try
       {
         impl->advance_window(dt);
       }
     catch (const SolveFailure &failure)
       {
-        throw SolveFailure(std::string(failure.what()) + ", in the window from t = " +
-                           SolveFailure::number(from) + " to " + SolveFailure::number(from + dt));
+        throw SolveFailure(std::string(failure.what()) +
+                           ", in the window from t = " + SolveFailure::number(from) + " to " +
+                           SolveFailure::number(from + dt) + impl->save_good_state());
       }
   }
 
@@ -253,6 +257,12 @@ namespace cellmech::continuum
   ViscoelasticSolid::write_checkpoint(const std::string &path) const
   {
     impl->write_checkpoint(path);
+  }
+
+  void
+  ViscoelasticSolid::set_failure_state_path(const std::string &path)
+  {
+    impl->failure_state_path = path;
   }
 
   void

@@ -246,6 +246,12 @@ namespace cellmech::continuum
     /// with a fresh integrator (the BDF history is not stored).
     void
     read_checkpoint(const std::string &path);
+    /// Where a failed solve saves the last good state: that of the last output time the
+    /// observer saw, or the one before the advance or window that failed, as a checkpoint
+    /// (read_checkpoint reads it). Empty (the default): not saved.
+    /// The SolveFailure's message then ends with the time of that state and the path.
+    void
+    set_failure_state_path(const std::string &path);
 
     // --- measurements ---
     double

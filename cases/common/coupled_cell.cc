@@ -254,6 +254,10 @@ namespace cellmech
     if (!writes_output())
       engine.set_failure_state_path({});
     ball = std::make_unique<continuum::ViscoelasticSolid>(p, MPI_COMM_WORLD);
+    // A failed window saves the ball as it was before it (the particles' last good state is
+    // the engine's file).
+    ball->set_failure_state_path(
+        (run.context().results.directory() / "last_good_continuum.h5").string());
     if (scene.dish)
       ball->add_dirichlet(1, {true, true, true}, zero_displacement, false);
     else if (supports.empty())

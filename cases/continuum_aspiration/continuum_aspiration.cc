@@ -116,6 +116,7 @@ namespace cellmech
       const double E_long = solid.material.long_term_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
+      body.set_failure_state_path((context.results.directory() / "last_good_state.h5").string());
       continuum_setup::hold_body(body, solid);
       // Piecewise-constant suction: step i holds pressures[i] on [i, i+1) * step time.
       const double       step_time = hold_time > 0 ? hold_time : 1.0;

@@ -94,6 +94,7 @@ namespace cellmech
       const double          E_inst = solid.material.instantaneous_young_modulus();
 
       continuum::ViscoelasticSolid body(solid, MPI_COMM_WORLD);
+      body.set_failure_state_path((context.results.directory() / "last_good_state.h5").string());
       continuum_setup::hold_body(body, solid);
       continuum::ConeIndenter cone;
       cone.half_angle   = half_angle;

@@ -11,7 +11,8 @@
 #   hdf5_limit       the real dpd_fluid case writing its HDF5 checkpoint under a file-size limit
 #   unstable_step    the real dpd_fluid case with a time step far past its stable limit: the
 #                    particle and step named, last_good_state.h5 saved with finite values
-#   fe_no_convergence  the real continuum_indentation case with one linear-solver iteration
+#   fe_no_convergence  the real continuum_indentation case with one linear-solver iteration: exit 3,
+#                      the last good state saved
 set -euo pipefail
 
 scenario=$1 driver=$2 scenes=$3 work_dir=$4 scene=${5:-}
@@ -100,8 +101,10 @@ case $scenario in
   fe_no_convergence)
     "$driver" run "$scene" --set "Continuum/Linear solver/Maximum iterations=1" --quiet \
       --output out >stdout.txt 2>stderr.txt || status=$?
-    expect_run_failure out "^cellmech: run failed: continuum: the cg-amg linear solve did not converge: 1 iterations, residual [0-9.e+-]+ > [0-9.e+-]+ \(Continuum/Linear solver/Maximum iterations, Relative tolerance, or Solver = direct\), advancing from t = 0 to [0-9.e+-]+$"
+    expect_run_failure out "^cellmech: run failed: continuum: the cg-amg linear solve did not converge: 1 iterations, residual [0-9.e+-]+ > [0-9.e+-]+ \(Continuum/Linear solver/Maximum iterations, Relative tolerance, or Solver = direct\), advancing from t = 0 to [0-9.e+-]+; last good state \(t = 0\) saved to out/last_good_state.h5$"
     [[ -z $(find out -name '*.csv') ]] || fail "a CSV file from the failed run"
+    [[ -f out/last_good_state.h5 ]] || fail "no last good state"
+    [[ -z $(find out -name '*.tmp') ]] || fail "a temporary file left"
     ;;
   *)
     fail "unknown scenario"

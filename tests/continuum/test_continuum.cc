@@ -14,6 +14,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -903,6 +905,50 @@ TEST(ContinuumFaults, LinearSolveThatDoesNotConvergeNamesWhatAndWhen)
       EXPECT_NE(what.find("in the initial equilibrium (t = 0)"), std::string::npos) << what;
       EXPECT_EQ(what.find('\n'), std::string::npos) << what;
     }
+}
+
+// A solve that fails saves the last good state (docs/reliability.md): the state before the
+// failing advance, written atomically as a checkpoint that a solid set up alike reads back.
+TEST(ContinuumFaults, FailedSolveSavesTheLastGoodState)
+{
+  Parameters p                       = unit_cube(4, 2);
+  p.material.long_term_shear_modulus = 1.0;
+  p.material.poisson_ratio           = 0.3;
+  p.linear_solver.solver             = "cg-amg";
+  p.linear_solver.tolerance          = 1e-12;
+  p.linear_solver.max_iterations     = 1;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "cellmech_continuum_last_good.h5").string();
+  std::filesystem::remove(path);
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  clamp_all_faces(solid);
+  solid.set_failure_state_path(path);
+  solid.setup(); // no load yet: equilibrium without a solve
+  solid.apply_point_forces({Vec3{0.5, 0.5, 0.5}}, {Vec3{0, 0, 1}});
+  try
+    {
+      solid.advance_to(1.0, 0.5, [](double) {});
+      FAIL() << "no SolveFailure with one CG iteration";
+    }
+  catch (const SolveFailure &failure)
+    {
+      const std::string what = failure.what();
+      std::cout << what << "\n";
+      EXPECT_NE(what.find("advancing from t = 0 to 1; last good state (t = 0) saved to " + path),
+                std::string::npos)
+          << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  ASSERT_TRUE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_EQ(solid.time(), 0.0);
+  ViscoelasticSolid reader(p, MPI_COMM_WORLD);
+  clamp_all_faces(reader);
+  reader.setup();
+  reader.read_checkpoint(path);
+  EXPECT_EQ(reader.time(), 0.0);
+  EXPECT_EQ(reader.evaluate({Vec3{0.5, 0.5, 0.5}}).displacement[0][2], 0.0);
+  std::filesystem::remove(path);
 }
 
 TEST(ContinuumInput, BadValuesAreRefusedWithTheirParameter)

@@ -89,15 +89,22 @@ cellmech_add_resume_tests(microinjection
   MODES stop)
 
 # The coupled cases: the particle patch, the finite-element ball and the windows. The coupling's
-# wall times are results too. microinjection_coupled is not resumed bit for bit yet: a resumed
-# run sets the continuum's Newton matrix up again at the resumed state, where the uninterrupted
-# run kept the one of its start (its contact-driven windows), so the last bits of the state
-# differ; no test until the continuum checkpoint holds the state its kept matrix belongs to.
+# wall times are results too. The microinjection's holding pipette is a contact in the ball's
+# Newton matrix: the kept AMG hierarchy was built from the matrix of some earlier Newton iterate,
+# and the checkpoint holds that matrix's entries (continuum/checkpoint.cc).
+set(coupled_wall_times results.coupling_wall_time_continuum_s
+    results.coupling_wall_time_particles_s results.coupling_wall_time_transfer_s)
 cellmech_add_resume_tests(indentation_coupled
   SCENE ${cases}/indentation/indentation_coupled_small.prm
   RANGE "10 2650"
   MODES stop
   TIMEOUT 900
-  IGNORE results.coupling_wall_time_continuum_s results.coupling_wall_time_particles_s
-         results.coupling_wall_time_transfer_s
+  IGNORE ${coupled_wall_times}
+  ARGS --threads 1)
+cellmech_add_resume_tests(microinjection_coupled
+  SCENE ${cases}/microinjection/microinjection_coupled_small.prm
+  RANGE "10 4000"
+  MODES stop
+  TIMEOUT 900
+  IGNORE ${coupled_wall_times}
   ARGS --threads 1)
