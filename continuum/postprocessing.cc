@@ -230,4 +230,12 @@ namespace cellmech::continuum
     data_out.write_xdmf_file(m.xdmf_entries, directory + "/" + basename + ".xdmf", m.comm);
   }
 
+  std::string
+  ViscoelasticSolid::last_output_xdmf_grid(const unsigned int indent_level) const
+  {
+    if (impl->xdmf_entries.empty())
+      throw std::logic_error("continuum: last_output_xdmf_grid before any output_results");
+    return impl->xdmf_entries.back().get_xdmf_content(indent_level,
+                                                      dealii::ReferenceCells::Hexahedron);
+  }
 } // namespace cellmech::continuum

@@ -295,6 +295,10 @@ namespace cellmech::continuum
     /// Displacement, strain and stress to <directory>/<basename>_<counter>.h5 + .xdmf.
     void
     output_results(const std::string &directory, const std::string &basename) const;
+    /// The XDMF grid of the last output_results (its HDF5 file named relative to its folder),
+    /// for an XDMF file beside it that shows other grids of the same instant too.
+    std::string
+    last_output_xdmf_grid(unsigned int indent_level) const;
 
     unsigned long
     n_dofs() const;

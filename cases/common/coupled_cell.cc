@@ -6,6 +6,7 @@
 #include "cases/common/result_sink.h"
 #include "continuum/mpi_environment.h"
 #include "particles/forces/pair_dpd.h"
+#include "particles/io/particle_output.h"
 #include "particles/membrane/membrane_area.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -16,6 +17,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <set>
 
@@ -458,9 +461,32 @@ namespace cellmech
   }
 
   void
-  CoupledCell::output(const std::string &directory, const std::string &basename)
+  CoupledCell::output(const std::string &directory,
+                      const std::string &instant,
+                      const std::string &particle_state,
+                      const std::size_t  n_particles)
   {
     window_driver->finish_window();
-    ball->output_results(directory, basename);
+    ball->output_results(directory, instant + "_continuum");
+    if (!writes_output())
+      return;
+    // One instant, two grids in one spatial collection: the mesh in its reference positions with
+    // its displacement (ParaView: Warp By Vector), the particles where they are.
+    const std::filesystem::path file =
+        std::filesystem::path(directory) / (instant + "_coupled.xdmf");
+    const std::filesystem::path temporary = file.string() + ".tmp";
+    {
+      std::ofstream xdmf(temporary);
+      xdmf << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+           << "<Xdmf Version=\"2.0\">\n  <Domain>\n"
+           << "    <Grid Name=\"" << instant
+           << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
+           << ball->last_output_xdmf_grid(3)
+           << particles::io::checkpoint_xdmf_grid(particle_state, n_particles, "      ")
+           << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+      if (!xdmf.flush())
+        throw std::runtime_error("cannot write " + temporary.string());
+    }
+    std::filesystem::rename(temporary, file);
   }
 } // namespace cellmech

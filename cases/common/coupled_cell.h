@@ -120,10 +120,15 @@ namespace cellmech
     /// per FE cell, the tether's share of the energy, the wall time of each half.
     void
     report(ResultSink &results, double particle_potential_energy);
-    /// The ball's state next to a particle checkpoint (HDF5 + XDMF, same instant: the
-    /// continuum first advances over the steps of the current, incomplete window).
+    /// The ball's state next to the particle checkpoint `particle_state` (a file in
+    /// `directory` of the same instant: the continuum first advances over the steps of the
+    /// current, incomplete window): <instant>_continuum.xdmf + .h5, and <instant>_coupled.xdmf,
+    /// which shows the mesh and the particles together (ParaView: open it, Xdmf3ReaderS).
     void
-    output(const std::string &directory, const std::string &basename);
+    output(const std::string &directory,
+           const std::string &instant,
+           const std::string &particle_state,
+           std::size_t        n_particles);
 
   private:
     /// The cell's volume constraint over the cap and the ball (coupling/patch_volume.h).

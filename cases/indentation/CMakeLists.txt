@@ -27,6 +27,12 @@ cellmech_add_regression(indentation_coupled_small_unconstrained
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES
   FIXTURES_SETUP indentation_coupled_small_serial)
+# Its <instant>_coupled.xdmf files show the ball's mesh and the particles of one instant together.
+add_test(NAME regression.indentation_coupled_small_xdmf
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/coupling/check_coupled_xdmf.py
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small relaxed indented)
+set_tests_properties(regression.indentation_coupled_small_xdmf PROPERTIES
+  LABELS regression TIMEOUT 60 FIXTURES_REQUIRED indentation_coupled_small_serial)
 
 # The same coupled run on two OpenMP threads: bit-identical results and CSVs (about 2 minutes).
 add_test(NAME regression.indentation_coupled_small_threads2

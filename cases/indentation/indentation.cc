@@ -503,7 +503,8 @@ namespace cellmech
     // The relaxed cell, the reference a user compares the indented state with.
     run.save_state("relaxed_state.h5");
     if (run.coupled)
-      run.coupled->output(results.directory().string(), "relaxed_continuum");
+      run.coupled->output(
+          results.directory().string(), "relaxed", "relaxed_state.h5", run.system().size());
   }
 
   void
@@ -599,7 +600,10 @@ namespace cellmech
     // The cell at the deepest indentation: where the membrane and the network carry the load.
     run.save_state("indented_state.h5");
     if (run.coupled)
-      run.coupled->output(run.context().results.directory().string(), "indented_continuum");
+      run.coupled->output(run.context().results.directory().string(),
+                          "indented",
+                          "indented_state.h5",
+                          run.system().size());
   }
 
   void

@@ -26,3 +26,11 @@ cellmech_add_regression(microinjection_coupled_small
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/microinjection_coupled_small_reference.json
   ARGS --threads 1
   TIMEOUT 600)
+# Its <instant>_coupled.xdmf files show the ball's mesh and the particles of one instant together.
+set_tests_properties(regression.microinjection_coupled_small PROPERTIES
+  FIXTURES_SETUP microinjection_coupled_small_run)
+add_test(NAME regression.microinjection_coupled_small_xdmf
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/coupling/check_coupled_xdmf.py
+          ${CMAKE_BINARY_DIR}/regression/microinjection_coupled_small aspirated rupture)
+set_tests_properties(regression.microinjection_coupled_small_xdmf PROPERTIES
+  LABELS regression TIMEOUT 60 FIXTURES_REQUIRED microinjection_coupled_small_run)

@@ -675,7 +675,8 @@ namespace cellmech
                        "holding_rim_force",
                        -Eigen::Vector3d(f[0], f[1], f[2]).dot(holding.axis),
                        "nN");
-        run.coupled->output(results.directory().string(), "aspirated_continuum");
+        run.coupled->output(
+            results.directory().string(), "aspirated", "aspirated_state.h5", run.system().size());
       }
     if (run.cell().rupture->count() > 0)
       throw RunFailure("a membrane bond broke during the aspiration (lower Suction/Pressure): " +
@@ -797,7 +798,8 @@ namespace cellmech
     set_sim_result(results, scene.units, "injection_speed", speed, "um_per_s");
     run.save_state("rupture_state.h5");
     if (run.coupled)
-      run.coupled->output(results.directory().string(), "rupture_continuum");
+      run.coupled->output(
+          results.directory().string(), "rupture", "rupture_state.h5", run.system().size());
   }
 
   void

@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <iomanip>
+#include <string>
 
 namespace cellmech::particles::io
 {
@@ -95,5 +96,27 @@ namespace cellmech::particles::io
         }
     }
     std::filesystem::rename(xdmf_temporary, xdmf_path);
+  }
+
+  std::string
+  checkpoint_xdmf_grid(const std::string &h5_name, const std::size_t n, const std::string &indent)
+  {
+    auto item = [&](const std::string &dataset, const char *type, int precision) {
+      return indent + "    <DataItem Dimensions=\"" + std::to_string(n) + "\" NumberType=\"" +
+             type + "\" Precision=\"" + std::to_string(precision) + "\" Format=\"HDF\">" + h5_name +
+             ":/" + dataset + "</DataItem>\n";
+    };
+    std::string grid = indent + "<Grid Name=\"particles\" GridType=\"Uniform\">\n" + indent +
+                       "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" +
+                       std::to_string(n) + "\"/>\n" + indent +
+                       "  <Geometry GeometryType=\"X_Y_Z\">\n" + item("x", "Float", 8) +
+                       item("y", "Float", 8) + item("z", "Float", 8) + indent + "  </Geometry>\n";
+    for (const char *v : {"vx", "vy", "vz"})
+      grid += indent + "  <Attribute Name=\"" + v +
+              "\" AttributeType=\"Scalar\" Center=\"Node\">\n" + item(v, "Float", 8) + indent +
+              "  </Attribute>\n";
+    grid += indent + "  <Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n" +
+            item("species", "UChar", 1) + indent + "  </Attribute>\n" + indent + "</Grid>\n";
+    return grid;
   }
 } // namespace cellmech::particles::io

@@ -14,6 +14,12 @@ namespace cellmech::particles::io
 {
   class Hdf5File;
 
+  /// An XDMF grid (point cloud) over the particles of an Engine checkpoint file `h5_name` (its
+  /// x, y, z, vx, vy, vz and species datasets, n particles), for an XDMF file beside it that
+  /// shows the particles together with other grids of the same instant (a coupled run's mesh).
+  std::string
+  checkpoint_xdmf_grid(const std::string &h5_name, std::size_t n, const std::string &indent);
+
   class ParticleOutput
   {
   public:
