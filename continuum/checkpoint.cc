@@ -108,6 +108,26 @@ namespace cellmech::continuum
   }
 
   void
+  ViscoelasticSolid::Impl::restore_factorisation(const double a)
+  {
+    const double g_alg = law.algorithmic_shear_modulus(a);
+    ++matrix_builds;
+    system_matrix.copy_from(K_vol);
+    system_matrix.add(g_alg, K_dev);
+    if (!spring_points.empty())
+      add_spring_matrix();
+    system_matrix.compress(VectorOperation::add);
+    if (membrane.enabled)
+      system_matrix.add(1.0, K_surf);
+    linear_solver.initialize(system_matrix, *null_space);
+    matrix_alpha           = a;
+    matrix_version         = stiffness_version;
+    preconditioner_g       = g_alg;
+    preconditioner_version = stiffness_version;
+    preconditioner_matrix_entries.clear();
+  }
+
+  void
   ViscoelasticSolid::Impl::write_checkpoint(const std::string &path) const
   {
     require_one_rank(comm, "write_checkpoint");
@@ -136,6 +156,12 @@ namespace cellmech::continuum
                        static_cast<unsigned int>(stats.linear_iterations.size()));
     if (!stats.linear_iterations.empty())
       file.write_dataset("stat_linear_iterations", stats.linear_iterations);
+    // A direct factorisation that the next windows reuse (same alpha): the reader computes it
+    // again rather than counting a new one.
+    const bool factorised = prm.linear_solver.solver == "direct" && std::isfinite(matrix_alpha) &&
+                            matrix_version == stiffness_version;
+    file.set_attribute("factorised_alpha",
+                       factorised ? matrix_alpha : std::numeric_limits<double>::quiet_NaN());
     const bool kept = preconditioner_reusable();
     file.set_attribute("preconditioner_g",
                        kept ? preconditioner_g : std::numeric_limits<double>::quiet_NaN());
@@ -187,6 +213,10 @@ namespace cellmech::continuum
         set_system_matrix_entries(entries, path);
         rebuild_preconditioner(g, entries);
       }
+    const double factorised_alpha = file.get_attribute<double>("factorised_alpha");
+    if (std::isfinite(factorised_alpha) && prm.linear_solver.solver == "direct" &&
+        !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner)
+      restore_factorisation(factorised_alpha);
     stats.jacobian_setups       = file.get_attribute<unsigned int>("stat_jacobian_setups");
     stats.residuals             = file.get_attribute<unsigned int>("stat_residuals");
     stats.time_steps            = file.get_attribute<unsigned int>("stat_time_steps");

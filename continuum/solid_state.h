@@ -432,6 +432,11 @@ namespace cellmech::continuum
     keep_good_state();
     std::string
     save_good_state();
+    /// The direct factorisation of a writer's matrix for alpha (small strain, no contact): it
+    /// depends on alpha and the stiffness only, so the reader computes it again and keeps it
+    /// for the windows of that alpha, as the writer did.
+    void
+    restore_factorisation(double alpha);
     /// The hierarchy of a writer's kept preconditioner, from the entries of its matrix.
     void
     rebuild_preconditioner(double g_alg, const std::vector<double> &entries);

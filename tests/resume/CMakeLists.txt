@@ -5,9 +5,12 @@
 #
 # cellmech_add_resume_tests(<case> SCENE <scene> [RANGE "<lo> <hi>"] [MODES <mode>...]
 #                           [IGNORE <summary key>...] [CHANGE <path=value>]
-#                           [EXECUTABLE <target>] [LABEL <label>] [ARGS <run arguments>...])
+#                           [EXECUTABLE <target>] [LABEL <label>] [ARGS <run arguments>...]
+#                           [REFERENCE_FROM <folder> <fixture>])
+# REFERENCE_FROM: the uninterrupted run is a regression test's (fixture <fixture>, output in
+# <folder>), which runs the same scene with the same arguments: it is copied, not run again.
 function(cellmech_add_resume_tests name)
-  cmake_parse_arguments(ARG "" "SCENE;RANGE;TIMEOUT;CHANGE;EXECUTABLE;LABEL" "MODES;IGNORE;ARGS"
+  cmake_parse_arguments(ARG "" "SCENE;RANGE;TIMEOUT;CHANGE;EXECUTABLE;LABEL" "MODES;IGNORE;ARGS;REFERENCE_FROM"
                         ${ARGN})
   if(NOT ARG_EXECUTABLE)
     set(ARG_EXECUTABLE cellmech)
@@ -28,11 +31,21 @@ function(cellmech_add_resume_tests name)
   set(script ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.sh)
   string(REPLACE ";" "," ignored "${ARG_IGNORE}")
   set(environment "CELLMECH_RESUME_RANGE=${ARG_RANGE};CELLMECH_RESUME_IGNORE=${ignored};CELLMECH_RESUME_CHANGE=${ARG_CHANGE}")
+  set(reference_environment "${environment}")
+  set(reference_fixture "")
+  if(ARG_REFERENCE_FROM)
+    list(GET ARG_REFERENCE_FROM 0 reference_folder)
+    list(GET ARG_REFERENCE_FROM 1 reference_fixture)
+    list(APPEND reference_environment "CELLMECH_RESUME_REFERENCE_FROM=${reference_folder}")
+  endif()
   add_test(NAME resume.${name}.reference
     COMMAND ${script} reference $<TARGET_FILE:${ARG_EXECUTABLE}> ${ARG_SCENE} ${work} ${ARG_ARGS})
   set_tests_properties(resume.${name}.reference PROPERTIES
     LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} FIXTURES_SETUP resume_${name}
-    ENVIRONMENT "${environment}")
+    ENVIRONMENT "${reference_environment}")
+  if(reference_fixture)
+    set_tests_properties(resume.${name}.reference PROPERTIES FIXTURES_REQUIRED ${reference_fixture})
+  endif()
   foreach(mode ${ARG_MODES})
     add_test(NAME resume.${name}.${mode}
       COMMAND ${script} ${mode} $<TARGET_FILE:${ARG_EXECUTABLE}> ${ARG_SCENE} ${work} ${ARG_ARGS})
@@ -94,12 +107,15 @@ cellmech_add_resume_tests(microinjection
 # and the checkpoint holds that matrix's entries (continuum/checkpoint.cc).
 set(coupled_wall_times results.coupling_wall_time_continuum_s
     results.coupling_wall_time_particles_s results.coupling_wall_time_transfer_s)
+# Their uninterrupted runs are the regression tests' (the same scenes and arguments).
 cellmech_add_resume_tests(indentation_coupled
   SCENE ${cases}/indentation/indentation_coupled_small.prm
   RANGE "10 2650"
   MODES stop
   TIMEOUT 900
   IGNORE ${coupled_wall_times}
+  REFERENCE_FROM ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small
+                 indentation_coupled_small_serial
   ARGS --threads 1)
 cellmech_add_resume_tests(microinjection_coupled
   SCENE ${cases}/microinjection/microinjection_coupled_small.prm
@@ -107,4 +123,6 @@ cellmech_add_resume_tests(microinjection_coupled
   MODES stop
   TIMEOUT 900
   IGNORE ${coupled_wall_times}
+  REFERENCE_FROM ${CMAKE_BINARY_DIR}/regression/microinjection_coupled_small
+                 microinjection_coupled_small_run
   ARGS --threads 1)

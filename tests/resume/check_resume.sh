@@ -17,7 +17,8 @@
 #              Integrator/Seed=12345) is refused: exit 2 naming it, the checkpoint untouched;
 #              the same scene then resumes.
 # The range `stop` draws from (steps of the whole run) is CELLMECH_RESUME_RANGE ("LO HI";
-# default "10 400").
+# default "10 400"). CELLMECH_RESUME_REFERENCE_FROM=DIR takes the uninterrupted run from DIR (a
+# regression test's run of the same scene with the same arguments) instead of running it.
 set -euo pipefail
 
 mode=$1 cellmech=$2 scene=$3 work=$4
@@ -37,6 +38,13 @@ mkdir -p "$work"
 
 run_reference() {
   rm -rf "$reference"
+  # A regression test that runs the same scene with the same arguments has made it already.
+  if [[ -n ${CELLMECH_RESUME_REFERENCE_FROM:-} ]]; then
+    [[ -f $CELLMECH_RESUME_REFERENCE_FROM/summary.json ]] ||
+      fail "no finished run in $CELLMECH_RESUME_REFERENCE_FROM"
+    cp -r "$CELLMECH_RESUME_REFERENCE_FROM" "$reference"
+    return
+  fi
   "$cellmech" run "$scene" "${args[@]}" --output "$reference" --quiet \
     >"$work/reference.stdout.txt" 2>"$work/reference.stderr.txt" ||
     fail "the uninterrupted run failed (exit $?)"
