@@ -13,6 +13,7 @@ add_library(cellmech_cases_common
   common/scene.cc
   common/scene_units.cc
   common/summary.cc
+  common/study.cc
   common/sweep.cc
   common/whole_cell_case.cc
 )

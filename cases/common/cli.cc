@@ -9,6 +9,7 @@
 #include "cases/common/run_checkpoint.h"
 #include "cases/common/scene.h"
 #include "cases/common/scene_units.h"
+#include "cases/common/study.h"
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
@@ -54,6 +55,12 @@ namespace cellmech
       is retried once. Results of all runs: DIR/sweep_results.csv (docs/analysis.md).
       Under `mpirun -np R` (or srun) the runs are spread over the R ranks, N at a time per rank;
       rank 0 writes the results (DIR on a file system every node sees).
+  cellmech study STUDY_FILE [--jobs N] [--threads N] [--output DIR]
+      Run the fidelity variants of a study file (a sweep file with a reference, the observables'
+      error definitions and seeds) as `cellmech sweep` does (default DIR: results/studies/<study
+      file name>/), then write DIR/pareto.csv (each variant's mean, standard error, error, CPU
+      and wall seconds, seeds for a 5 % relative standard error, time to solution, whether it is
+      on the Pareto front) and DIR/pareto.png (docs/accuracy.md).
   cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
                            [--units SCENE.prm]
       Fit a Prony series to a measured complex shear modulus and write it as a scene fragment
@@ -413,7 +420,7 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
 
       const std::string              command = arguments.front();
       const std::vector<std::string> rest(arguments.begin() + 1, arguments.end());
-      if (command == "run" || command == "sweep")
+      if (command == "run" || command == "sweep" || command == "study")
         {
           // A bad CELLMECH_SIMD_TARGET is bad input, reported before anything is written.
           try
@@ -431,6 +438,8 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
         return params_command(rest);
       if (command == "sweep")
         return sweep_command(rest);
+      if (command == "study")
+        return study_command(rest);
       if (command == "calibrate")
         return calibrate_command(rest);
       if (command == "--version" || command == "version")

@@ -18,6 +18,7 @@
 #include <fcntl.h>
 #include <mpi.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,6 +34,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -113,47 +115,6 @@ namespace cellmech
     }
 
 
-    struct SweepOptions
-    {
-      std::filesystem::path                file;
-      std::optional<std::filesystem::path> output;
-      unsigned int                         jobs    = 1;
-      unsigned int                         threads = 0; ///< per run; 0: cores / jobs
-    };
-
-
-    SweepOptions
-    parse_sweep_options(const std::vector<std::string> &arguments)
-    {
-      SweepOptions               options;
-      std::optional<std::string> file;
-      OptionReader               reader(arguments);
-      while (reader.next())
-        {
-          const std::string &argument = reader.argument();
-          const std::string &name     = reader.name();
-          const auto         value    = [&]() { return reader.value(); };
-          if (name == "--jobs")
-            options.jobs = parse_positive_count("--jobs", value());
-          else if (name == "--threads")
-            options.threads = parse_positive_count("--threads", value());
-          else if (name == "--output")
-            options.output = value();
-          else if (!argument.empty() && argument[0] == '-')
-            throw InputError("sweep: unknown option '" + argument + "'; try 'cellmech help'");
-          else if (file)
-            throw InputError("sweep: unexpected argument '" + argument +
-                             "' (one sweep file); try 'cellmech help'");
-          else
-            file = argument;
-        }
-      if (!file)
-        throw InputError("sweep: missing the sweep file; try 'cellmech help'");
-      options.file = *file;
-      return options;
-    }
-
-
     /// Read the scene with a run's overrides through every check `cellmech run` makes before it
     /// starts (both passes and the case's own parse_parameters), so that a bad value stops the
     /// sweep before anything runs.
@@ -192,6 +153,7 @@ namespace cellmech
       int         exit_code = 0;
       double      seconds   = 0;
       double      started = 0, finished = 0; ///< seconds since the sweep began
+      double      cpu_seconds = std::numeric_limits<double>::quiet_NaN(); ///< SweepRunOutcome
       std::string reason;
     };
 
@@ -281,6 +243,23 @@ namespace cellmech
               results[name]          = text == "null" ? "" : text;
             }
       return results;
+    }
+
+
+    /// The CPU seconds an earlier sweep recorded for a run (sweep_process.json); NaN without it.
+    double
+    read_cpu_seconds(const std::filesystem::path &usage)
+    {
+      boost::property_tree::ptree tree;
+      try
+        {
+          boost::property_tree::read_json(usage.string(), tree);
+          return tree.get<double>("cpu_seconds");
+        }
+      catch (const boost::property_tree::ptree_error &)
+        {
+          return std::numeric_limits<double>::quiet_NaN();
+        }
     }
 
 
@@ -439,6 +418,7 @@ for curve in spec["curves"]:
       p.put<double>(outcome.record.seconds);
       p.put<double>(outcome.record.started);
       p.put<double>(outcome.record.finished);
+      p.put<double>(outcome.record.cpu_seconds);
       p.put(outcome.record.reason);
       p.put<double>(outcome.wall);
       p.put<std::uint64_t>(outcome.results.size());
@@ -457,15 +437,16 @@ for curve in spec["curves"]:
     {
       Unpacker          u(bytes);
       RunOutcome        outcome;
-      const std::size_t r      = static_cast<std::size_t>(u.get<std::uint64_t>());
-      outcome.record.status    = static_cast<RunStatus>(u.get<int>());
-      outcome.record.exit_code = u.get<int>();
-      outcome.record.seconds   = u.get<double>();
-      outcome.record.started   = u.get<double>();
-      outcome.record.finished  = u.get<double>();
-      outcome.record.reason    = u.get_string();
-      outcome.wall             = u.get<double>();
-      const auto n             = u.get<std::uint64_t>();
+      const std::size_t r        = static_cast<std::size_t>(u.get<std::uint64_t>());
+      outcome.record.status      = static_cast<RunStatus>(u.get<int>());
+      outcome.record.exit_code   = u.get<int>();
+      outcome.record.seconds     = u.get<double>();
+      outcome.record.started     = u.get<double>();
+      outcome.record.finished    = u.get<double>();
+      outcome.record.cpu_seconds = u.get<double>();
+      outcome.record.reason      = u.get_string();
+      outcome.wall               = u.get<double>();
+      const auto n               = u.get<std::uint64_t>();
       for (std::uint64_t k = 0; k < n; ++k)
         {
           std::string name      = u.get_string();
@@ -703,27 +684,33 @@ for curve in spec["curves"]:
       {
         while (!children.empty())
           {
-            int         status = 0;
-            const bool  wait   = block && concluded.empty();
-            const pid_t pid    = waitpid(-1, &status, wait ? 0 : WNOHANG);
+            int           status = 0;
+            struct rusage usage
+            {
+            };
+            const bool  wait = block && concluded.empty();
+            const pid_t pid  = wait4(-1, &status, wait ? 0 : WNOHANG, &usage);
             if (pid == 0)
               break;
             if (pid < 0)
               {
                 if (errno == EINTR)
                   continue;
-                throw RunFailure(std::string("sweep: waitpid failed: ") + std::strerror(errno));
+                throw RunFailure(std::string("sweep: wait4 failed: ") + std::strerror(errno));
               }
             const auto it = children.find(pid);
             if (it == children.end())
               continue;
             const auto [r, start] = it->second;
             children.erase(it);
-            RunRecord  record;
-            const auto end  = std::chrono::steady_clock::now();
-            record.seconds  = std::chrono::duration<double>(end - start).count();
-            record.started  = since_start(start);
-            record.finished = since_start(end);
+            const auto seconds = [](const timeval &t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+            cpu_spent[r] += seconds(usage.ru_utime) + seconds(usage.ru_stime);
+            RunRecord record;
+            record.cpu_seconds = cpu_spent[r];
+            const auto end     = std::chrono::steady_clock::now();
+            record.seconds     = std::chrono::duration<double>(end - start).count();
+            record.started     = since_start(start);
+            record.finished    = since_start(end);
             if (WIFEXITED(status))
               record.exit_code = WEXITSTATUS(status);
             else
@@ -777,6 +764,7 @@ for curve in spec["curves"]:
         if (record.status == RunStatus::failed)
           return outcome;
         const std::filesystem::path summary = output / runs[r].name / "summary.json";
+        const std::filesystem::path usage   = output / runs[r].name / "sweep_process.json";
         try
           {
             outcome.results = read_results(summary, outcome.wall);
@@ -790,7 +778,24 @@ for curve in spec["curves"]:
                 runs[r].name + ": FAILED (" + failure.what() + "; moved to summary.json.damaged)";
             std::error_code error;
             std::filesystem::rename(summary, summary.string() + ".damaged", error);
+            return outcome;
           }
+        // The CPU time is kept next to the run for a later sweep that reuses it (`cellmech
+        // study`'s cost); a record that cannot be written leaves the run as it is.
+        if (record.status == RunStatus::reused)
+          outcome.record.cpu_seconds = read_cpu_seconds(usage);
+        else
+          try
+            {
+              JsonValue process          = JsonValue::object();
+              process["process_seconds"] = JsonValue::number(record.seconds);
+              process["cpu_seconds"]     = JsonValue::number(record.cpu_seconds);
+              write_atomically(usage, process.to_string() + "\n");
+            }
+          catch (const std::exception &error)
+            {
+              outcome.note = runs[r].name + ": its CPU time is not recorded (" + error.what() + ")";
+            }
         return outcome;
       }
 
@@ -804,14 +809,15 @@ for curve in spec["curves"]:
       const std::vector<std::string>                                                 environment;
       std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> children;
       std::vector<std::pair<std::size_t, RunOutcome>>                                concluded;
-      std::set<std::size_t>              retried; ///< runs started a second time
-      std::map<std::size_t, std::string> notes;   ///< resumed, retried: reported with the run
+      std::set<std::size_t>              retried;   ///< runs started a second time
+      std::map<std::size_t, double>      cpu_spent; ///< CPU seconds of every attempt
+      std::map<std::size_t, std::string> notes;     ///< resumed, retried: reported with the run
     };
   } // namespace
 
 
   SweepFile
-  SweepFile::read(const std::filesystem::path &file)
+  SweepFile::read(const std::filesystem::path &file, const Extension *extension)
   {
     const std::string label = file.string();
     std::ifstream     in(file);
@@ -828,6 +834,10 @@ for curve in spec["curves"]:
     const auto                         fail = [&](const std::string &reason) {
       return InputError::at(label, line, "", reason);
     };
+    std::string known_keywords = "scene, combine, vary, set, name, plot, curve";
+    if (extension)
+      for (const std::string &keyword : extension->keywords)
+        known_keywords += ", " + keyword;
 
     while (std::getline(in, text))
       {
@@ -846,9 +856,18 @@ for curve in spec["curves"]:
             blank == std::string::npos ? "" : dealii::Utilities::trim(left.substr(blank + 1));
         static const std::set<std::string> keywords{
             "scene", "combine", "vary", "set", "name", "plot", "curve"};
-        if (keywords.count(keyword) == 0)
-          throw fail("unknown keyword '" + keyword +
-                     "' (known: scene, combine, vary, set, name, plot, curve)");
+        const bool extended =
+            extension &&
+            std::count(extension->keywords.begin(), extension->keywords.end(), keyword) > 0;
+        if (keywords.count(keyword) == 0 && !extended)
+          throw fail("unknown keyword '" + keyword + "' (known: " + known_keywords + ")");
+        if (extended)
+          {
+            if (value.empty())
+              throw fail("'" + left + "' has no value");
+            extension->statement(keyword, path, value, line);
+            continue;
+          }
         const bool takes_path = keyword == "vary" || keyword == "set" || keyword == "name";
         if (takes_path && path.empty())
           throw fail("'" + keyword + "' needs a parameter: '" + keyword + " Section/Name = VALUE'");
@@ -911,8 +930,7 @@ for curve in spec["curves"]:
                 Curve{dealii::Utilities::trim(value.substr(0, colon)), yx->first, yx->second});
           }
         else
-          throw fail("unknown keyword '" + keyword +
-                     "' (known: scene, combine, vary, set, name, plot, curve)");
+          throw fail("unknown keyword '" + keyword + "' (known: " + known_keywords + ")");
       }
 
     line = 0;
@@ -1012,6 +1030,31 @@ for curve in spec["curves"]:
   }
 
 
+  std::vector<std::string>
+  split_sweep_values(const std::string &text)
+  {
+    return split(text, '|');
+  }
+
+  std::string
+  sweep_default_label(const std::string &path)
+  {
+    return default_label(path);
+  }
+
+  std::string
+  sweep_folder_safe(const std::string &text)
+  {
+    return file_name_safe(text);
+  }
+
+  void
+  check_sweep_run(const SweepFile &sweep, const SweepRun &run)
+  {
+    check_run_input(sweep, run);
+  }
+
+
   std::vector<SweepRun>
   check_sweep(const SweepFile &sweep)
   {
@@ -1022,43 +1065,63 @@ for curve in spec["curves"]:
   }
 
 
+  SweepOptions
+  parse_sweep_options(const std::vector<std::string> &arguments, const std::string &command)
+  {
+    SweepOptions               options;
+    std::optional<std::string> file;
+    OptionReader               reader(arguments);
+    while (reader.next())
+      {
+        const std::string &argument = reader.argument();
+        const std::string &name     = reader.name();
+        const auto         value    = [&]() { return reader.value(); };
+        if (name == "--jobs")
+          options.jobs = parse_positive_count("--jobs", value());
+        else if (name == "--threads")
+          options.threads = parse_positive_count("--threads", value());
+        else if (name == "--output")
+          options.output = value();
+        else if (!argument.empty() && argument[0] == '-')
+          throw InputError(command + ": unknown option '" + argument + "'; try 'cellmech help'");
+        else if (file)
+          throw InputError(command + ": unexpected argument '" + argument + "' (one " + command +
+                           " file); try 'cellmech help'");
+        else
+          file = argument;
+      }
+    if (!file)
+      throw InputError(command + ": missing the " + command + " file; try 'cellmech help'");
+    options.file = *file;
+    return options;
+  }
+
+
+  std::filesystem::path
+  create_sweep_output(const SweepOptions &options, const std::filesystem::path &default_parent)
+  {
+    const std::filesystem::path output =
+        options.output ? *options.output : default_parent / options.file.stem();
+    std::error_code error;
+    std::filesystem::create_directories(output, error);
+    if (error || !std::filesystem::is_directory(output))
+      throw InputError::at(output.string(),
+                           0,
+                           "",
+                           "cannot create output folder: " +
+                               (error ? error.message() : std::string("not a directory")));
+    return output;
+  }
+
+
   namespace
   {
-    /// Everything a sweep needs before its first run, read and checked on every rank.
-    struct PreparedSweep
-    {
-      SweepFile             sweep;
-      std::vector<SweepRun> runs;
-      std::filesystem::path output;
-    };
-
-    PreparedSweep
-    prepare_sweep(const SweepOptions &options)
-    {
-      PreparedSweep prepared{SweepFile::read(options.file), {}, {}};
-      prepared.runs = check_sweep(prepared.sweep);
-
-      prepared.output = options.output
-                            ? *options.output
-                            : std::filesystem::path("results") / "sweeps" / options.file.stem();
-      std::error_code error;
-      std::filesystem::create_directories(prepared.output, error);
-      if (error || !std::filesystem::is_directory(prepared.output))
-        throw InputError::at(prepared.output.string(),
-                             0,
-                             "",
-                             "cannot create output folder: " +
-                                 (error ? error.message() : std::string("not a directory")));
-      return prepared;
-    }
-
-
     /// Run the sweep's runs on this process's slots; under MPI the runs are handed out one by
     /// one by rank 0 as slots free up (a queue: long and short runs mix), rank 0 running runs
     /// of its own as well. Returns, on rank 0 (or alone), the outcome of every run; on the
     /// other ranks nothing. `report` is called on rank 0 for each run as it concludes.
     std::vector<std::optional<RunOutcome>>
-    execute_runs(const PreparedSweep                                        &prepared,
+    execute_runs(const SweepPlan                                            &prepared,
                  const SweepGroup                                           &group,
                  const unsigned int                                          jobs,
                  const unsigned int                                          threads,
@@ -1183,7 +1246,7 @@ for curve in spec["curves"]:
     /// Rank 0 (or alone): sweep_results.csv and the plots from every run's outcome. Returns the
     /// number of failed runs.
     std::size_t
-    write_sweep_results(const PreparedSweep                          &prepared,
+    write_sweep_results(const SweepPlan                              &prepared,
                         const std::vector<std::optional<RunOutcome>> &outcomes)
     {
       const SweepFile             &sweep  = prepared.sweep;
@@ -1285,20 +1348,22 @@ for curve in spec["curves"]:
 
 
   int
-  sweep_command(const std::vector<std::string> &arguments)
+  run_sweep_plan(
+      const SweepOptions                                                                 &options,
+      const std::function<SweepPlan(const SweepOptions &)>                               &prepare,
+      const std::function<void(const SweepPlan &, const std::vector<SweepRunOutcome> &)> &gather)
   {
-    const SweepOptions options = parse_sweep_options(arguments);
-    const SweepGroup   group;
+    const SweepGroup group;
 
     // The input is read and checked on every rank; all agree on whether it is good before any
     // run starts (a rank that left alone would leave the others waiting). Only rank 0 reports an
     // error that every rank found; a rank that alone found one reports it with its number.
-    std::optional<PreparedSweep> prepared;
-    std::exception_ptr           prepare_error;
-    int                          prepare_code = 0; // 2: bad input, 1: anything else
+    std::optional<SweepPlan> prepared;
+    std::exception_ptr       prepare_error;
+    int                      prepare_code = 0; // 2: bad input, 1: anything else
     try
       {
-        prepared = prepare_sweep(options);
+        prepared = prepare(options);
       }
     catch (const InputError &)
       {
@@ -1379,7 +1444,22 @@ for curve in spec["curves"]:
         try
           {
             failed = write_sweep_results(*prepared, outcomes);
-            code   = failed > 0 ? 3 : 0;
+            if (gather)
+              {
+                std::vector<SweepRunOutcome> gathered;
+                for (const auto &outcome : outcomes)
+                  {
+                    SweepRunOutcome o;
+                    o.succeeded    = outcome->record.status != RunStatus::failed;
+                    o.reused       = outcome->record.status == RunStatus::reused;
+                    o.wall_seconds = outcome->wall;
+                    o.cpu_seconds  = outcome->record.cpu_seconds;
+                    o.results      = outcome->results;
+                    gathered.push_back(std::move(o));
+                  }
+                gather(*prepared, gathered);
+              }
+            code = failed > 0 ? 3 : 0;
           }
         catch (const InputError &)
           {
@@ -1408,5 +1488,18 @@ for curve in spec["curves"]:
                        "results are in " +
                        (prepared->output / "sweep_results.csv").string());
     return 0;
+  }
+
+
+  int
+  sweep_command(const std::vector<std::string> &arguments)
+  {
+    const auto prepare = [](const SweepOptions &options) {
+      SweepPlan plan{SweepFile::read(options.file), {}, {}};
+      plan.runs   = check_sweep(plan.sweep);
+      plan.output = create_sweep_output(options, std::filesystem::path("results") / "sweeps");
+      return plan;
+    };
+    return run_sweep_plan(parse_sweep_options(arguments, "sweep"), prepare, {});
   }
 } // namespace cellmech

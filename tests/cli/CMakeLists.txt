@@ -335,6 +335,7 @@ add_test(NAME cli.units_every_case
           ${PROJECT_SOURCE_DIR}/cases/continuum_aspiration/continuum_aspiration.prm
           ${dpd_scene})
 set_tests_properties(cli.units_every_case PROPERTIES LABELS unit TIMEOUT 120)
+add_subdirectory(study)
 add_subdirectory(sweep)
 
 # A continuum case under mpirun -np 2: one set of files, written by rank 0 (cases/common/result_sink.h,

@@ -7,5 +7,6 @@ cellmech_add_gtest(cases_common_tests
     test_result_sink.cc
     test_scene.cc
     test_scene_units.cc
+    test_study.cc
   LIBRARIES cellmech_cases_common cellmech_continuum
   LABELS unit)
