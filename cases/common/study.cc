@@ -557,17 +557,6 @@ namespace cellmech
       return std::isfinite(value) ? format_double(value) : "";
     }
 
-    std::string
-    csv_text(const std::string &text)
-    {
-      if (text.find_first_of(",\"\n") == std::string::npos)
-        return text;
-      std::string quoted = "\"";
-      for (const char c : text)
-        quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
-      return quoted + "\"";
-    }
-
     double
     mean_of_finite(const std::vector<double> &values)
     {
@@ -802,17 +791,17 @@ fig.savefig(os.path.join(folder, "pareto.png"), dpi=150)
       std::ostringstream csv;
       csv << "variant";
       for (const auto &axis : study.sweep.axes)
-        csv << ',' << csv_text(axis.path);
+        csv << ',' << sweep_csv_field(axis.path);
       csv << ",observable,error_kind,reference_mean,reference_se,mean,se,n,error,cpu_s,wall_s,"
              "seeds_for_5pct,time_to_solution_s,cost_s,on_front\n";
       for (std::size_t k = 0; k < study.observables.size(); ++k)
         for (const Row &row : table[k])
           {
             const auto &variant = plan.variants[row.variant];
-            csv << csv_text(variant.name);
+            csv << sweep_csv_field(variant.name);
             for (const std::string &value : variant.values)
-              csv << ',' << csv_text(value);
-            csv << ',' << csv_text(study.observables[k].result) << ','
+              csv << ',' << sweep_csv_field(value);
+            csv << ',' << sweep_csv_field(study.observables[k].result) << ','
                 << kind_name(study.observables[k].kind) << ',' << csv_number(row.reference.mean)
                 << ',' << csv_number(row.reference.se) << ',' << csv_number(row.estimate.mean)
                 << ',' << csv_number(row.estimate.se) << ',' << row.estimate.n << ','

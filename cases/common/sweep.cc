@@ -1048,6 +1048,12 @@ for curve in spec["curves"]:
     return file_name_safe(text);
   }
 
+  std::string
+  sweep_csv_field(const std::string &text)
+  {
+    return csv_field(text);
+  }
+
   void
   check_sweep_run(const SweepFile &sweep, const SweepRun &run)
   {

@@ -89,9 +89,10 @@ namespace cellmech
   std::vector<SweepRun>
   expand_sweep(const SweepFile &sweep);
 
-  /// The pieces of a sweep file's statements, for a file that extends it (study.h): a `vary` list
-  /// "a | b" -> {"a", "b"} (empty items kept, for the caller to reject); a parameter's default
-  /// label in folder names; a value's folder-name form (characters other than letters, digits,
+  /// The pieces of a sweep file's statements and tables, for a file that extends it (study.h): a
+  /// `vary` list "a | b" -> {"a", "b"} (empty items kept, for the caller to reject); a parameter's
+  /// default label in folder names; a value's folder-name form (characters other than letters,
+  /// digits,
   /// '.', '-', '+' as '_').
   std::vector<std::string>
   split_sweep_values(const std::string &text);
@@ -99,6 +100,10 @@ namespace cellmech
   sweep_default_label(const std::string &path);
   std::string
   sweep_folder_safe(const std::string &text);
+  /// A CSV field: the text as it is, or in double quotes (inner quotes doubled) when it holds a
+  /// comma, a quote or a line break.
+  std::string
+  sweep_csv_field(const std::string &text);
 
   /// The checks of `cellmech run` before it starts (both passes of the scene, the case's
   /// parse_parameters) for one run's overrides; InputError "<sweep file>: run '<name>': ...".
