@@ -495,6 +495,13 @@ namespace cellmech
       return (excluded.empty() || !excluded[k]) && std::isfinite(cost[k]) && cost[k] > 0 &&
              std::isfinite(error[k]);
     };
+    // Errors that differ by less than 1e-9 of the largest count as equal: variants whose results
+    // differ only by the order of sums (a neighbour-list skin) are then ranked by cost alone.
+    double largest = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (usable(k))
+        largest = std::max(largest, std::abs(error[k]));
+    const double      tolerance = 1e-9 * largest;
     std::vector<bool> front(n, false);
     for (std::size_t k = 0; k < n; ++k)
       {
@@ -502,8 +509,9 @@ namespace cellmech
           continue;
         bool dominated = false;
         for (std::size_t j = 0; j < n && !dominated; ++j)
-          dominated = j != k && usable(j) && cost[j] <= cost[k] && error[j] <= error[k] &&
-                      (cost[j] < cost[k] || error[j] < error[k]);
+          dominated = j != k && usable(j) && cost[j] <= cost[k] &&
+                      error[j] <= error[k] + tolerance &&
+                      (cost[j] < cost[k] || error[j] < error[k] - tolerance);
         front[k] = !dominated;
       }
     return front;
@@ -578,6 +586,7 @@ import csv, json, math, os, sys
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 
 folder = sys.argv[1]
 spec = json.load(open(os.path.join(folder, "pareto_plot.json")))
@@ -609,19 +618,24 @@ for ax, name in zip(axes[0], observables):
         on = r["on_front"] == "1"
         ax.plot([e], [c], "<" if clipped else "o", color="C3" if on else "C0", ms=6 if on else 4)
         if on:
-            ax.annotate(r["variant"], (e, c), fontsize=5, xytext=(3, 2), textcoords="offset points")
+            label = r["variant"] if len(r["variant"]) <= 30 else r["variant"][:29] + "..."
+            ax.annotate(label, (e, c), fontsize=5, xytext=(3, 2), textcoords="offset points")
     front = sorted((e, c) for c, e, r, clipped in drawn if r["on_front"] == "1")
     if front:
         ax.plot([p[0] for p in front], [p[1] for p in front], "-", color="C3", label="Pareto front")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="best")
     kind = points[0]["error_kind"] if points else ""
     ax.set_xlabel("error of %s (%s)" % (name, kind), fontsize=8)
     ax.set_ylabel(cost_names.get(spec["cost"], spec["cost"]), fontsize=8)
     if drawn:
         ax.set_xscale("log")
         ax.set_yscale("log")
-    ax.set_title(spec["title"] + ("  (reference: %s)" % spec["reference"] if spec["reference"] else ""),
-                 fontsize=7)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+fig.suptitle(spec["title"] + ("  (reference run: %s)" % spec["reference"] if spec["reference"] else ""),
+             fontsize=8)
 fig.tight_layout()
 fig.savefig(os.path.join(folder, "pareto.png"), dpi=150)
 )PY";

@@ -121,8 +121,9 @@ namespace cellmech
                     std::vector<double> y_ref);
 
   /// Which points (cost, error) are on the Pareto front: no other point is at most as costly and
-  /// at most as wrong and better in one of the two. Points with a NaN or a non-positive cost are
-  /// never on it; `excluded` points (the reference) neither, nor do they hide others.
+  /// at most as wrong and better in one of the two; errors within 1e-9 of the largest error count
+  /// as equal (round-off). Points with a NaN or a non-positive cost are never on it; `excluded`
+  /// points (the reference) neither, nor do they hide others.
   std::vector<bool>
   pareto_front(const std::vector<double> &cost,
                const std::vector<double> &error,

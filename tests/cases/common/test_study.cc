@@ -57,6 +57,9 @@ TEST(StudyPareto, TiesAndExclusions)
   EXPECT_EQ(pareto_front({1, 2, 0, 9}, {not_a_number, 3, 0.1, 0}, {false, false, false, true}),
             (std::vector<bool>{false, true, false, false}));
   EXPECT_THROW(pareto_front({1, 2}, {1}), std::invalid_argument);
+  // Errors equal but for round-off (1e-12 of the largest): the dearer point is off the front.
+  EXPECT_EQ(pareto_front({1, 2, 3}, {0.137 + 1e-13, 0.137, 1e-16}),
+            (std::vector<bool>{true, false, true}));
 }
 
 TEST(StudyErrors, Definitions)
