@@ -616,6 +616,12 @@ for ax, name in zip(axes[0], observables):
     drawn = [(c, max(e, floor), r, e < floor) for c, e, r in drawn]
     for c, e, r, clipped in drawn:
         on = r["on_front"] == "1"
+        if r["variant"] == spec["reference"] and r["reference_mean"] == "":
+            # A curve's reference: its own runs' scatter about their mean curve.
+            ax.plot([e], [c], "s", color="0.5", ms=4)
+            ax.annotate("reference (its seeds' scatter)", (e, c), fontsize=5, xytext=(3, 2),
+                        textcoords="offset points")
+            continue
         ax.plot([e], [c], "<" if clipped else "o", color="C3" if on else "C0", ms=6 if on else 4)
         if on:
             label = r["variant"] if len(r["variant"]) <= 30 else r["variant"][:29] + "..."
@@ -630,10 +636,10 @@ for ax, name in zip(axes[0], observables):
     if drawn:
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
-        ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
+            axis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 fig.suptitle(spec["title"] + ("  (reference run: %s)" % spec["reference"] if spec["reference"] else ""),
              fontsize=8)
 fig.tight_layout()
