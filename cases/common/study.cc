@@ -656,7 +656,11 @@ fig.savefig(os.path.join(folder, "pareto.png"), dpi=150)
     {
       const bool                   has_reference_run = plan.reference < plan.variants.size();
       const std::filesystem::path &output            = sweep_plan.output;
-      std::vector<std::string>     notes;
+      std::vector<std::string>     notes; // each once, in the order found
+      const auto                   note = [&](const std::string &line) {
+        if (std::find(notes.begin(), notes.end(), line) == notes.end())
+          notes.push_back(line);
+      };
 
       // The samples of one observable over a variant's successful runs.
       const auto scalar = [&](const StudyPlan::Variant &variant, const StudyFile::Observable &o) {
@@ -671,8 +675,8 @@ fig.savefig(os.path.join(folder, "pareto.png"), dpi=150)
             const auto  value   = it == results.end() ? std::nullopt : parse_number(it->second);
             if (!value)
               {
-                notes.push_back(sweep_plan.runs[r].name + ": no number '" + o.result +
-                                "' in its summary.json results");
+                note(sweep_plan.runs[r].name + ": no number '" + o.result +
+                     "' in its summary.json results");
                 continue;
               }
             samples.push_back(*value);
@@ -688,8 +692,8 @@ fig.savefig(os.path.join(folder, "pareto.png"), dpi=150)
       const auto curve = [&](const std::size_t r, const StudyFile::Observable &o) {
         const auto c = read_curve(output / sweep_plan.runs[r].name / o.csv, o.x, o.y);
         if (!c)
-          notes.push_back(sweep_plan.runs[r].name + ": no columns '" + o.x + "' and '" + o.y +
-                          "' in " + o.csv);
+          note(sweep_plan.runs[r].name + ": no columns '" + o.x + "' and '" + o.y + "' in " +
+               o.csv);
         return c;
       };
 
