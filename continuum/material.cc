@@ -191,7 +191,8 @@ namespace cellmech::continuum
                    const std::vector<double> &storage_modulus,
                    const std::vector<double> &loss_modulus,
                    const double               branches_per_decade,
-                   const double               poisson_ratio)
+                   const double               poisson_ratio,
+                   const double               min_relaxation_time)
   {
     const std::size_t m = frequency_hz.size();
     if (m < 2 || storage_modulus.size() != m || loss_modulus.size() != m)
@@ -199,6 +200,8 @@ namespace cellmech::continuum
                                 "needs at least two frequencies with G' and G'' each");
     if (!(branches_per_decade > 0))
       throw ContinuumInputError("Prony branches per decade", "must be positive");
+    if (!(min_relaxation_time >= 0 && std::isfinite(min_relaxation_time)))
+      throw ContinuumInputError("Prony minimum relaxation time", "must be finite and >= 0");
     double fmin = std::numeric_limits<double>::max(), fmax = 0;
     for (std::size_t i = 0; i < m; ++i)
       {
@@ -214,15 +217,23 @@ namespace cellmech::continuum
     const double       lo = std::log10(fmin) - 0.5, hi = std::log10(fmax) + 0.5;
     const unsigned int n_branches =
         std::max(1u, static_cast<unsigned int>(std::ceil((hi - lo) * branches_per_decade)) + 1);
-    std::vector<double> tau(n_branches);
+    std::vector<double> tau;
     for (unsigned int k = 0; k < n_branches; ++k)
       {
         const double log_f =
             (n_branches == 1) ? 0.5 * (lo + hi) : lo + (hi - lo) * k / (n_branches - 1);
-        tau[k] = 1.0 / (2.0 * M_PI * std::pow(10.0, log_f));
+        const double t = 1.0 / (2.0 * M_PI * std::pow(10.0, log_f));
+        if (t >= min_relaxation_time)
+          tau.push_back(t);
       }
+    // The times cut off below T become one branch at T, the fastest the coupling resolves: the
+    // data's high-frequency loss is then met as closely as T allows.
+    const auto cut = static_cast<unsigned int>(n_branches - tau.size());
+    if (cut > 0 && (tau.empty() || tau.back() > min_relaxation_time))
+      tau.push_back(min_relaxation_time);
     // Rows scaled by 1/|G*| so that every decade weighs the same.
-    Eigen::MatrixXd A(2 * m, n_branches + 1);
+    const auto      n_times = static_cast<unsigned int>(tau.size());
+    Eigen::MatrixXd A(2 * m, n_times + 1);
     Eigen::VectorXd b(2 * m);
     for (std::size_t i = 0; i < m; ++i)
       {
@@ -231,7 +242,7 @@ namespace cellmech::continuum
         const auto r1 = static_cast<Eigen::Index>(2 * i), r2 = static_cast<Eigen::Index>(2 * i + 1);
         A(r1, 0) = scale;
         A(r2, 0) = 0;
-        for (unsigned int k = 0; k < n_branches; ++k)
+        for (unsigned int k = 0; k < n_times; ++k)
           {
             const double wt = w * tau[k];
             A(r1, k + 1)    = scale * wt * wt / (1 + wt * wt);
@@ -245,9 +256,10 @@ namespace cellmech::continuum
     // G_inf must stay positive for a solid; a fit that puts no weight on it gets a tiny floor.
     fit.material.long_term_shear_modulus = std::max(x[0], 1e-6 * x.maxCoeff());
     fit.long_term_modulus_floored        = !(x[0] >= 1e-6 * x.maxCoeff());
-    fit.grid_branches                    = n_branches;
+    fit.grid_branches                    = n_times;
+    fit.grid_times_below_minimum         = cut;
     fit.material.poisson_ratio           = poisson_ratio;
-    for (unsigned int k = 0; k < n_branches; ++k)
+    for (unsigned int k = 0; k < n_times; ++k)
       if (x[k + 1] > 0)
         fit.material.branches.push_back({x[k + 1], tau[k]});
     double sum = 0;

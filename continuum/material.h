@@ -83,11 +83,15 @@ namespace cellmech::continuum
   /// Prony series fitted to storage and loss moduli G'(f), G''(f): the relaxation times are fixed
   /// on a logarithmic grid (`branches_per_decade` over the frequency range of the data), the moduli
   /// G_inf >= 0, G_k >= 0 follow from a non-negative least-squares fit of the relative residuals.
+  /// A `min_relaxation_time` T > 0 replaces the grid's times below T by one time T: a staggered
+  /// coupling resolves a branch only if its window is short against the branch's time.
   struct PronyFit
   {
     Material     material;               ///< only the branches with G_k > 0
     double       relative_rms_error = 0; ///< of |G*_fit - G*_data| / |G*_data|
     unsigned int grid_branches      = 0; ///< relaxation times on the grid (branches kept <= this)
+    /// Times of the logarithmic grid below the minimum relaxation time, replaced by one at it.
+    unsigned int grid_times_below_minimum = 0;
     /// The least-squares G_inf was 0 and was raised to its floor, 1e-6 of the largest modulus (a
     /// solid needs G_inf > 0): the data look fluid at the lowest frequencies.
     bool long_term_modulus_floored = false;
@@ -97,5 +101,6 @@ namespace cellmech::continuum
                    const std::vector<double> &storage_modulus,
                    const std::vector<double> &loss_modulus,
                    double                     branches_per_decade,
-                   double                     poisson_ratio);
+                   double                     poisson_ratio,
+                   double                     min_relaxation_time = 0);
 } // namespace cellmech::continuum

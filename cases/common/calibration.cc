@@ -148,6 +148,17 @@ namespace cellmech
                     name, 0, "", "expects a number in (-1, 0.5), got " + format_double(value));
               options.fit.poisson_ratio = value;
             }
+          else if (name == "--min-relaxation-time")
+            {
+              const double value = parse_double_option(name, reader.value());
+              if (!(value > 0))
+                throw InputError::at(name,
+                                     0,
+                                     "",
+                                     "expects a positive time in simulation units, got " +
+                                         format_double(value));
+              options.fit.min_relaxation_time = value;
+            }
           else if (!argument.empty() && argument[0] == '-')
             throw InputError("calibrate: unknown option '" + argument + "'; try 'cellmech help'");
           else if (input)
@@ -382,6 +393,24 @@ namespace cellmech
   }
 
 
+  namespace
+  {
+    /// The line that says which grid times the minimum relaxation time replaced (none without one).
+    std::string
+    minimum_time_note(const CalibrationOptions &options,
+                      const Calibration        &calibration,
+                      const std::string        &indent)
+    {
+      if (!(options.min_relaxation_time > 0))
+        return "";
+      return indent + "shortest relaxation time " + format_double(options.min_relaxation_time) +
+             " (--min-relaxation-time): " +
+             std::to_string(calibration.fit.grid_times_below_minimum) +
+             " grid times below it replaced by one at it\n";
+    }
+  } // namespace
+
+
   Calibration
   calibrate(const ModulusData &data, const CalibrationOptions &options)
   {
@@ -392,7 +421,8 @@ namespace cellmech
                                                       data.storage,
                                                       data.loss,
                                                       options.branches_per_decade,
-                                                      options.poisson_ratio);
+                                                      options.poisson_ratio,
+                                                      options.min_relaxation_time);
       }
     catch (const continuum::ContinuumInputError &error)
       {
@@ -440,6 +470,7 @@ namespace cellmech
         << "# Fit: fit_prony_series, " << format_double(options.branches_per_decade)
         << " branches per decade: " << m.branches.size() << " of " << calibration.fit.grid_branches
         << " relaxation times on the grid kept\n"
+        << minimum_time_note(options, calibration, "#   ")
         << "#   (non-negative least squares: every modulus >= 0"
         << (calibration.fit.long_term_modulus_floored ? "; G_inf at its floor, 1e-6 max G_k" : "")
         << ")\n"
@@ -500,6 +531,7 @@ namespace cellmech
               << " on the grid (" << format_double(options.fit.branches_per_decade)
               << " per decade); every modulus >= 0 (non-negative least squares)"
               << (calibration.fit.long_term_modulus_floored ? "; G_inf at its floor" : "") << "\n"
+              << minimum_time_note(options.fit, calibration, "  ")
               << "  G_inf = " << short_number(m.long_term_shear_modulus, 6)
               << ", nu = " << format_double(m.poisson_ratio) << "\n";
     for (const continuum::MaxwellBranch &branch : m.branches)

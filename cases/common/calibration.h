@@ -58,6 +58,9 @@ namespace cellmech
   {
     double branches_per_decade = 2; ///< of the relaxation-time grid (fit_prony_series)
     double poisson_ratio       = 0.3;
+    /// Shortest admissible relaxation time [time]; 0: none. Grid times below it become one
+    /// branch at it (a coupled scene needs >= 20 windows, docs/bulk.md).
+    double min_relaxation_time = 0;
   };
 
   struct Calibration
@@ -81,8 +84,8 @@ namespace cellmech
                        const std::string        &command_line);
 
   /// `cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
-  /// [--units SCENE]`. Bad input throws InputError before anything is written; the fragment
-  /// appears atomically (temporary name, then rename).
+  /// [--min-relaxation-time T] [--units SCENE]`. Bad input throws InputError before anything is
+  /// written; the fragment appears atomically (temporary name, then rename).
   int
   calibrate_command(const std::vector<std::string> &arguments);
 } // namespace cellmech

@@ -55,12 +55,14 @@ namespace cellmech
       Under `mpirun -np R` (or srun) the runs are spread over the R ranks, N at a time per rank;
       rank 0 writes the results (DIR on a file system every node sees).
   cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
-                           [--units SCENE.prm]
+                           [--min-relaxation-time T] [--units SCENE.prm]
       Fit a Prony series to a measured complex shear modulus and write it as a scene fragment
       (subsection Continuum / subsection Material; default FILE: calibrated_bulk.prm) that a
       scene includes with `include FILE`. INPUT: a CSV with columns frequency_Hz, G_storage_Pa,
       G_loss_Pa (SI, converted with the default unit mapping or that of SCENE's Units block), or
-      the output folder of a cytoskeleton_rheology run (its moduli.csv). docs/bulk.md.
+      the output folder of a cytoskeleton_rheology run (its moduli.csv). T: the shortest
+      relaxation time of the fit [sim], at least 20 coupled windows for a coupled scene.
+      docs/bulk.md.
   cellmech params [SCENE.prm]
       List every parameter of the scene's case (of all cases without a scene) with its default,
       allowed values, unit and documentation.

@@ -53,9 +53,9 @@ namespace cellmech
     /// own contacts hold it (CoupledCell's `supports`).
     bool dish = true;
 
-    /// Declares `Coupling` and `Continuum` (its bulk Prony series defaulting to the calibration
-    /// from the particle cytoskeleton, docs/coupling.md); `Coupling/Flattening fraction` only
-    /// with a dish.
+    /// Declares `Coupling` and `Continuum` (its bulk Prony series defaulting to the calibrated
+    /// bulk of the coupled cases, cases/common/calibrated_bulk_coupled.prm, docs/bulk.md);
+    /// `Coupling/Flattening fraction` only with a dish.
     static void
     declare_parameters(dealii::ParameterHandler &prm, bool dish = true);
     void

@@ -67,6 +67,15 @@ add_test(NAME regression.indentation_mu0_order
           ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small.prm ${CMAKE_BINARY_DIR}/regression/indentation_mu0)
 set_tests_properties(regression.indentation_mu0_order PROPERTIES LABELS regression TIMEOUT 900)
 
+# The bulk sweep for tests (sweeps/bulk_small.sweep, docs/bulk.md section 4): the small coupled
+# indentation at three G_inf; every run finishes, sweep_results.csv has the bulk sweep's columns,
+# and E does not depend on G_inf beyond the fit's error. Three runs of about 20 s on one thread.
+add_test(NAME regression.indentation_bulk_small_sweep
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_bulk_small.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/bulk_small.sweep
+          ${CMAKE_BINARY_DIR}/regression/indentation_bulk_small_sweep)
+set_tests_properties(regression.indentation_bulk_small_sweep PROPERTIES LABELS regression TIMEOUT 600)
+
 # Bad geometry (probe inside the cell, pipettes overlapping it, suction without a pipette, ...)
 # exits 2 naming the parameter.
 add_test(NAME cli.wholecell_bad_geometry

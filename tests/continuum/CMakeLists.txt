@@ -15,10 +15,11 @@ if(CELLMECH_MPIEXEC)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
-# The calibrated bulk of docs/bulk.md: the committed fragment cases/common/calibrated_bulk.prm is the
-# Prony fit of its data, and the finite-element solid with it reproduces the data's G', G''.
+# The calibrated bulk of docs/bulk.md: the committed fragments cases/common/calibrated_bulk.prm and
+# calibrated_bulk_coupled.prm are the Prony fits of their data, the coupled cases default to the
+# second, and the finite-element solid with either reproduces the data's G', G''.
 cellmech_add_gtest(test_calibrated_bulk
   SOURCES test_calibrated_bulk.cc mpi_main.cc
-  LIBRARIES cellmech_cases_common cellmech_continuum cellmech_analysis
+  LIBRARIES cellmech_coupled_case cellmech_cases_common cellmech_continuum cellmech_analysis
   TIMEOUT 300)
 target_compile_definitions(test_calibrated_bulk PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,13 +1,16 @@
 // The calibrated bulk (docs/bulk.md). cases/common/calibrated_bulk.prm is what
 //   cellmech calibrate cases/common/calibrated_bulk_input.csv --output
 //   cases/common/calibrated_bulk.prm
-// wrote from the particle cytoskeleton's G'(f), G''(f). Here the committed fragment is checked to
-// be that fit of that data, and the finite-element solid with the fragment's material, sheared
-// sinusoidally at every fitted frequency, reproduces the input G', G'' within the fit's own rms
-// error plus the discretisation error of the oscillatory test (measured here against the fitted
-// series' exact G*).
+// wrote from the particle cytoskeleton's G'(f), G''(f); cases/common/calibrated_bulk_coupled.prm
+// is the same fit with --min-relaxation-time 0.1 (20 windows of the coupled scenes), the coupled
+// cases' default bulk. Here each committed fragment is checked to be that fit of that data, the
+// coupled cases' declared default to be the coupled fragment, and the finite-element solid with a
+// fragment's material, sheared sinusoidally at every fitted frequency, reproduces the input G',
+// G'' within the fit's own rms error plus the discretisation error of the oscillatory test
+// (measured here against the fitted series' exact G*).
 
 #include "cases/common/calibration.h"
+#include "cases/common/coupled_cell.h"
 #include "continuum/parameters.h"
 #include "measure.h"
 #include "oscillatory_shear.h"
@@ -28,8 +31,18 @@ namespace
 
   const std::filesystem::path source_dir = CELLMECH_SOURCE_DIR;
 
-  /// The options the committed fragment was made with (the command line in its header).
-  const cellmech::CalibrationOptions fragment_options{2, 0.3};
+  /// A committed fragment and the options it was made with (the command line in its header).
+  struct Fragment
+  {
+    const char                  *file;
+    cellmech::CalibrationOptions options;
+  };
+  const Fragment fragments[] = {{"calibrated_bulk.prm", {2, 0.3, 0}},
+                                {"calibrated_bulk_coupled.prm", {2, 0.3, 0.1}}};
+
+  class CalibratedBulk : public ::testing::TestWithParam<Fragment>
+  {
+  };
 
   cellmech::ModulusData
   input_data()
@@ -39,44 +52,79 @@ namespace
   }
 
   Material
-  fragment_material()
+  material_of(dealii::ParameterHandler &prm)
   {
-    dealii::ParameterHandler prm;
-    Parameters::declare_parameters(prm);
-    prm.parse_input((source_dir / "cases/common/calibrated_bulk.prm").string());
     Parameters parameters;
     parameters.parse_parameters(prm);
     return parameters.material;
   }
+
+  Material
+  fragment_material(const char *file)
+  {
+    dealii::ParameterHandler prm;
+    Parameters::declare_parameters(prm);
+    prm.parse_input((source_dir / "cases/common" / file).string());
+    return material_of(prm);
+  }
+
+  void
+  expect_same_material(const Material &a, const Material &b)
+  {
+    EXPECT_EQ(a.long_term_shear_modulus, b.long_term_shear_modulus);
+    EXPECT_EQ(a.poisson_ratio, b.poisson_ratio);
+    EXPECT_EQ(a.bulk_modulus, b.bulk_modulus);
+    ASSERT_EQ(a.branches.size(), b.branches.size());
+    for (std::size_t k = 0; k < a.branches.size(); ++k)
+      {
+        EXPECT_EQ(a.branches[k].shear_modulus, b.branches[k].shear_modulus) << k;
+        EXPECT_EQ(a.branches[k].relaxation_time, b.branches[k].relaxation_time) << k;
+      }
+  }
 } // namespace
 
-TEST(CalibratedBulk, FragmentIsTheFitOfItsData)
+INSTANTIATE_TEST_SUITE_P(Fragments,
+                         CalibratedBulk,
+                         ::testing::ValuesIn(fragments),
+                         [](const ::testing::TestParamInfo<Fragment> &info) {
+                           return info.index == 0 ? std::string("Unconstrained")
+                                                  : std::string("Coupled");
+                         });
+
+TEST_P(CalibratedBulk, FragmentIsTheFitOfItsData)
 {
-  const auto      calibration = cellmech::calibrate(input_data(), fragment_options);
-  const Material  committed   = fragment_material();
+  const auto      calibration = cellmech::calibrate(input_data(), GetParam().options);
+  const Material  committed   = fragment_material(GetParam().file);
   const Material &fit         = calibration.fit.material;
-  EXPECT_EQ(committed.long_term_shear_modulus, fit.long_term_shear_modulus);
-  EXPECT_EQ(committed.poisson_ratio, fit.poisson_ratio);
-  ASSERT_EQ(committed.branches.size(), fit.branches.size());
-  for (std::size_t k = 0; k < fit.branches.size(); ++k)
-    {
-      EXPECT_EQ(committed.branches[k].shear_modulus, fit.branches[k].shear_modulus) << k;
-      EXPECT_EQ(committed.branches[k].relaxation_time, fit.branches[k].relaxation_time) << k;
-    }
+  expect_same_material(committed, fit);
   EXPECT_NO_THROW(committed.validate(false));
+  for (const auto &b : fit.branches)
+    EXPECT_GE(b.relaxation_time, GetParam().options.min_relaxation_time);
   std::string branches;
   for (const auto &b : fit.branches)
     branches += " (" + sci(b.shear_modulus) + ", tau " + sci(b.relaxation_time) + ")";
-  measure("calibrated bulk: G_inf " + sci(fit.long_term_shear_modulus) + ", " +
+  measure(std::string(GetParam().file) + ": G_inf " + sci(fit.long_term_shear_modulus) + ", " +
           std::to_string(fit.branches.size()) + " of " +
           std::to_string(calibration.fit.grid_branches) + " branches:" + branches +
           "; rel rms error of G* " + sci(calibration.fit.relative_rms_error));
 }
 
-TEST(CalibratedBulk, OscillatoryShearReproducesTheInputModulus)
+// The coupled cases declare the coupled fragment's material as their default bulk (values copied
+// into cases/common/coupled_cell.cc, so that a scene needs no include for it).
+TEST(CalibratedBulkDefault, CoupledCasesDefaultToTheCoupledFragment)
+{
+  for (const bool dish : {true, false})
+    {
+      dealii::ParameterHandler prm;
+      cellmech::CoupledCellScene::declare_parameters(prm, dish);
+      expect_same_material(material_of(prm), fragment_material("calibrated_bulk_coupled.prm"));
+    }
+}
+
+TEST_P(CalibratedBulk, OscillatoryShearReproducesTheInputModulus)
 {
   const cellmech::ModulusData data        = input_data();
-  const auto                  calibration = cellmech::calibrate(data, fragment_options);
+  const auto                  calibration = cellmech::calibrate(data, GetParam().options);
 
   // Homogeneous simple shear of one Q1 cell (oscillatory_shear.h, as in
   // OscillatoryShearRecoversComplexModulus).
@@ -84,7 +132,7 @@ TEST(CalibratedBulk, OscillatoryShearReproducesTheInputModulus)
   p.geometry.shape                      = "block";
   p.geometry.subdivisions               = {1, 1, 1};
   p.discretization.degree               = 1;
-  p.material                            = fragment_material();
+  p.material                            = fragment_material(GetParam().file);
   p.linear_solver.solver                = "direct";
   p.time_integration.relative_tolerance = 1e-7;
   p.time_integration.absolute_tolerance = 1e-10;

@@ -224,4 +224,45 @@ namespace
       }
     EXPECT_NO_THROW(m.validate(false));
   }
+
+
+  TEST_F(CalibrationFiles, MinimumRelaxationTimeReplacesTheFasterGridTimes)
+  {
+    // The same kind of data with a branch at tau = 0.01, fitted with tau >= 0.05: the grid's
+    // faster times are gone, their share goes to one branch at 0.05, the fit is worse than
+    // without the bound, and the fragment's header says what was replaced.
+    cellmech::continuum::Material truth;
+    truth.long_term_shear_modulus = 1;
+    truth.branches                = {{2, 1}, {4, 0.01}};
+    cellmech::ModulusData data;
+    data.source     = "synthetic";
+    data.units_note = "simulation units";
+    for (double lf = -1.5; lf <= 1.51; lf += 0.25)
+      {
+        const double f = std::pow(10.0, lf);
+        const auto   g = truth.complex_shear_modulus(2 * M_PI * f);
+        data.frequency.push_back(f);
+        data.storage.push_back(g.real());
+        data.loss.push_back(g.imag());
+      }
+    const cellmech::CalibrationOptions plain{3, 0.3}, bounded{3, 0.3, 0.05};
+    const auto                         unbounded = cellmech::calibrate(data, plain);
+    const auto                         fit       = cellmech::calibrate(data, bounded);
+    EXPECT_EQ(unbounded.fit.grid_times_below_minimum, 0u);
+    ASSERT_GT(fit.fit.grid_times_below_minimum, 0u);
+    EXPECT_EQ(fit.fit.grid_branches,
+              unbounded.fit.grid_branches - fit.fit.grid_times_below_minimum + 1);
+    double shortest = 1e300;
+    for (const auto &branch : fit.fit.material.branches)
+      shortest = std::min(shortest, branch.relaxation_time);
+    EXPECT_EQ(shortest, 0.05);
+    EXPECT_GT(fit.fit.relative_rms_error, unbounded.fit.relative_rms_error);
+    const std::string text =
+        cellmech::calibration_fragment(data, bounded, fit, "cellmech calibrate test");
+    EXPECT_NE(text.find("shortest relaxation time 0.05 (--min-relaxation-time): " +
+                        std::to_string(fit.fit.grid_times_below_minimum) +
+                        " grid times below it replaced by one at it"),
+              std::string::npos)
+        << text;
+  }
 } // namespace
