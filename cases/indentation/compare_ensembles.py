@@ -3,9 +3,10 @@
 Model=coupled): binned means with standard errors over the seeds, and the bins where the two
 differ by more than two combined standard errors.
 
-    compare_ensembles.py OUT.png --a LABEL RUN... --b LABEL RUN... [--bin 0.05] [--max-depth 1]
+    compare_ensembles.py OUT.png --a LABEL RUN... [--b LABEL RUN...] [--bin 0.05] [--max-depth 1]
 
-RUN: a run's output folder (force_indentation.csv). Prints one line per bin and a summary."""
+RUN: a run's output folder (force_indentation.csv). Prints one line per bin and a summary. Without
+--b it draws and prints the one ensemble's binned means."""
 import argparse
 import csv
 import math
@@ -50,14 +51,18 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("png")
     p.add_argument("--a", nargs="+", required=True)
-    p.add_argument("--b", nargs="+", required=True)
+    p.add_argument("--b", nargs="+", default=None)
     p.add_argument("--bin", type=float, default=0.05)
     p.add_argument("--max-depth", type=float, default=1.0)
     args = p.parse_args()
     label_a, runs_a = args.a[0], args.a[1:]
-    label_b, runs_b = args.b[0], args.b[1:]
+    label_b, runs_b = (args.b[0], args.b[1:]) if args.b else (None, [])
     a = binned(runs_a, args.bin, args.max_depth)
-    b = binned(runs_b, args.bin, args.max_depth)
+    b = binned(runs_b, args.bin, args.max_depth) if args.b else [None] * len(a)
+    if not args.b:
+        for k, sa in enumerate(a):
+            if sa is not None:
+                print(f"depth {(k + 0.5) * args.bin:.3f} um: {label_a} {sa[0]:.4f} +- {sa[1]:.4f} nN ({sa[2]} runs)")
     within = compared = 0
     xs, fig = [], plt.figure(figsize=(6, 4))
     for k, (sa, sb) in enumerate(zip(a, b)):
@@ -72,7 +77,7 @@ def main():
         print(f"depth {d:.3f} um: {label_a} {sa[0]:.4f} +- {sa[1]:.4f} nN ({sa[2]} runs), "
               f"{label_b} {sb[0]:.4f} +- {sb[1]:.4f} nN ({sb[2]} runs), "
               f"{'within' if ok else 'OUTSIDE'} 2 SE")
-    for stats, label in ((a, label_a), (b, label_b)):
+    for stats, label in ((a, label_a), (b, label_b)) if args.b else ((a, label_a),):
         pts = [((k + 0.5) * args.bin, s) for k, s in enumerate(stats) if s is not None]
         plt.errorbar([x for x, _ in pts], [s[0] for _, s in pts], yerr=[s[1] for _, s in pts],
                      marker="o", ms=3, capsize=2, label=f"{label} ({len(runs_a if label == label_a else runs_b)} seeds)")
@@ -81,7 +86,8 @@ def main():
     plt.legend()
     plt.tight_layout()
     plt.savefig(args.png, dpi=120)
-    print(f"{within} of {compared} depth bins within 2 combined standard errors")
+    if args.b:
+        print(f"{within} of {compared} depth bins within 2 combined standard errors")
 
 
 if __name__ == "__main__":
