@@ -69,7 +69,8 @@ set_tests_properties(regression.indentation_mu0_order PROPERTIES LABELS regressi
 
 # The bulk sweep for tests (sweeps/bulk_small.sweep, docs/bulk.md section 4): the small coupled
 # indentation at three G_inf; every run finishes, sweep_results.csv has the bulk sweep's columns,
-# and E does not depend on G_inf beyond the fit's error. Three runs of about 20 s on one thread.
+# and E does not depend on G_inf beyond the fit's error. Three runs of about 20 s on one thread
+# (224 s for the test on the loaded 2-core machine).
 add_test(NAME regression.indentation_bulk_small_sweep
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_bulk_small.sh $<TARGET_FILE:cellmech>
           ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/bulk_small.sweep

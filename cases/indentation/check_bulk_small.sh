@@ -5,9 +5,10 @@
 # x1, x2 of the default bulk): every run finishes, sweep_results.csv has the columns of a bulk
 # sweep (the varied G_inf, E and its standard error, the peak force), and E at G_inf x0.5 and x2
 # agree within their combined standard error: on this scene the particles under the probe carry
-# the load, and E changed by less than 2 % over the factor 4 in G_inf at seeds 1 and 2, against
-# fit errors of 14 to 33 % (docs/bulk.md, section 4). Prints "[measure]" lines with each run's E
-# and peak force.
+# the load: E changed by less than 2 % over the factor 4 in G_inf at seeds 1 and 2, and here
+# (seed 3) by 15 % (19.65, 23.06, 23.14 kPa), against fit errors of 14 to 33 %; measured
+# |E(x2) - E(x0.5)| 3.49 kPa against a combined error of 5.51 kPa (docs/bulk.md, section 4).
+# Prints "[measure]" lines with each run's E and peak force.
 set -euo pipefail
 cellmech=$1 sweep=$2 out=$3
 rm -rf "$out"
