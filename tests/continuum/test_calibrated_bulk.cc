@@ -40,6 +40,13 @@ namespace
   const Fragment fragments[] = {{"calibrated_bulk.prm", {2, 0.3, 0}},
                                 {"calibrated_bulk_coupled.prm", {2, 0.3, 0.1}}};
 
+  /// The fragment's file, for gtest's and ctest's test names.
+  [[maybe_unused]] void
+  PrintTo(const Fragment &fragment, std::ostream *out)
+  {
+    *out << fragment.file;
+  }
+
   class CalibratedBulk : public ::testing::TestWithParam<Fragment>
   {
   };
