@@ -604,7 +604,7 @@ namespace cellmech::continuum
     homogeneous.distribute(xu);
     for (const auto i : owned_constrained)
       xu[i] += b.block(0)[i];
-    xu.compress(VectorOperation::insert);
+    xu.compress(VectorOperation::add);
     x.block(0) = xu;
 
     if (n_branches == 0)

@@ -192,7 +192,8 @@ namespace cellmech::continuum
                    const std::vector<double> &loss_modulus,
                    const double               branches_per_decade,
                    const double               poisson_ratio,
-                   const double               min_relaxation_time)
+                   const double               min_relaxation_time,
+                   const double               fixed_long_term_modulus)
   {
     const std::size_t m = frequency_hz.size();
     if (m < 2 || storage_modulus.size() != m || loss_modulus.size() != m)
@@ -202,6 +203,9 @@ namespace cellmech::continuum
       throw ContinuumInputError("Prony branches per decade", "must be positive");
     if (!(min_relaxation_time >= 0 && std::isfinite(min_relaxation_time)))
       throw ContinuumInputError("Prony minimum relaxation time", "must be finite and >= 0");
+    const bool fixed = !std::isnan(fixed_long_term_modulus);
+    if (fixed && !(fixed_long_term_modulus > 0 && std::isfinite(fixed_long_term_modulus)))
+      throw ContinuumInputError("Prony long-term modulus", "a fixed G_inf must be positive");
     double fmin = std::numeric_limits<double>::max(), fmax = 0;
     for (std::size_t i = 0; i < m; ++i)
       {
@@ -251,14 +255,26 @@ namespace cellmech::continuum
         b[r1] = scale * storage_modulus[i];
         b[r2] = scale * loss_modulus[i];
       }
-    const Eigen::VectorXd x = nnls(A, b);
-    PronyFit              fit;
-    // G_inf must stay positive for a solid; a fit that puts no weight on it gets a tiny floor.
-    fit.material.long_term_shear_modulus = std::max(x[0], 1e-6 * x.maxCoeff());
-    fit.long_term_modulus_floored        = !(x[0] >= 1e-6 * x.maxCoeff());
-    fit.grid_branches                    = n_times;
-    fit.grid_times_below_minimum         = cut;
-    fit.material.poisson_ratio           = poisson_ratio;
+    Eigen::VectorXd x;
+    PronyFit        fit;
+    if (fixed)
+      {
+        // G_inf given: its part of G' leaves the right-hand side, the branches fit the rest.
+        x.resize(n_times + 1);
+        x[0]            = fixed_long_term_modulus;
+        x.tail(n_times) = nnls(A.rightCols(n_times), b - A.col(0) * fixed_long_term_modulus);
+        fit.material.long_term_shear_modulus = fixed_long_term_modulus;
+      }
+    else
+      {
+        x = nnls(A, b);
+        // G_inf must stay positive for a solid; a fit that puts no weight on it gets a floor.
+        fit.material.long_term_shear_modulus = std::max(x[0], 1e-6 * x.maxCoeff());
+        fit.long_term_modulus_floored        = !(x[0] >= 1e-6 * x.maxCoeff());
+      }
+    fit.grid_branches            = n_times;
+    fit.grid_times_below_minimum = cut;
+    fit.material.poisson_ratio   = poisson_ratio;
     for (unsigned int k = 0; k < n_times; ++k)
       if (x[k + 1] > 0)
         fit.material.branches.push_back({x[k + 1], tau[k]});

@@ -8,6 +8,7 @@
 // This header has no deal.II dependency so that analysis code and cases can use the analytic
 // moduli without the finite-element headers.
 #include <complex>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -84,7 +85,9 @@ namespace cellmech::continuum
   /// on a logarithmic grid (`branches_per_decade` over the frequency range of the data), the moduli
   /// G_inf >= 0, G_k >= 0 follow from a non-negative least-squares fit of the relative residuals.
   /// A `min_relaxation_time` T > 0 replaces the grid's times below T by one time T: a staggered
-  /// coupling resolves a branch only if its window is short against the branch's time.
+  /// coupling resolves a branch only if its window is short against the branch's time. A finite
+  /// `fixed_long_term_modulus` is G_inf as given (an equilibrium modulus measured otherwise, or
+  /// the plateau of the data's lowest frequency): the branches alone are fitted.
   struct PronyFit
   {
     Material     material;               ///< only the branches with G_k > 0
@@ -102,5 +105,6 @@ namespace cellmech::continuum
                    const std::vector<double> &loss_modulus,
                    double                     branches_per_decade,
                    double                     poisson_ratio,
-                   double                     min_relaxation_time = 0);
+                   double                     min_relaxation_time = 0,
+                   double fixed_long_term_modulus = std::numeric_limits<double>::quiet_NaN());
 } // namespace cellmech::continuum

@@ -19,6 +19,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -158,6 +159,13 @@ namespace cellmech
                                      "expects a positive time in simulation units, got " +
                                          format_double(value));
               options.fit.min_relaxation_time = value;
+            }
+          else if (name == "--long-term-modulus")
+            {
+              const std::string value = reader.value();
+              if (value != "lowest" && value != "fit")
+                throw InputError::at(name, 0, "", "expects 'lowest' or 'fit', got '" + value + "'");
+              options.fit.long_term_from_lowest_frequency = value == "lowest";
             }
           else if (!argument.empty() && argument[0] == '-')
             throw InputError("calibrate: unknown option '" + argument + "'; try 'cellmech help'");
@@ -408,6 +416,29 @@ namespace cellmech
              std::to_string(calibration.fit.grid_times_below_minimum) +
              " grid times below it replaced by one at it\n";
     }
+    std::string
+    long_term_note(const ModulusData        &data,
+                   const CalibrationOptions &options,
+                   const std::string        &indent)
+    {
+      if (!options.long_term_from_lowest_frequency)
+        return "";
+      const auto        lowest = std::min_element(data.frequency.begin(), data.frequency.end());
+      const std::size_t i      = static_cast<std::size_t>(lowest - data.frequency.begin());
+      return indent +
+             "G_inf fixed at G' of the lowest frequency (--long-term-modulus lowest): f = " +
+             short_number(data.frequency[i]) + ", G' = " + short_number(data.storage[i]) +
+             ", G''/G' = " + short_number(data.loss[i] / data.storage[i], 3) + "\n";
+    }
+
+    double
+    fixed_long_term_modulus(const ModulusData &data, const CalibrationOptions &options)
+    {
+      if (!options.long_term_from_lowest_frequency || data.frequency.empty())
+        return std::numeric_limits<double>::quiet_NaN();
+      const auto lowest = std::min_element(data.frequency.begin(), data.frequency.end());
+      return data.storage[static_cast<std::size_t>(lowest - data.frequency.begin())];
+    }
   } // namespace
 
 
@@ -422,7 +453,8 @@ namespace cellmech
                                                       data.loss,
                                                       options.branches_per_decade,
                                                       options.poisson_ratio,
-                                                      options.min_relaxation_time);
+                                                      options.min_relaxation_time,
+                                                      fixed_long_term_modulus(data, options));
       }
     catch (const continuum::ContinuumInputError &error)
       {
@@ -470,7 +502,7 @@ namespace cellmech
         << "# Fit: fit_prony_series, " << format_double(options.branches_per_decade)
         << " branches per decade: " << m.branches.size() << " of " << calibration.fit.grid_branches
         << " relaxation times on the grid kept\n"
-        << minimum_time_note(options, calibration, "#   ")
+        << minimum_time_note(options, calibration, "#   ") << long_term_note(data, options, "#   ")
         << "#   (non-negative least squares: every modulus >= 0"
         << (calibration.fit.long_term_modulus_floored ? "; G_inf at its floor, 1e-6 max G_k" : "")
         << ")\n"
@@ -532,6 +564,7 @@ namespace cellmech
               << " per decade); every modulus >= 0 (non-negative least squares)"
               << (calibration.fit.long_term_modulus_floored ? "; G_inf at its floor" : "") << "\n"
               << minimum_time_note(options.fit, calibration, "  ")
+              << long_term_note(data, options.fit, "  ")
               << "  G_inf = " << short_number(m.long_term_shear_modulus, 6)
               << ", nu = " << format_double(m.poisson_ratio) << "\n";
     for (const continuum::MaxwellBranch &branch : m.branches)

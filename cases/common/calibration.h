@@ -61,6 +61,10 @@ namespace cellmech
     /// Shortest admissible relaxation time [time]; 0: none. Grid times below it become one
     /// branch at it (a coupled scene needs >= 20 windows, docs/bulk.md).
     double min_relaxation_time = 0;
+    /// G_inf := G' at the data's lowest frequency (`--long-term-modulus lowest`): for data whose
+    /// lowest frequency is on the equilibrium plateau (G'' << G' there), where a free fit
+    /// extrapolates G_inf below the data, and a slow experiment sees about G_inf.
+    bool long_term_from_lowest_frequency = false;
   };
 
   struct Calibration
@@ -84,8 +88,9 @@ namespace cellmech
                        const std::string        &command_line);
 
   /// `cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
-  /// [--min-relaxation-time T] [--units SCENE]`. Bad input throws InputError before anything is
-  /// written; the fragment appears atomically (temporary name, then rename).
+  /// [--min-relaxation-time T] [--long-term-modulus lowest|fit] [--units SCENE]`. Bad input throws
+  /// InputError before anything is written; the fragment appears atomically (temporary name, then
+  /// rename).
   int
   calibrate_command(const std::vector<std::string> &arguments);
 } // namespace cellmech

@@ -62,14 +62,16 @@ namespace cellmech
       and wall seconds, seeds for a 5 % relative standard error, time to solution, whether it is
       on the Pareto front) and DIR/pareto.png (docs/accuracy.md).
   cellmech calibrate INPUT [--output FILE] [--branches-per-decade X] [--poisson-ratio NU]
-                           [--min-relaxation-time T] [--units SCENE.prm]
+                           [--min-relaxation-time T] [--long-term-modulus lowest|fit]
+                           [--units SCENE.prm]
       Fit a Prony series to a measured complex shear modulus and write it as a scene fragment
       (subsection Continuum / subsection Material; default FILE: calibrated_bulk.prm) that a
       scene includes with `include FILE`. INPUT: a CSV with columns frequency_Hz, G_storage_Pa,
       G_loss_Pa (SI, converted with the default unit mapping or that of SCENE's Units block), or
       the output folder of a cytoskeleton_rheology run (its moduli.csv). T: the shortest
       relaxation time of the fit [sim], at least 20 coupled windows for a coupled scene.
-      docs/bulk.md.
+      --long-term-modulus lowest: G_inf is G' of the lowest frequency (data whose lowest
+      frequency is on the equilibrium plateau), the branches fit the rest. docs/bulk.md.
   cellmech params [SCENE.prm]
       List every parameter of the scene's case (of all cases without a scene) with its default,
       allowed values, unit and documentation.

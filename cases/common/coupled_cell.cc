@@ -66,15 +66,17 @@ namespace cellmech
     // The bulk defaults to the calibrated bulk of the coupled cases,
     // cases/common/calibrated_bulk_coupled.prm (docs/bulk.md): the Prony fit of the particle
     // cytoskeleton's G'(f), G''(f) with relaxation times >= 0.1, 20 windows of 10 steps, so that
-    // the windows resolve the branch. Copied, not included, so that every coupled scene has it;
+    // the windows resolve the branch, and G_inf the G' of the lowest frequency, the equilibrium
+    // plateau that a slow indentation sees (a free fit extrapolates it to 30, half the data's).
+    // Copied, not included, so that every coupled scene has it;
     // CalibratedBulkDefault.CoupledCasesDefaultToTheCoupledFragment keeps the two equal. The mesh
     // defaults to one refinement around the patch.
     prm.enter_subsection("Continuum");
     prm.enter_subsection("Material");
-    prm.set("Long-term shear modulus", "30.146481985527608");
+    prm.set("Long-term shear modulus", "74.49999999999999");
     prm.set("Poisson ratio", "0.3");
     prm.set("Bulk modulus", "0");
-    prm.set("Branch shear moduli", "92.2781475096636");
+    prm.set("Branch shear moduli", "47.92462949519123");
     prm.set("Branch relaxation times", "0.1");
     prm.leave_subsection();
     prm.enter_subsection("Geometry");

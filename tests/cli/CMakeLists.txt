@@ -226,6 +226,9 @@ cellmech_add_input_error_test(calibrate_bad_branches
 cellmech_add_input_error_test(calibrate_bad_poisson_ratio
   "${error}--poisson-ratio: expects a number in \\(-1, 0\\.5\\), got 0\\.5$"
   ARGS calibrate ${calibrate_data}/good.csv --poisson-ratio 0.5)
+cellmech_add_input_error_test(calibrate_bad_long_term_modulus
+  "${error}--long-term-modulus: expects 'lowest' or 'fit', got 'low'$"
+  ARGS calibrate ${calibrate_data}/good.csv --long-term-modulus low)
 cellmech_add_input_error_test(calibrate_bad_min_relaxation_time
   "${error}--min-relaxation-time: expects a positive time in simulation units, got 0$"
   ARGS calibrate ${calibrate_data}/good.csv --min-relaxation-time 0)

@@ -2,12 +2,12 @@
 //   cellmech calibrate cases/common/calibrated_bulk_input.csv --output
 //   cases/common/calibrated_bulk.prm
 // wrote from the particle cytoskeleton's G'(f), G''(f); cases/common/calibrated_bulk_coupled.prm
-// is the same fit with --min-relaxation-time 0.1 (20 windows of the coupled scenes), the coupled
-// cases' default bulk. Here each committed fragment is checked to be that fit of that data, the
-// coupled cases' declared default to be the coupled fragment, and the finite-element solid with a
-// fragment's material, sheared sinusoidally at every fitted frequency, reproduces the input G',
-// G'' within the fit's own rms error plus the discretisation error of the oscillatory test
-// (measured here against the fitted series' exact G*).
+// is the same fit with --min-relaxation-time 0.1 (20 windows of the coupled scenes) and
+// --long-term-modulus lowest, the coupled cases' default bulk. Here each committed fragment is
+// checked to be that fit of that data, the coupled cases' declared default to be the coupled
+// fragment, and the finite-element solid with a fragment's material, sheared sinusoidally at every
+// fitted frequency, reproduces the input G', G'' within the fit's own rms error plus the
+// discretisation error of the oscillatory test (measured here against the fitted series' exact G*).
 
 #include "cases/common/calibration.h"
 #include "cases/common/coupled_cell.h"
@@ -38,7 +38,7 @@ namespace
     cellmech::CalibrationOptions options;
   };
   const Fragment fragments[] = {{"calibrated_bulk.prm", {2, 0.3, 0}},
-                                {"calibrated_bulk_coupled.prm", {2, 0.3, 0.1}}};
+                                {"calibrated_bulk_coupled.prm", {2, 0.3, 0.1, true}}};
 
   /// The fragment's file, for gtest's and ctest's test names.
   [[maybe_unused]] void

@@ -265,4 +265,42 @@ namespace
               std::string::npos)
         << text;
   }
+
+  TEST_F(CalibrationFiles, LongTermModulusFromTheLowestFrequency)
+  {
+    // Data on the equilibrium plateau at their lowest frequency: G_inf is that G' exactly, the
+    // branches fit the rest, and the free fit of the same data differs from it. A series whose
+    // G_inf lies below the data (the plateau not reached) is met by the free fit, not the fixed.
+    cellmech::continuum::Material truth;
+    truth.long_term_shear_modulus = 3;
+    truth.branches                = {{2, 0.2}, {5, 0.02}};
+    cellmech::ModulusData data;
+    data.source     = "synthetic";
+    data.units_note = "simulation units";
+    for (double lf = -0.5; lf <= 1.01; lf += 0.25)
+      {
+        const double f = std::pow(10.0, lf);
+        const auto   g = truth.complex_shear_modulus(2 * M_PI * f);
+        data.frequency.push_back(f);
+        data.storage.push_back(g.real());
+        data.loss.push_back(g.imag());
+      }
+    cellmech::CalibrationOptions fixed{3, 0.3};
+    fixed.long_term_from_lowest_frequency = true;
+    const auto free_fit                   = cellmech::calibrate(data, {3, 0.3});
+    const auto fit                        = cellmech::calibrate(data, fixed);
+    EXPECT_EQ(fit.fit.material.long_term_shear_modulus, data.storage.front());
+    EXPECT_FALSE(fit.fit.long_term_modulus_floored);
+    EXPECT_NE(free_fit.fit.material.long_term_shear_modulus, data.storage.front());
+    EXPECT_LT(free_fit.fit.relative_rms_error, 1e-2);
+    EXPECT_GT(fit.fit.relative_rms_error, free_fit.fit.relative_rms_error);
+    for (const auto &branch : fit.fit.material.branches)
+      EXPECT_GT(branch.shear_modulus, 0);
+    const std::string text =
+        cellmech::calibration_fragment(data, fixed, fit, "cellmech calibrate test");
+    EXPECT_NE(text.find("G_inf fixed at G' of the lowest frequency (--long-term-modulus lowest): "
+                        "f = 0.3162"),
+              std::string::npos)
+        << text;
+  }
 } // namespace
