@@ -89,6 +89,7 @@ namespace cellmech::continuum
     std::size_t k = 0;
     for (auto it = system_matrix.begin(); it != system_matrix.end(); ++it)
       it->value() = entries[k++];
+    system_matrix.compress(VectorOperation::insert);
   }
 
   void
