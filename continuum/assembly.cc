@@ -424,19 +424,10 @@ namespace cellmech::continuum
   }
 
   void
-  ViscoelasticSolid::Impl::setup_jacobian(const double t, const BlockVector &yy, const double a)
+  ViscoelasticSolid::Impl::build_newton_matrix(const double       t,
+                                               const BlockVector &yy,
+                                               const double       g_alg)
   {
-    ++stats.jacobian_setups;
-    alpha = a;
-    // K_vol + G_alg(alpha) K_dev depends on alpha and the stiffness only: the same alpha (the
-    // instantaneous one of every equilibration, or a step size IDA keeps) reuses the matrix and
-    // its AMG hierarchy.
-    const bool constant =
-        !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner;
-    const double g_alg = law.algorithmic_shear_modulus(a);
-    if (constant && a == matrix_alpha && matrix_version == stiffness_version &&
-        (lag_preconditioner || preconditioner_g == g_alg))
-      return;
     ++matrix_builds;
     if (prm.discretization.finite_strain)
       assemble_finite_tangent(yy, g_alg);
@@ -452,6 +443,23 @@ namespace cellmech::continuum
     system_matrix.compress(VectorOperation::add);
     if (membrane.enabled)
       system_matrix.add(1.0, K_surf);
+  }
+
+  void
+  ViscoelasticSolid::Impl::setup_jacobian(const double t, const BlockVector &yy, const double a)
+  {
+    ++stats.jacobian_setups;
+    alpha = a;
+    // K_vol + G_alg(alpha) K_dev depends on alpha and the stiffness only: the same alpha (the
+    // instantaneous one of every equilibration, or a step size IDA keeps) reuses the matrix and
+    // its AMG hierarchy.
+    const bool constant =
+        !prm.discretization.finite_strain && !has_contact() && reuse_preconditioner;
+    const double g_alg = law.algorithmic_shear_modulus(a);
+    if (constant && a == matrix_alpha && matrix_version == stiffness_version &&
+        (lag_preconditioner || preconditioner_g == g_alg))
+      return;
+    build_newton_matrix(t, yy, g_alg);
     matrix_alpha   = constant ? a : std::numeric_limits<double>::quiet_NaN();
     matrix_version = stiffness_version;
     // In windows the step size, hence G_alg, changes at every window end. The hierarchy of a

@@ -112,14 +112,7 @@ namespace cellmech::continuum
   ViscoelasticSolid::Impl::restore_factorisation(const double a)
   {
     const double g_alg = law.algorithmic_shear_modulus(a);
-    ++matrix_builds;
-    system_matrix.copy_from(K_vol);
-    system_matrix.add(g_alg, K_dev);
-    if (!spring_points.empty())
-      add_spring_matrix();
-    system_matrix.compress(VectorOperation::add);
-    if (membrane.enabled)
-      system_matrix.add(1.0, K_surf);
+    build_newton_matrix(t_now, y, g_alg);
     linear_solver.initialize(system_matrix, *null_space);
     matrix_alpha           = a;
     matrix_version         = stiffness_version;
@@ -236,6 +229,7 @@ namespace cellmech::continuum
   {
     if (failure_state_path.empty())
       return;
+    last_good.kept       = true;
     last_good.t          = t_now;
     last_good.y          = y;
     last_good.ydot       = ydot;
@@ -247,11 +241,14 @@ namespace cellmech::continuum
   {
     if (failure_state_path.empty())
       return "";
-    // The solve stopped mid-iteration: its vectors are not a state. The one before it is.
-    t_now      = last_good.t;
-    y          = last_good.y;
-    ydot       = last_good.ydot;
-    point_load = last_good.point_load;
+    // A solve stopped mid-iteration leaves vectors that are no state: the kept one goes back.
+    if (last_good.kept)
+      {
+        t_now      = last_good.t;
+        y          = last_good.y;
+        ydot       = last_good.ydot;
+        point_load = last_good.point_load;
+      }
     window.reset();
     loads_changed          = true;
     const std::string when = "; last good state (t = " + SolveFailure::number(t_now) + ")";

@@ -202,10 +202,13 @@ namespace cellmech::continuum
     /// the matrix depends on the state of the Newton iterate that built it, so a checkpoint
     /// stores the entries, and the restart builds the writer's hierarchy from them.
     std::vector<double> preconditioner_matrix_entries;
-    /// The state before the advance in progress, kept while failure_state_path is set.
+    /// The state before the advance in progress, kept while failure_state_path is set by the
+    /// advances that change the state in place before they may fail; `kept` false: a failure
+    /// leaves the current state good (the linear window changes it only once its solve is done).
     struct GoodState
     {
-      double      t = 0;
+      bool        kept = false;
+      double      t    = 0;
       BlockVector y, ydot;
       MPIVector   point_load;
     };
@@ -325,6 +328,10 @@ namespace cellmech::continuum
     assemble_contact_matrix(double t, const MPIVector &u);
     void
     assemble_finite_tangent(const BlockVector &yy, double g_alg);
+    /// system_matrix = the Newton matrix at (t, yy) for G_alg: K_vol + G_alg K_dev (or the
+    /// finite-strain tangent), contact, springs, surface membrane.
+    void
+    build_newton_matrix(double t, const BlockVector &yy, double g_alg);
     void
     setup_jacobian(double t, const BlockVector &yy, double a);
     void
@@ -426,10 +433,16 @@ namespace cellmech::continuum
     system_matrix_entries() const;
     void
     set_system_matrix_entries(const std::vector<double> &entries, const std::string &source);
-    /// Keeps the current state as the last good one (failure_state_path set), and, after a
-    /// SolveFailure, puts it back, saves it and returns what the message adds.
+    /// Keeps the current state as the last good one (failure_state_path set), or notes that
+    /// the current state stays good (no copy), and, after a SolveFailure, puts the kept one back,
+    /// saves it and returns what the message adds.
     void
     keep_good_state();
+    void
+    current_state_stays_good()
+    {
+      last_good.kept = false;
+    }
     std::string
     save_good_state();
     /// The direct factorisation of a writer's matrix for alpha (small strain, no contact): it

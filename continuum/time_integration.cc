@@ -376,6 +376,7 @@ namespace cellmech::continuum
     if (n_branches == 0)
       {
         // Elastic: nothing to integrate; equilibrium at the window end, velocity by difference.
+        keep_good_state();
         MPIVector old(y.block(0));
         t_now = t_end;
         equilibrate(t_end);
@@ -409,6 +410,7 @@ namespace cellmech::continuum
         ++stats.integrator_setups;
         loads_changed = true;
       }
+    keep_good_state(); // the integrator advances y in place
     if (loads_changed || window->time() != t_now)
       {
         // A load jump: the algebraic part (equilibrium) is restored with the viscous strains
@@ -445,9 +447,11 @@ namespace cellmech::continuum
   {
     if (linear_window_applies())
       {
+        current_state_stays_good();
         linear_window(dt);
         return;
       }
+    keep_good_state(); // Newton updates y in place
     const double      t_end = t_now + dt;
     const double      a     = 1.0 / dt;
     const BlockVector y_old(y);

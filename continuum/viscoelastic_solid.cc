@@ -240,7 +240,6 @@ namespace cellmech::continuum
   ViscoelasticSolid::advance_window(const double dt)
   {
     const double from = impl->t_now;
-    impl->keep_good_state();
     try
       {
         impl->advance_window(dt);

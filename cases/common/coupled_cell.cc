@@ -18,7 +18,6 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <set>
 
@@ -479,21 +478,13 @@ namespace cellmech
       return;
     // One instant, two grids in one spatial collection: the mesh in its reference positions with
     // its displacement (ParaView: Warp By Vector), the particles where they are.
-    const std::filesystem::path file =
-        std::filesystem::path(directory) / (instant + "_coupled.xdmf");
-    const std::filesystem::path temporary = file.string() + ".tmp";
-    {
-      std::ofstream xdmf(temporary);
-      xdmf << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-           << "<Xdmf Version=\"2.0\">\n  <Domain>\n"
-           << "    <Grid Name=\"" << instant
-           << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
-           << ball->last_output_xdmf_grid(3)
-           << particles::io::checkpoint_xdmf_grid(particle_state, n_particles, "      ")
-           << "    </Grid>\n  </Domain>\n</Xdmf>\n";
-      if (!xdmf.flush())
-        throw std::runtime_error("cannot write " + temporary.string());
-    }
-    std::filesystem::rename(temporary, file);
+    write_file_atomically(
+        std::filesystem::path(directory) / (instant + "_coupled.xdmf"),
+        "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+        "<Xdmf Version=\"2.0\">\n  <Domain>\n    <Grid Name=\"" +
+            instant + "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n" +
+            ball->last_output_xdmf_grid(3) +
+            particles::io::checkpoint_xdmf_grid(particle_state, n_particles, "      ") +
+            "    </Grid>\n  </Domain>\n</Xdmf>\n");
   }
 } // namespace cellmech

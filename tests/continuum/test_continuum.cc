@@ -873,17 +873,28 @@ TEST(ContinuumFiniteStrain, CreepInTheSmallLoadLimit)
   EXPECT_LT(std::abs(finite - small), 1e-3);
 }
 
+namespace
+{
+  // An elastic cube whose CG may take one iteration: any solve with a load fails.
+  Parameters
+  cube_with_one_cg_iteration()
+  {
+    Parameters p                       = unit_cube(4, 2);
+    p.material.long_term_shear_modulus = 1.0;
+    p.material.poisson_ratio           = 0.3;
+    p.linear_solver.solver             = "cg-amg";
+    p.linear_solver.tolerance          = 1e-12;
+    p.linear_solver.max_iterations     = 1;
+    return p;
+  }
+} // namespace
+
 // A linear solve that cannot converge in the iterations it is given is a SolveFailure naming the
 // solver, the iterations and residual, the parameter to change and when (docs/reliability.md); the
 // program reports it as a failed run (exit 3).
 TEST(ContinuumFaults, LinearSolveThatDoesNotConvergeNamesWhatAndWhen)
 {
-  Parameters p                       = unit_cube(4, 2);
-  p.material.long_term_shear_modulus = 1.0;
-  p.material.poisson_ratio           = 0.3;
-  p.linear_solver.solver             = "cg-amg";
-  p.linear_solver.tolerance          = 1e-12;
-  p.linear_solver.max_iterations     = 1;
+  const Parameters  p = cube_with_one_cg_iteration();
   ViscoelasticSolid solid(p, MPI_COMM_WORLD);
   clamp_all_faces(solid);
   solid.set_body_force([](const Vec3 &x, double) { return Vec3{0, 0, std::sin(M_PI * x[0])}; });
@@ -911,12 +922,7 @@ TEST(ContinuumFaults, LinearSolveThatDoesNotConvergeNamesWhatAndWhen)
 // failing advance, written atomically as a checkpoint that a solid set up alike reads back.
 TEST(ContinuumFaults, FailedSolveSavesTheLastGoodState)
 {
-  Parameters p                       = unit_cube(4, 2);
-  p.material.long_term_shear_modulus = 1.0;
-  p.material.poisson_ratio           = 0.3;
-  p.linear_solver.solver             = "cg-amg";
-  p.linear_solver.tolerance          = 1e-12;
-  p.linear_solver.max_iterations     = 1;
+  const Parameters  p = cube_with_one_cg_iteration();
   const std::string path =
       (std::filesystem::temp_directory_path() / "cellmech_continuum_last_good.h5").string();
   std::filesystem::remove(path);

@@ -182,16 +182,14 @@ namespace
   }
 
 
-  TEST_F(CalibrationFiles, FragmentReadsBackAsTheFittedMaterial)
+  /// G'(f), G''(f) of `truth` at log10 f = lo, lo + 0.25, ... <= hi (simulation units).
+  cellmech::ModulusData
+  synthetic_data(const cellmech::continuum::Material &truth, const double lo, const double hi)
   {
-    // G_inf = 1 plus two branches, over three decades of simulation frequency.
-    cellmech::continuum::Material truth;
-    truth.long_term_shear_modulus = 1;
-    truth.branches                = {{2, 1}, {4, 0.01}};
     cellmech::ModulusData data;
     data.source     = "synthetic";
     data.units_note = "simulation units";
-    for (double lf = -1.5; lf <= 1.51; lf += 0.25)
+    for (double lf = lo; lf <= hi; lf += 0.25)
       {
         const double f = std::pow(10.0, lf);
         const auto   g = truth.complex_shear_modulus(2 * M_PI * f);
@@ -199,6 +197,17 @@ namespace
         data.storage.push_back(g.real());
         data.loss.push_back(g.imag());
       }
+    return data;
+  }
+
+
+  TEST_F(CalibrationFiles, FragmentReadsBackAsTheFittedMaterial)
+  {
+    // G_inf = 1 plus two branches, over three decades of simulation frequency.
+    cellmech::continuum::Material truth;
+    truth.long_term_shear_modulus           = 1;
+    truth.branches                          = {{2, 1}, {4, 0.01}};
+    const cellmech::ModulusData        data = synthetic_data(truth, -1.5, 1.51);
     const cellmech::CalibrationOptions options{3, 0.35};
     const auto                         calibration = cellmech::calibrate(data, options);
     EXPECT_LT(calibration.fit.relative_rms_error, 0.02);
@@ -232,19 +241,9 @@ namespace
     // faster times are gone, their share goes to one branch at 0.05, the fit is worse than
     // without the bound, and the fragment's header says what was replaced.
     cellmech::continuum::Material truth;
-    truth.long_term_shear_modulus = 1;
-    truth.branches                = {{2, 1}, {4, 0.01}};
-    cellmech::ModulusData data;
-    data.source     = "synthetic";
-    data.units_note = "simulation units";
-    for (double lf = -1.5; lf <= 1.51; lf += 0.25)
-      {
-        const double f = std::pow(10.0, lf);
-        const auto   g = truth.complex_shear_modulus(2 * M_PI * f);
-        data.frequency.push_back(f);
-        data.storage.push_back(g.real());
-        data.loss.push_back(g.imag());
-      }
+    truth.long_term_shear_modulus           = 1;
+    truth.branches                          = {{2, 1}, {4, 0.01}};
+    const cellmech::ModulusData        data = synthetic_data(truth, -1.5, 1.51);
     const cellmech::CalibrationOptions plain{3, 0.3}, bounded{3, 0.3, 0.05};
     const auto                         unbounded = cellmech::calibrate(data, plain);
     const auto                         fit       = cellmech::calibrate(data, bounded);
@@ -272,19 +271,9 @@ namespace
     // branches fit the rest, and the free fit of the same data differs from it. A series whose
     // G_inf lies below the data (the plateau not reached) is met by the free fit, not the fixed.
     cellmech::continuum::Material truth;
-    truth.long_term_shear_modulus = 3;
-    truth.branches                = {{2, 0.2}, {5, 0.02}};
-    cellmech::ModulusData data;
-    data.source     = "synthetic";
-    data.units_note = "simulation units";
-    for (double lf = -0.5; lf <= 1.01; lf += 0.25)
-      {
-        const double f = std::pow(10.0, lf);
-        const auto   g = truth.complex_shear_modulus(2 * M_PI * f);
-        data.frequency.push_back(f);
-        data.storage.push_back(g.real());
-        data.loss.push_back(g.imag());
-      }
+    truth.long_term_shear_modulus     = 3;
+    truth.branches                    = {{2, 0.2}, {5, 0.02}};
+    const cellmech::ModulusData  data = synthetic_data(truth, -0.5, 1.01);
     cellmech::CalibrationOptions fixed{3, 0.3};
     fixed.long_term_from_lowest_frequency = true;
     const auto free_fit                   = cellmech::calibrate(data, {3, 0.3});
