@@ -194,13 +194,20 @@ namespace cellmech::continuum
           for (std::size_t k = 0; k < contacts.size(); ++k)
             if (gaps[k].depth > 0)
               {
-                const double eps = acting[k]->penalty();
+                const double          eps  = acting[k]->penalty();
+                const Tensor<2, dim> &dn   = gaps[k].normal_derivative;
+                const double          turn = eps * gaps[k].depth;
                 for (unsigned int i = 0; i < n; ++i)
                   {
-                    const double ni = ffv[disp].value(i, q) * gaps[k].normal;
+                    const Tensor<1, dim> phi_i = ffv[disp].value(i, q);
+                    const double         ni    = phi_i * gaps[k].normal;
+                    const Tensor<1, dim> dn_i  = turn * (phi_i * dn);
                     for (unsigned int j = 0; j < n; ++j)
-                      (*matrix)(i, j) +=
-                          eps * ni * (ffv[disp].value(j, q) * gaps[k].normal) * ffv.JxW(q);
+                      {
+                        const Tensor<1, dim> phi_j = ffv[disp].value(j, q);
+                        (*matrix)(i, j) +=
+                            (eps * ni * (phi_j * gaps[k].normal) - dn_i * phi_j) * ffv.JxW(q);
+                      }
                   }
               }
       }

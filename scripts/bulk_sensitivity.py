@@ -23,7 +23,7 @@ runs of that seed, does not enter the slope s). Two uncertainties of s are print
 
 Usage:
   bulk_sensitivity.py --observables young_modulus_kPa,max_force_nN --figure OUT.png
-                      --title TITLE SWEEP_DIR [SWEEP_DIR ...]
+                      --title TITLE [--centre tau_1=0.1] SWEEP_DIR [SWEEP_DIR ...]
 Prints a Markdown table (one row per parameter, one column per observable: s +- SE (bound)), the
 default's mean +- SE of each observable, and draws each seed's obs / obs(same seed at the default)
 against p / p_default, log-log, one panel per observable, with the fitted slopes (dashed).
@@ -71,6 +71,9 @@ def main():
     parser.add_argument("--observables", required=True)
     parser.add_argument("--figure", required=True)
     parser.add_argument("--title", default="")
+    parser.add_argument("--centre", action="append", default=[],
+                        help="SHORT=VALUE: the default of a parameter whose sweep does not have it "
+                             "in the middle (tau_1=0.1 for x1, x2, x4)")
     parser.add_argument("folders", nargs="+")
     args = parser.parse_args()
     observables = args.observables.split(",")
@@ -82,15 +85,28 @@ def main():
     for parameter, rows in sweeps:
         values = sorted({number(r[parameter]) for r in rows})
         middles[parameter] = values[len(values) // 2]
+    for item in args.centre:
+        short, value = item.split("=")
+        full = [p for p, name in SHORT.items() if name == short]
+        if not full:
+            raise SystemExit("--centre: unknown parameter %s" % short)
+        middles[full[0]] = float(value)
     default = {o: [] for o in observables}
+    # Folders may share their centre runs (the same scene copied into each, as the full-size
+    # bulk_*.sweep files do): a run counts once, known by its seed and its observables.
+    seen = set()
     for parameter, rows in sweeps:
         for r in rows:
             if number(r[parameter]) == middles[parameter]:
+                key = (r.get("Integrator/Seed"),) + tuple(r.get(o) for o in observables)
+                if key in seen:
+                    continue
+                seen.add(key)
                 for o in observables:
                     if number(r.get(o)) is not None and number(r[o]) > 0:
                         default[o].append(number(r[o]))
 
-    print("default (x1 runs of every folder, independent seeds):")
+    print("default (x1 runs of every folder, independent seeds; a shared run counts once):")
     sigma = {}
     for o in observables:
         v = default[o]

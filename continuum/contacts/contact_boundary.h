@@ -22,6 +22,11 @@ namespace cellmech::continuum
     double               depth = 0;
     dealii::Tensor<1, 3> normal;
     bool                 on_wall = false;
+    /// d normal / d x of a curved obstacle (zero for a flat one). The penalty traction
+    /// eps * depth * n turns with the normal as the point slides over a rounded lip, so the
+    /// consistent stiffness is eps (n n - depth dn/dx): without the second term Newton converges
+    /// only linearly once the penetration is a fair part of the lip's radius.
+    dealii::Tensor<2, 3> normal_derivative;
   };
 
   /// Force of one contact on the body, integrated over the contact quadrature points.
@@ -36,6 +41,7 @@ namespace cellmech::continuum
     void
     add(const ContactPoint &c, double penalty, double JxW);
   };
+
 
   class ContactBoundary
   {

@@ -69,6 +69,9 @@ namespace cellmech::continuum
     double normal_r = 0;
     double normal_z = 0;
     bool   on_wall  = false;
+    /// Curvature of the distance in the (r, z) plane: 1 / distance where the nearest point is
+    /// an end of the lip's core segment (the rounded lip), 0 along the straight inner wall.
+    double in_plane_curvature = 0;
   };
   LipGap
   rounded_lip_gap(const Pipette &pipette, double r, double z);

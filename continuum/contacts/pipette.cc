@@ -20,6 +20,8 @@ namespace cellmech::continuum
     LipGap       g;
     g.gap     = d - a;
     g.on_wall = qz > z0;
+    if ((z < z0 || z > z1) && d > 1e-14 * a)
+      g.in_plane_curvature = 1.0 / d;
     if (d > 1e-14 * a)
       {
         g.normal_r = dr / d;
@@ -71,6 +73,16 @@ namespace cellmech::continuum
         c.normal    = g.normal_r * er;
         c.normal[2] = g.normal_z;
         c.on_wall   = g.on_wall;
+        // dn/dx: the normal turns in the (r, z) plane about the lip's end (its tangent t there),
+        // and, for the displaced radius, with e_r about the axis (hoop direction, 1 / r).
+        Tensor<1, 3> tangent = g.normal_z * er;
+        tangent[2]           = -g.normal_r;
+        c.normal_derivative  = g.in_plane_curvature * outer_product(tangent, tangent);
+        if (!pip.linearized && r > 1e-14)
+          {
+            const Tensor<1, 3> hoop({-er[1], er[0], 0.0});
+            c.normal_derivative += (g.normal_r / r) * outer_product(hoop, hoop);
+          }
         return c;
       }
     const double dz = z - pip.mouth_z;

@@ -58,8 +58,9 @@ namespace cellmech::continuum
   ContactPoint
   PlacedContact::gap(const Point<3> &X, const Tensor<1, 3> &u, const double t) const
   {
-    ContactPoint c = local->gap(to_local(X), to_local(u), t);
-    c.normal       = to_body(c.normal);
+    ContactPoint c      = local->gap(to_local(X), to_local(u), t);
+    c.normal            = to_body(c.normal);
+    c.normal_derivative = transpose(Q) * c.normal_derivative * Q;
     return c;
   }
 

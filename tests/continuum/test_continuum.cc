@@ -1046,6 +1046,68 @@ TEST(ContinuumCalibration, PronySeriesFitReproducesData)
 // placed with its mouth at m on the axis -y gives, at every body point, the depth of the local
 // point and its normal turned back; the suction at the body's pole facing the pipette pulls along
 // the pipette axis.
+// The penalty traction eps * depth * n of the rounded lip, placed on an axis: its derivative in
+// u is eps (-n n + depth dn/dx) (the Newton matrix's contact block). Central differences at
+// penetrating points around the lip's end, the corner and the inner wall, for the displaced
+// radius and the linearized one. Without dn/dx the coupled microinjection's Newton converged
+// linearly (a third per iteration) once the ball pressed on the rim.
+TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
+{
+  for (const bool linearized : {false, true})
+    {
+      Pipette pip;
+      pip.inner_radius     = 1;
+      pip.wall_thickness   = 0.4;
+      pip.wall_length      = 3;
+      pip.lip              = Pipette::Lip::rounded;
+      pip.linearized       = linearized;
+      pip.penalty          = 1;
+      pip.suction_pressure = [](double) { return 0.0; };
+      pip.boundary_ids     = {0};
+      const Vec3          m{1, 2, 3}, axis{0.3, -2, 0.5};
+      const PlacedContact placed(std::make_shared<PipetteBoundary>(pip), {0}, m, axis);
+      const auto          traction = [&](const dealii::Point<3> &X, const dealii::Tensor<1, 3> &u) {
+        const ContactPoint c = placed.gap(X, u, 0);
+        return c.depth > 0 ? dealii::Tensor<1, 3>(c.depth * c.normal) : dealii::Tensor<1, 3>();
+      };
+      std::mt19937                           gen(7);
+      std::uniform_real_distribution<double> U(-1.5, 1.5);
+      double                                 worst = 0, worst_without = 0;
+      int                                    tested = 0;
+      for (int k = 0; k < 20000 && tested < 200; ++k)
+        {
+          const dealii::Point<3>     X(m[0] + U(gen), m[1] + U(gen), m[2] + U(gen));
+          const dealii::Tensor<1, 3> u({0.1 * U(gen), 0.1 * U(gen), 0.1 * U(gen)});
+          const ContactPoint         c = placed.gap(X, u, 0);
+          // Inside, away from the contact edge and from the core segment itself.
+          if (!(c.depth > 0.01 && c.depth < 0.15))
+            continue;
+          ++tested;
+          const dealii::Tensor<2, 3> analytic =
+              -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
+          const dealii::Tensor<2, 3> without = -outer_product(c.normal, c.normal);
+          dealii::Tensor<2, 3>       fd;
+          const double               h = 1e-6;
+          for (unsigned int j = 0; j < 3; ++j)
+            {
+              dealii::Tensor<1, 3> du;
+              du[j]                         = h;
+              const dealii::Tensor<1, 3> df = (traction(X, u + du) - traction(X, u - du)) / (2 * h);
+              for (unsigned int i = 0; i < 3; ++i)
+                fd[i][j] = df[i];
+            }
+          worst         = std::max(worst, (analytic - fd).norm());
+          worst_without = std::max(worst_without, (without - fd).norm());
+        }
+      measure(std::string("placed rounded lip, ") + (linearized ? "linearized" : "displaced") +
+              " radius: " + std::to_string(tested) + " points, |d(depth n)/du - FD| <= " +
+              sci(worst) + " (without dn/dx: " + sci(worst_without) + ")");
+      EXPECT_GE(tested, 100);
+      EXPECT_LT(worst, 1e-6);
+      EXPECT_GT(worst_without, 0.05); // the term matters at these depths
+    }
+}
+
 TEST(ContinuumContact, PlacedPipetteIsTheLocalOneTurned)
 {
   Pipette pip;
