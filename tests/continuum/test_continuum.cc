@@ -1046,6 +1046,25 @@ TEST(ContinuumCalibration, PronySeriesFitReproducesData)
 // placed with its mouth at m on the axis -y gives, at every body point, the depth of the local
 // point and its normal turned back; the suction at the body's pole facing the pipette pulls along
 // the pipette axis.
+namespace
+{
+  /// The rounded-lip pipette of the placed-contact tests: bore 1, wall 0.4, wall length 3.
+  Pipette
+  rounded_test_pipette(const bool linearized, const double penalty, const double suction)
+  {
+    Pipette pip;
+    pip.inner_radius     = 1;
+    pip.wall_thickness   = 0.4;
+    pip.wall_length      = 3;
+    pip.lip              = Pipette::Lip::rounded;
+    pip.linearized       = linearized;
+    pip.penalty          = penalty;
+    pip.suction_pressure = [suction](double) { return suction; };
+    pip.boundary_ids     = {0};
+    return pip;
+  }
+} // namespace
+
 // The penalty traction eps * depth * n of the rounded lip, placed on an axis: its derivative in
 // u is eps (-n n + depth dn/dx) (the Newton matrix's contact block). Central differences at
 // penetrating points around the lip's end, the corner and the inner wall, for the displaced
@@ -1055,15 +1074,7 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
 {
   for (const bool linearized : {false, true})
     {
-      Pipette pip;
-      pip.inner_radius     = 1;
-      pip.wall_thickness   = 0.4;
-      pip.wall_length      = 3;
-      pip.lip              = Pipette::Lip::rounded;
-      pip.linearized       = linearized;
-      pip.penalty          = 1;
-      pip.suction_pressure = [](double) { return 0.0; };
-      pip.boundary_ids     = {0};
+      const Pipette       pip = rounded_test_pipette(linearized, 1, 0);
       const Vec3          m{1, 2, 3}, axis{0.3, -2, 0.5};
       const PlacedContact placed(std::make_shared<PipetteBoundary>(pip), {0}, m, axis);
       const auto          traction = [&](const dealii::Point<3> &X, const dealii::Tensor<1, 3> &u) {
@@ -1110,17 +1121,8 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
 
 TEST(ContinuumContact, PlacedPipetteIsTheLocalOneTurned)
 {
-  Pipette pip;
-  pip.inner_radius          = 1;
-  pip.wall_thickness        = 0.4;
-  pip.wall_length           = 3;
-  pip.lip                   = Pipette::Lip::rounded;
-  pip.linearized            = false;
-  pip.penalty               = 10;
-  pip.suction_pressure      = [](double) { return 2.0; };
-  pip.boundary_ids          = {0};
-  auto                local = std::make_shared<PipetteBoundary>(pip);
-  const Vec3          m{1, 2, 3}, axis{0, -2, 0};
+  auto       local = std::make_shared<PipetteBoundary>(rounded_test_pipette(false, 10, 2.0));
+  const Vec3 m{1, 2, 3}, axis{0, -2, 0};
   const PlacedContact placed(local, {0}, m, axis);
   EXPECT_EQ(placed.name(), "pipette");
   const dealii::Point<3> mouth(m[0], m[1], m[2]);
