@@ -42,7 +42,6 @@ namespace cellmech::continuum
     add(const ContactPoint &c, double penalty, double JxW);
   };
 
-
   class ContactBoundary
   {
   public:

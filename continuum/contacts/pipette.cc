@@ -20,12 +20,12 @@ namespace cellmech::continuum
     LipGap       g;
     g.gap     = d - a;
     g.on_wall = qz > z0;
-    if ((z < z0 || z > z1) && d > 1e-14 * a)
-      g.in_plane_curvature = 1.0 / d;
     if (d > 1e-14 * a)
       {
         g.normal_r = dr / d;
         g.normal_z = dz / d;
+        if (qz != z) // nearest to an end of the segment: the normal turns about it
+          g.in_plane_curvature = 1.0 / d;
       }
     else
       g.normal_r = -1.0; // on the segment itself, a full half-wall deep: push towards the axis
