@@ -13,6 +13,7 @@ add_library(cellmech_particles
   core/units.cc
   engine.cc
   forces/external_field.cc
+  forces/anchor_springs.cc
   forces/external_particle_forces.cc
   forces/force_term.cc
   forces/langevin_thermostat.cc

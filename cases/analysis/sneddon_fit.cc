@@ -1,5 +1,6 @@
 #include "cases/analysis/sneddon_fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -171,6 +172,45 @@ namespace cellmech::analysis
           }
       }
     return std::nullopt;
+  }
+
+
+  ContactPoint
+  first_touch(const std::vector<double> &travel,
+              const std::vector<double> &force,
+              const ContactPoint        &crossing,
+              const double               baseline_level)
+  {
+    if (travel.size() != force.size() || crossing.index >= travel.size())
+      throw std::invalid_argument("first_touch: mismatched lengths or contact index");
+    std::size_t k = crossing.index;
+    while (k > 0 && force[k - 1] > baseline_level)
+      --k;
+    return ContactPoint{k, travel[k]};
+  }
+
+
+  double
+  force_depth_exponent(const std::vector<double> &depth,
+                       const std::vector<double> &force,
+                       const double               depth_min,
+                       const double               depth_max)
+  {
+    if (depth.size() != force.size())
+      throw std::invalid_argument("force_depth_exponent: depth and force differ in length");
+    double      sx = 0, sy = 0, sxx = 0, sxy = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < depth.size(); ++k)
+      if (depth[k] >= depth_min && depth[k] <= depth_max && depth[k] > 0 && force[k] > 0)
+        {
+          const double x = std::log(depth[k]), y = std::log(force[k]);
+          sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+        }
+    const double nn    = static_cast<double>(n);
+    const double denom = sxx - sx * sx / std::max(nn, 1.0);
+    if (n < 2 || !(denom > 0))
+      return std::numeric_limits<double>::quiet_NaN();
+    return (sxy - sx * sy / nn) / denom;
   }
 
 

@@ -71,6 +71,28 @@ namespace cellmech::analysis
                  double                     threshold,
                  std::size_t                consecutive = 1);
 
+  /// The first touch before a threshold crossing: the sample after the last one, before
+  /// `crossing`, whose force is at most `baseline_level` (the force in the fluid: its mean plus
+  /// one standard deviation; 0 for a probe that feels nothing out of reach). A threshold
+  /// crossing lies past the first touch by as much depth as the threshold takes: sqrt(threshold
+  /// / k) on a cone's F = k delta^2 (0.2 in length on the default cell), which put the window
+  /// 0.4-0.8 at depths 0.6-1.0 and raised the least-squares E. Model-free: it does not assume
+  /// the curve's shape. `crossing` itself when the sample before it is already above the level.
+  ContactPoint
+  first_touch(const std::vector<double> &travel,
+              const std::vector<double> &force,
+              const ContactPoint        &crossing,
+              double                     baseline_level);
+
+  /// The exponent n of F = k delta^n fitted (least squares of ln F on ln delta) to the samples
+  /// with depth in [depth_min, depth_max] and positive force: 2 for Sneddon's cone on a
+  /// half-space, 1 for a thin shell (Reissner). NaN with fewer than two such samples.
+  double
+  force_depth_exponent(const std::vector<double> &depth,
+                       const std::vector<double> &force,
+                       double                     depth_min,
+                       double                     depth_max);
+
   /// The part of a force-distance curve from the contact point on, with depth = travel -
   /// contact.travel: what fit_sneddon_cone() takes.
   struct IndentationCurve

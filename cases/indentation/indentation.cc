@@ -19,6 +19,7 @@
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/substrate.h"
 #include "particles/core/region.h"
+#include "particles/forces/anchor_springs.h"
 #include "particles/forces/external_field.h"
 #include "particles/membrane/membrane_observables.h"
 #include "particles/membrane/membrane_rupture.h"
@@ -136,6 +137,7 @@ namespace cellmech
       std::vector<double>          travel, force;                   ///< the sampled curve
       double                       puncture_travel = std::numeric_limits<double>::quiet_NaN();
       std::unique_ptr<CoupledCell> coupled; ///< Model = coupled: the ball and the handshake
+      AnchorSprings               *adhesion = nullptr; ///< the footprint's springs to the dish
     };
 
     // The phases of a run, in order.
@@ -143,6 +145,8 @@ namespace cellmech
     set_up(Run &run) const;
     void
     relax(Run &run) const;
+    void
+    adhere(Run &run) const;
     void
     approach(Run &run) const;
     void
@@ -162,9 +166,12 @@ namespace cellmech
     PlateauCriterion                  relaxation{2000, 20000, 500, 3};
     double                            energy_tolerance = 1e-3, shape_tolerance = 1e-2;
     particles::CellAssemblyParameters assembly;
+    double                            adhesion_radius    = 0.3;
+    double                            adhesion_stiffness = 1000;
     // Analysis.
     double                poisson = 0.5, window_min = 0.4, window_max = 0.8;
     double                contact_force   = 20;
+    bool                  refine_contact  = false;
     unsigned int          contact_samples = 5;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
@@ -229,6 +236,20 @@ namespace cellmech
                       "(2.9 nN on the default cell, more than any probe force) flattened a bare "
                       "5000-vertex membrane from height 16 to 11.");
     prm.declare_entry("Spacing", "0.2", Double(0.0), "[length] Particle spacing of the substrate.");
+    prm.declare_entry(
+        "Adhesion radius",
+        "0.3",
+        Double(0.0, 1.0),
+        "[-] Radius of the cell's footprint that adheres to the substrate, over the cell radius: "
+        "after the relaxation the membrane particles of the lower half within this distance of "
+        "the cell's vertical axis are tied to where they are by springs (an adhered cell, as the "
+        "coupled cell's clamped flat face of the same radius). The dish then carries the probe's "
+        "load; a cell that only rests on the soft repulsion of the substrate is pushed down as a "
+        "whole, its inertia carrying the load (docs/wholecell.md). 0: no adhesion.");
+    prm.declare_entry("Adhesion stiffness",
+                      "1000",
+                      Double(0.0),
+                      "[energy/length^2] Spring constant of each adhered membrane particle's tie.");
     prm.leave_subsection();
 
     prm.enter_subsection("Relaxation");
@@ -267,6 +288,17 @@ namespace cellmech
                       "first samples)...");
     prm.declare_entry(
         "Contact samples", "5", Integer(1), "[count] ...for this many samples in a row.");
+    prm.declare_entry(
+        "Contact point",
+        "threshold",
+        dealii::Patterns::Selection("threshold|first touch"),
+        "threshold: the first sample of the Contact samples above the threshold. first touch: "
+        "the sample after the last one before that crossing whose force is within the noise of "
+        "the first samples (their mean plus one standard deviation). On a hard contact the "
+        "crossing lies sqrt(Contact force / k) past the touch and raises the least-squares E; "
+        "on the particle cell the first touch also counts the travel through the soft "
+        "probe-membrane repulsion (cutoff 0.25), about 0.2 on the bare shell of "
+        "shell_reissner.prm, which lowers the stiffness there by 2x (docs/analysis.md).");
     prm.leave_subsection();
   }
 
@@ -295,11 +327,16 @@ namespace cellmech
     sample_interval  = prm.get_integer("Sample interval");
     prm.leave_subsection();
     prm.enter_subsection("Substrate");
-    substrate_side    = prm.get_double("Side");
-    substrate.layers  = prm.get_integer("Layers");
-    settling_force    = prm.get_double("Settling force");
-    substrate.spacing = prm.get_double("Spacing");
+    substrate_side     = prm.get_double("Side");
+    substrate.layers   = prm.get_integer("Layers");
+    settling_force     = prm.get_double("Settling force");
+    substrate.spacing  = prm.get_double("Spacing");
+    adhesion_radius    = prm.get_double("Adhesion radius");
+    adhesion_stiffness = prm.get_double("Adhesion stiffness");
     prm.leave_subsection();
+    if (adhesion_radius > 0 && !(adhesion_stiffness > 0))
+      throw InputError("Substrate/Adhesion stiffness: must be positive when Substrate/Adhesion "
+                       "radius is not 0");
     prm.enter_subsection("Relaxation");
     relaxation.parse_parameters(prm, "Relaxation");
     energy_tolerance = prm.get_double("Energy tolerance");
@@ -312,6 +349,7 @@ namespace cellmech
     window_max      = prm.get_double("Depth max");
     contact_force   = prm.get_double("Contact force");
     contact_samples = prm.get_integer("Contact samples");
+    refine_contact  = prm.get("Contact point") == "first touch";
     prm.leave_subsection();
 
     if (!(window_max > window_min))
@@ -391,6 +429,12 @@ namespace cellmech
                                                          Eigen::Vector3d(0, 0, -settling_force),
                                                          Eigen::Vector3d::UnitZ(),
                                                          0.0));
+    if (adhesion_radius > 0 && !coupled)
+      {
+        auto springs = std::make_unique<AnchorSprings>("substrate adhesion", adhesion_stiffness);
+        run.adhesion = springs.get();
+        eng.add_force_term(std::move(springs));
+      }
     for (const auto &p : probe_points)
       run.pivot += p / static_cast<double>(probe_points.size());
     ParticleSystem &system = run.system();
@@ -500,11 +544,48 @@ namespace cellmech
                        " steps, so the membrane was never linked to the network (raise it or "
                        "Relaxation/Rest length shrink rate)");
     run.end_relaxation();
+    if (run.adhesion)
+      adhere(run);
     // The relaxed cell, the reference a user compares the indented state with.
     run.save_state("relaxed_state.h5");
     if (run.coupled)
       run.coupled->output(
           results.directory().string(), "relaxed", "relaxed_state.h5", run.system().size());
+  }
+
+  void
+  Indentation::adhere(Run &run) const
+  {
+    // The footprint: membrane particles of the lower half within Adhesion radius x R of the
+    // membrane's vertical axis, tied where the relaxation left them.
+    const ParticleSystem &s         = run.system();
+    const auto           &L         = run.engine().box().lengths();
+    Eigen::Vector3d       centroid  = Eigen::Vector3d::Zero();
+    auto                  unwrapped = [&](const std::size_t i) {
+      return Eigen::Vector3d(
+          s.x[i] + s.image_x[i] * L[0], s.y[i] + s.image_y[i] * L[1], s.z[i] + s.image_z[i] * L[2]);
+    };
+    for (const auto id : run.membrane_ids)
+      centroid += unwrapped(s.index(id)) / static_cast<double>(run.membrane_ids.size());
+    const double                 reach = adhesion_radius * scene.cell.radius;
+    std::vector<std::uint32_t>   ids;
+    std::vector<Eigen::Vector3d> anchors;
+    for (const auto id : run.membrane_ids)
+      {
+        const Eigen::Vector3d x = unwrapped(s.index(id));
+        const Eigen::Vector3d d = x - centroid;
+        if (d.z() < 0 && d.x() * d.x() + d.y() * d.y() <= reach * reach)
+          {
+            ids.push_back(id);
+            anchors.push_back(x);
+          }
+      }
+    if (ids.empty())
+      throw InputError("Substrate/Adhesion radius: " + format_double(adhesion_radius) +
+                       " holds no membrane particle (the footprint is smaller than the membrane's "
+                       "edge; raise it or set 0)");
+    run.context().results.set_result("adhered_particles", static_cast<double>(ids.size()));
+    run.adhesion->set_anchors(std::move(ids), std::move(anchors));
   }
 
   void
@@ -577,7 +658,9 @@ namespace cellmech
                     {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
                     .front();
       // The dish's reaction: the substrate's particles, or the ball's clamped face.
-      const double dish = run.coupled ? -run.coupled->solid().boundary_reaction(1)[2] : mean[1].z();
+      const double dish =
+          run.coupled ? -run.coupled->solid().boundary_reaction(1)[2]
+                      : mean[1].z() + (run.adhesion ? run.adhesion->take_mean_reaction().z() : 0.0);
       if (w > 0.5 && std::isnan(run.puncture_travel))
         run.puncture_travel = d;
       curve_csv.add_row({system.time,
@@ -589,6 +672,9 @@ namespace cellmech
                          scene.units.force_nN(dish),
                          w});
     };
+    // The footprint's mean reaction starts with the samples (a resumed run reads it back).
+    if (run.adhesion)
+      run.adhesion->take_mean_reaction();
     auto *sampler = eng.attach(std::make_unique<RigidBodyForceSampler>(
         run.coupled ? std::vector<std::string>{"probe"}
                     : std::vector<std::string>{"probe", "substrate"},
@@ -618,17 +704,24 @@ namespace cellmech
     std::size_t baseline = 0;
     while (baseline < travel.size() && travel[baseline] < 0.5 * gap)
       ++baseline;
-    double threshold = contact_force;
+    double threshold = contact_force, baseline_level = 0;
     if (baseline >= 2)
-      threshold = std::max(threshold, analysis::baseline_noise_threshold(force, baseline));
-    const auto contact = analysis::detect_contact(travel, force, threshold, contact_samples);
-    if (!contact)
+      {
+        threshold      = std::max(threshold, analysis::baseline_noise_threshold(force, baseline));
+        baseline_level = analysis::baseline_noise_threshold(force, baseline, 1.0);
+      }
+    const auto crossing = analysis::detect_contact(travel, force, threshold, contact_samples);
+    if (!crossing)
       throw RunFailure("the probe never touched the cell (force below " + format_double(threshold) +
                        " over the whole travel)");
+    const auto contact = refine_contact
+                             ? analysis::first_touch(travel, force, *crossing, baseline_level)
+                             : *crossing;
+    set_sim_result(results, units, "contact_threshold_travel", crossing->travel, "um");
     // The fit is made in simulation units (the window is, too), so that E and every *_sim
     // figure are the same under any unit mapping; the SI figures are these times the mapping's
     // units.
-    const auto          curve = analysis::indentation_curve(travel, force, *contact);
+    const auto          curve = analysis::indentation_curve(travel, force, contact);
     const auto         &depth = curve.depth;
     std::vector<double> depth_um, force_nN;
     for (std::size_t k = 0; k < depth.size(); ++k)
@@ -695,11 +788,14 @@ namespace cellmech
     results.set_result("fit_points", static_cast<double>(fit.points_used));
     set_sim_result(results, units, "max_force", max_force, "nN");
     set_sim_result(results, units, "max_depth", depth.back(), "um");
-    set_sim_result(results, units, "contact_travel", contact->travel, "um");
+    set_sim_result(results, units, "contact_travel", contact.travel, "um");
     results.set_result("force_depth_rank_correlation", rank_correlation(depth, curve.force));
+    // 2 for Sneddon's half-space, 1 for a thin shell: whether the Sneddon E describes the curve.
+    results.set_result("force_depth_exponent",
+                       analysis::force_depth_exponent(depth, curve.force, window_min, window_max));
     set_sim_result(results, units, "probe_speed", speed, "um_per_s");
     results.set_result("membrane_bonds_broken", static_cast<double>(run.cell().rupture->count()));
-    const double puncture_depth = puncture_travel - contact->travel;
+    const double puncture_depth = puncture_travel - contact.travel;
     results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
     if (run.coupled)
       {
@@ -729,7 +825,7 @@ namespace cellmech
     results.add_headline(line.str());
     std::ostringstream line2;
     line2 << "max force " << units.force_nN(max_force) << " nN at depth " << depth_um.back()
-          << " um; contact at probe travel " << units.length_um(contact->travel) << " um";
+          << " um; contact at probe travel " << units.length_um(contact.travel) << " um";
     results.add_headline(line2.str());
     std::ostringstream line_stiffness;
     line_stiffness << "stiffness over the window " << stiffness_N_per_m << " +- "

@@ -8,7 +8,7 @@ cellmech_add_gtest(test_particles_core
 
 cellmech_add_gtest(test_particles_forces
   SOURCES forces/test_pair_dpd.cc forces/test_pair_dpd_weights.cc forces/test_langevin_thermostat.cc
-          forces/test_suction_force.cc
+          forces/test_suction_force.cc forces/test_anchor_springs.cc
   LIBRARIES cellmech_particles)
 target_compile_definitions(test_particles_forces PRIVATE ${particle_test_definitions})
 

@@ -182,3 +182,44 @@ TEST(SneddonFit, TwoPointIsNotANumberWhenTheForceDoesNotGrow)
   EXPECT_TRUE(std::isnan(fit.young_modulus_two_point));
   EXPECT_TRUE(std::isfinite(fit.young_modulus));
 }
+
+TEST(SneddonFit, FirstTouchIsWhereTheForceLeavesTheBaseline)
+{
+  // Exact cone data touching at 0.3: the threshold crossing (force 0.2 nN) is
+  // sqrt(0.2 / k) = 0.27 late; the first touch is the first sample past 0.3, and the fit from it
+  // gives E exactly, where the fit from the crossing reads it twice as high.
+  const double E        = 10.0;
+  const Curve  c        = cone_curve(E, 0.3, 0.0, 1);
+  const auto   crossing = detect_contact(c.travel, c.force, 0.2, 3);
+  ASSERT_TRUE(crossing);
+  EXPECT_GT(crossing->travel, 0.5);
+  const auto touch = first_touch(c.travel, c.force, *crossing, 0.0);
+  EXPECT_NEAR(touch.travel, 0.3, 0.0051);
+  EXPECT_GT(c.force[touch.index], 0.0);
+  EXPECT_EQ(c.force[touch.index - 1], 0.0);
+  const auto from_crossing = indentation_curve(c.travel, c.force, *crossing);
+  const auto from_touch    = indentation_curve(c.travel, c.force, touch);
+  const auto biased =
+      fit_sneddon_cone(from_crossing.depth, from_crossing.force, alpha, nu, 0.4, 0.8);
+  const auto fit = fit_sneddon_cone(from_touch.depth, from_touch.force, alpha, nu, 0.4, 0.8);
+  EXPECT_NEAR(fit.young_modulus, E, 0.03 * E);
+  EXPECT_GT(biased.young_modulus, 1.5 * E);
+  std::cout << "[ measured ] threshold crossing " << crossing->travel << ", first touch "
+            << touch.travel << " (true 0.3); E from the crossing " << biased.young_modulus
+            << ", from the first touch " << fit.young_modulus << " (true " << E << ")\n";
+  // Already above the level before the crossing all the way: the first sample.
+  EXPECT_EQ(first_touch(c.travel, c.force, *crossing, -1.0).index, 0u);
+  // At the level just before the crossing: the crossing itself.
+  EXPECT_EQ(first_touch(c.travel, c.force, *crossing, 1e9).index, crossing->index);
+}
+
+TEST(SneddonFit, ForceDepthExponentOfAConeAndOfAShell)
+{
+  const Curve         c = cone_curve(10.0, 0.3, 0.0, 1);
+  std::vector<double> linear;
+  for (const double d : c.depth)
+    linear.push_back(3 * d);
+  EXPECT_NEAR(force_depth_exponent(c.depth, c.force, 0.4, 0.8), 2.0, 1e-9);
+  EXPECT_NEAR(force_depth_exponent(c.depth, linear, 0.4, 0.8), 1.0, 1e-9);
+  EXPECT_TRUE(std::isnan(force_depth_exponent(c.depth, c.force, 3.0, 4.0)));
+}
