@@ -170,9 +170,9 @@ namespace cellmech
     double                            adhesion_stiffness = 1000;
     // Analysis.
     double                poisson = 0.5, window_min = 0.4, window_max = 0.8;
-    double                contact_force   = 20;
-    bool                  refine_contact  = false;
-    unsigned int          contact_samples = 5;
+    double                contact_force          = 20;
+    bool                  contact_at_first_touch = false;
+    unsigned int          contact_samples        = 5;
     std::array<double, 3> box_lengths{{1, 1, 1}};
   };
 
@@ -344,12 +344,12 @@ namespace cellmech
     assembly.parse_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Analysis");
-    poisson         = prm.get_double("Poisson ratio");
-    window_min      = prm.get_double("Depth min");
-    window_max      = prm.get_double("Depth max");
-    contact_force   = prm.get_double("Contact force");
-    contact_samples = prm.get_integer("Contact samples");
-    refine_contact  = prm.get("Contact point") == "first touch";
+    poisson                = prm.get_double("Poisson ratio");
+    window_min             = prm.get_double("Depth min");
+    window_max             = prm.get_double("Depth max");
+    contact_force          = prm.get_double("Contact force");
+    contact_samples        = prm.get_integer("Contact samples");
+    contact_at_first_touch = prm.get("Contact point") == "first touch";
     prm.leave_subsection();
 
     if (!(window_max > window_min))
@@ -714,7 +714,7 @@ namespace cellmech
     if (!crossing)
       throw RunFailure("the probe never touched the cell (force below " + format_double(threshold) +
                        " over the whole travel)");
-    const auto contact = refine_contact
+    const auto contact = contact_at_first_touch
                              ? analysis::first_touch(travel, force, *crossing, baseline_level)
                              : *crossing;
     set_sim_result(results, units, "contact_threshold_travel", crossing->travel, "um");
