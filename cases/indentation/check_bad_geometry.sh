@@ -24,6 +24,7 @@ expect "Probe/Gap" "$dir/indentation/indentation_small.prm" --set "Probe/Gap=0.1
 expect "Probe/Half angle" "$dir/indentation/indentation_small.prm" --set "Probe/Half angle=0"
 expect "Substrate/Side" "$dir/indentation/indentation_small.prm" --set "Substrate/Side=2"
 expect "Substrate/Adhesion radius" "$dir/indentation/indentation_small.prm" --set "Substrate/Adhesion radius=1.5"
+expect "Substrate/Adhesion radius" "$dir/indentation/indentation_small.prm" --set "Substrate/Adhesion radius=0.1"
 expect "Substrate/Adhesion stiffness" "$dir/indentation/indentation_small.prm" --set "Substrate/Adhesion stiffness=0"
 expect "Membrane/Maximum length" "$dir/indentation/indentation_small.prm" --set "Membrane/Maximum length=0.5"
 expect "Holding pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Holding pipette/Gap=-2"

@@ -359,6 +359,21 @@ namespace cellmech
                        " is shallower than Analysis/Depth max");
     if (!(substrate_side >= scene.cell.radius))
       throw InputError("Substrate/Side: must be at least Cell/Radius, the cell would roll off");
+    if (adhesion_radius > 0 && model != CellModel::coupled)
+      {
+        // A footprint narrower than the membrane's edge may hold no particle at all, and that
+        // would show only after the relaxation: refused here, from the edge of a sphere of
+        // Cell/Membrane vertices equilateral triangles (2 N faces).
+        const double R    = scene.cell.radius;
+        const double edge = std::sqrt(8 * M_PI * R * R /
+                                      (std::sqrt(3.0) * static_cast<double>(scene.cell.vertices)));
+        if (adhesion_radius * R < edge)
+          throw InputError("Substrate/Adhesion radius: " + format_double(adhesion_radius) +
+                           " x Cell/Radius = " + format_double(adhesion_radius * R) +
+                           " is shorter than the membrane's edge (about " +
+                           format_double(std::round(edge * 100) / 100) +
+                           "), the footprint would hold almost no particle (raise it or set 0)");
+      }
     {
       probe.validate("Probe/");
       substrate.validate("Substrate/");
