@@ -21,9 +21,11 @@
 #include "particles/core/region.h"
 #include "particles/forces/anchor_springs.h"
 #include "particles/forces/external_field.h"
+#include "particles/forces/external_force_helpers.h"
 #include "particles/membrane/membrane_observables.h"
 #include "particles/membrane/membrane_rupture.h"
 #include "particles/plugins/rigid_body_force_sampler.h"
+#include "particles/plugins/step_callback.h"
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/timer.h>
@@ -574,11 +576,10 @@ namespace cellmech
     // The footprint: membrane particles of the lower half within Adhesion radius x R of the
     // membrane's vertical axis, tied where the relaxation left them.
     const ParticleSystem &s         = run.system();
-    const auto           &L         = run.engine().box().lengths();
     Eigen::Vector3d       centroid  = Eigen::Vector3d::Zero();
     auto                  unwrapped = [&](const std::size_t i) {
-      return Eigen::Vector3d(
-          s.x[i] + s.image_x[i] * L[0], s.y[i] + s.image_y[i] * L[1], s.z[i] + s.image_z[i] * L[2]);
+      const auto x = unwrapped_position(s, run.engine().box(), s.time, i);
+      return Eigen::Vector3d(x[0], x[1], x[2]);
     };
     for (const auto id : run.membrane_ids)
       centroid += unwrapped(s.index(id)) / static_cast<double>(run.membrane_ids.size());
@@ -596,9 +597,8 @@ namespace cellmech
           }
       }
     if (ids.empty())
-      throw InputError("Substrate/Adhesion radius: " + format_double(adhesion_radius) +
-                       " holds no membrane particle (the footprint is smaller than the membrane's "
-                       "edge; raise it or set 0)");
+      throw RunFailure("Substrate/Adhesion radius: " + format_double(adhesion_radius) +
+                       " held no membrane particle of the relaxed cell (raise it or set 0)");
     run.context().results.set_result("adhered_particles", static_cast<double>(ids.size()));
     run.adhesion->set_anchors(std::move(ids), std::move(anchors));
   }
@@ -649,6 +649,20 @@ namespace cellmech
                                                          "force_nN",
                                                          "substrate_force_nN",
                                                          "tip_winding"});
+    // The footprint's springs are part of the dish: their reaction is averaged over the same
+    // steps as the substrate's load, summed before the sampler reads it (attached first).
+    double                                      adhesion_sum   = 0;
+    unsigned long long                          adhesion_steps = 0;
+    const std::array<RunCheckpoint::Tracked, 2> tracked_adhesion{
+        run.track("adhesion_reaction_sum", adhesion_sum),
+        run.track("adhesion_reaction_steps", adhesion_steps)};
+    EnginePlugin *adhesion_sampler = nullptr;
+    if (run.adhesion)
+      adhesion_sampler = eng.attach(std::make_unique<StepCallback>(
+          "adhesion reaction", 0, [&](PluginContext &, unsigned long long) {
+            adhesion_sum += run.adhesion->reaction().z();
+            ++adhesion_steps;
+          }));
     // Whether the probe went through the membrane instead of indenting it: the generalised
     // winding number of the membrane at a point 0.5 above the probe's lowest particle (inside
     // the probe, beyond the cutoff and the sag of a triangle over the tip).
@@ -673,9 +687,13 @@ namespace cellmech
                     {Eigen::Vector3d(system.x[a], system.y[a], system.z[a]) + 0.5 * probe.axis})
                     .front();
       // The dish's reaction: the substrate's particles, or the ball's clamped face.
-      const double dish =
-          run.coupled ? -run.coupled->solid().boundary_reaction(1)[2]
-                      : mean[1].z() + (run.adhesion ? run.adhesion->take_mean_reaction().z() : 0.0);
+      double dish = run.coupled ? -run.coupled->solid().boundary_reaction(1)[2] : mean[1].z();
+      if (run.adhesion)
+        {
+          dish += adhesion_sum / static_cast<double>(std::max(adhesion_steps, 1ull));
+          adhesion_sum   = 0;
+          adhesion_steps = 0;
+        }
       if (w > 0.5 && std::isnan(run.puncture_travel))
         run.puncture_travel = d;
       curve_csv.add_row({system.time,
@@ -687,9 +705,6 @@ namespace cellmech
                          scene.units.force_nN(dish),
                          w});
     };
-    // The footprint's mean reaction starts with the samples (a resumed run reads it back).
-    if (run.adhesion)
-      run.adhesion->take_mean_reaction();
     auto *sampler = eng.attach(std::make_unique<RigidBodyForceSampler>(
         run.coupled ? std::vector<std::string>{"probe"}
                     : std::vector<std::string>{"probe", "substrate"},
@@ -697,6 +712,8 @@ namespace cellmech
         sample));
     run.run_phase("indentation", total_steps);
     eng.remove_plugin(sampler);
+    if (adhesion_sampler)
+      eng.remove_plugin(adhesion_sampler);
     curve_csv.close();
     // The cell at the deepest indentation: where the membrane and the network carry the load.
     run.save_state("indented_state.h5");

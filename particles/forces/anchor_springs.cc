@@ -25,17 +25,6 @@ namespace cellmech::particles
     anchor_points = std::move(anchors);
   }
 
-  Eigen::Vector3d
-  AnchorSprings::take_mean_reaction()
-  {
-    const Eigen::Vector3d mean =
-        steps_summed > 0 ? Eigen::Vector3d(reaction_sum / static_cast<double>(steps_summed))
-                         : Eigen::Vector3d::Zero();
-    reaction_sum.setZero();
-    steps_summed = 0;
-    return mean;
-  }
-
   void
   AnchorSprings::compute(const ForceContext &context, ForceBuffer &forces)
   {
@@ -59,13 +48,6 @@ namespace cellmech::particles
         tally_external_virial(t, x, f.data());
       }
     last_reaction = reaction;
-    if (!any_step || context.step != last_step)
-      {
-        reaction_sum += reaction;
-        ++steps_summed;
-      }
-    any_step  = true;
-    last_step = context.step;
   }
 
   void
@@ -76,14 +58,6 @@ namespace cellmech::particles
       points.insert(points.end(), {a.x(), a.y(), a.z()});
     file.write(group + "ids", particle_ids);
     file.write(group + "anchors", points);
-    file.write(group + "reaction",
-               std::vector<double>{last_reaction.x(),
-                                   last_reaction.y(),
-                                   last_reaction.z(),
-                                   reaction_sum.x(),
-                                   reaction_sum.y(),
-                                   reaction_sum.z()});
-    file.write(group + "steps", std::vector<std::uint64_t>{steps_summed, last_step, any_step});
   }
 
   void
@@ -91,18 +65,11 @@ namespace cellmech::particles
   {
     const auto ids    = file.read<std::uint32_t>(group + "ids");
     const auto points = file.read<double>(group + "anchors");
-    const auto sums   = file.read<double>(group + "reaction");
-    const auto steps  = file.read<std::uint64_t>(group + "steps");
-    if (points.size() != 3 * ids.size() || sums.size() != 6 || steps.size() != 3)
+    if (points.size() != 3 * ids.size())
       throw std::runtime_error(term_name + ": checkpoint group " + group + " is malformed");
     std::vector<Eigen::Vector3d> anchors;
     for (std::size_t k = 0; k < ids.size(); ++k)
       anchors.emplace_back(points[3 * k], points[3 * k + 1], points[3 * k + 2]);
     set_anchors(ids, std::move(anchors));
-    last_reaction = Eigen::Vector3d(sums[0], sums[1], sums[2]);
-    reaction_sum  = Eigen::Vector3d(sums[3], sums[4], sums[5]);
-    steps_summed  = steps[0];
-    last_step     = steps[1];
-    any_step      = steps[2] != 0;
   }
 } // namespace cellmech::particles

@@ -3,8 +3,8 @@
 // spring/self): the adhesion of a cell's footprint to the dish, so that the dish, not the cell's
 // inertia, carries an indentation's load. The springs act from outside (the anchors are not
 // particles), so the term does not conserve momentum; the force they take from their anchors is
-// the dish's reaction, reported each step and as a mean over the steps since it was last read.
-// The anchors, and the running sum of that mean, are term state: a checkpoint holds them.
+// the dish's reaction, reported for the last computed step (a case averages it as it samples).
+// The anchors are term state: a checkpoint holds them.
 
 #include "particles/forces/force_term.h"
 
@@ -44,24 +44,12 @@ namespace cellmech::particles
     {
       return particle_ids;
     }
-    double
-    stiffness() const
-    {
-      return spring_constant;
-    }
-
     /// The force on the anchors (k sum (x - a)) at the last computed step.
     Eigen::Vector3d
     reaction() const
     {
       return last_reaction;
     }
-    /// The mean of reaction() over the steps computed since the last call (zero if none), and a
-    /// fresh start of that mean. A step computed twice (the engine's preparation when a term
-    /// joins, an extra observation) counts once.
-    Eigen::Vector3d
-    take_mean_reaction();
-
     void
     compute(const ForceContext &context, ForceBuffer &forces) override;
 
@@ -76,9 +64,5 @@ namespace cellmech::particles
     std::vector<std::uint32_t>   particle_ids;
     std::vector<Eigen::Vector3d> anchor_points;
     Eigen::Vector3d              last_reaction = Eigen::Vector3d::Zero();
-    Eigen::Vector3d              reaction_sum  = Eigen::Vector3d::Zero();
-    std::uint64_t                steps_summed  = 0;
-    std::uint64_t                last_step     = 0;
-    bool                         any_step      = false;
   };
 } // namespace cellmech::particles

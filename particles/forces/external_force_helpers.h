@@ -17,16 +17,22 @@ namespace cellmech::particles
   /// through the sheared face): the virial of a force from outside depends on where the particle
   /// is, not on which image of the box holds it.
   inline std::array<double, 3>
-  unwrapped_position(const ForceContext &context, const std::size_t i)
+  unwrapped_position(const ParticleSystem &s,
+                     const Box            &box,
+                     const double          time,
+                     const std::size_t     i)
   {
-    const ParticleSystem &s  = context.system;
-    const auto           &L  = context.box.lengths();
-    const double          le = context.box.lees_edwards_mode() != LeesEdwardsMode::none
-                                   ? context.box.image_offset(context.time)
-                                   : 0.0;
+    const auto  &L = box.lengths();
+    const double le =
+        box.lees_edwards_mode() != LeesEdwardsMode::none ? box.image_offset(time) : 0.0;
     return {s.x[i] + s.image_x[i] * L[0] + s.image_y[i] * le,
             s.y[i] + s.image_y[i] * L[1],
             s.z[i] + s.image_z[i] * L[2]};
+  }
+  inline std::array<double, 3>
+  unwrapped_position(const ForceContext &context, const std::size_t i)
+  {
+    return unwrapped_position(context.system, context.box, context.time, i);
   }
 
   /// W_ab += x_a F_b (LAMMPS's tally of an external force) into particle i's tally.

@@ -1,8 +1,7 @@
 // The adhesion springs (particles/forces/anchor_springs): U = k/2 |x - a|^2 per tied particle,
 // F = -grad U by central differences, the virial x F, the reaction on the anchors equal to minus
-// the forces, its mean over steps (a step computed twice counted once), a checkpoint that
-// continues the mean, a particle that crossed a periodic boundary tied to its own anchor, and bad
-// input refused.
+// the forces, a checkpoint that keeps the anchors, a particle that crossed a periodic boundary
+// tied to its own anchor, and bad input refused.
 
 #include "particles/forces/anchor_springs.h"
 
@@ -107,27 +106,17 @@ TEST(AnchorSprings, ParticleAcrossAPeriodicBoundaryPullsTowardItsOwnAnchor)
   EXPECT_NEAR(e.energy, 0.5 * 100 * 0.04, 1e-12);
 }
 
-TEST(AnchorSprings, MeanReactionCountsEachStepOnceAndSurvivesACheckpoint)
+TEST(AnchorSprings, ACheckpointKeepsTheAnchors)
 {
-  Rig  rig;
-  auto term = tie_three(rig, 100);
-  // Steps 1 and 2, step 2 computed twice (an observation), then moved for step 3.
-  evaluate(term, rig.system, rig.box, 0.01, 1);
-  const Eigen::Vector3d r12 = term.reaction();
-  evaluate(term, rig.system, rig.box, 0.01, 2);
-  evaluate(term, rig.system, rig.box, 0.01, 2);
+  Rig        rig;
+  auto       term     = tie_three(rig, 100);
+  const auto e        = evaluate(term, rig.system, rig.box);
   namespace fs        = std::filesystem;
   const fs::path path = fs::temp_directory_path() / "cellmech_anchor_springs.h5";
   {
     io::Hdf5File file(path, io::Hdf5File::Mode::create);
     term.write_state(file, "adhesion/");
   }
-  rig.system.z[3] += 0.5;
-  evaluate(term, rig.system, rig.box, 0.01, 3);
-  const Eigen::Vector3d r3 = term.reaction();
-  EXPECT_NEAR(r3.z() - r12.z(), 100 * 0.5, 1e-9);
-  const Eigen::Vector3d mean = (2 * r12 + r3) / 3;
-  // The restored term continues the mean of the steps before the checkpoint.
   AnchorSprings restored("adhesion", 100);
   {
     const io::Hdf5File file(path, io::Hdf5File::Mode::read);
@@ -135,11 +124,10 @@ TEST(AnchorSprings, MeanReactionCountsEachStepOnceAndSurvivesACheckpoint)
   }
   fs::remove(path);
   EXPECT_EQ(restored.ids(), term.ids());
-  evaluate(restored, rig.system, rig.box, 0.01, 3);
-  EXPECT_NEAR((restored.take_mean_reaction() - mean).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((term.take_mean_reaction() - mean).norm(), 0.0, 1e-12);
-  // A fresh mean after each take.
-  EXPECT_EQ(term.take_mean_reaction().norm(), 0.0);
+  const auto again = evaluate(restored, rig.system, rig.box);
+  EXPECT_TRUE(again.f == e.f);
+  EXPECT_EQ(again.energy, e.energy);
+  EXPECT_EQ(restored.reaction(), term.reaction());
 }
 
 TEST(AnchorSprings, RefusesBadInput)
