@@ -42,7 +42,9 @@ SANITIZER_ENV  = ASAN_OPTIONS=detect_leaks=1:suppressions=$(CURDIR)/tests/saniti
 
 sanitize-build: deps
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE='-O1 -g1' -DCELLMECH_SANITIZE=ON
-	cmake --build $(SANITIZE_DIR) -j$(JOBS)
+	# gtest_discover_tests lists each test binary's tests as it is linked; the libraries' exit-time
+	# leaks are judged in the tests (with the suppressions), not in that listing.
+	ASAN_OPTIONS=detect_leaks=0 cmake --build $(SANITIZE_DIR) -j$(JOBS)
 
 test-sanitize: sanitize-build
 	$(SANITIZER_ENV) OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive ctest --test-dir $(SANITIZE_DIR) -L unit --output-on-failure -j$(TEST_JOBS)

@@ -250,6 +250,8 @@ namespace cellmech::continuum
     make_grid();
     void
     flatten_bottom();
+    unsigned int
+    collapsed_cells() const;
     void
     build_constraints(dealii::AffineConstraints<double> &c,
                       bool                               homogeneous_values,

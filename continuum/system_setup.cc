@@ -114,35 +114,105 @@ namespace cellmech::continuum
   // A cell resting on a dish: vertices below the contact plane are moved onto it. Done after
   // all refinement so that the spherical manifold cannot pull them back; the geometry is then
   // described by the vertices alone (MappingQ1 everywhere).
+  //
+  // Moving them straight up flattens every cell of which more than its bottom face lay below the
+  // plane (a contact wider than the lowest layer of cells): three edges of a vertex come to lie
+  // in one plane, or the whole cell does. The Release library integrates such cells with zero or
+  // negative weights without a word (deal.II's Debug build stops at them). Then the lower half
+  // of the ball is compressed instead: at distance rho < a from the axis, heights between the
+  // sphere's bottom z_b(rho) and the centre are mapped linearly onto [plane, centre], which is
+  // monotone in z at every rho, continuous at rho = a (z_b(a) = plane) and leaves every cell its
+  // volume. Meshes the straight move leaves valid keep it.
   void
   ViscoelasticSolid::Impl::flatten_bottom()
   {
-    const double a       = prm.geometry.flattening_fraction * prm.geometry.ball_radius;
-    const double plane_z = prm.geometry.ball_center[2] -
-                           std::sqrt(prm.geometry.ball_radius * prm.geometry.ball_radius - a * a);
-    std::vector<bool> moved(tria.n_vertices(), false);
+    const double     R       = prm.geometry.ball_radius;
+    const double     a       = prm.geometry.flattening_fraction * R;
+    const Point<dim> c       = to_point(prm.geometry.ball_center);
+    const double     plane_z = c[2] - std::sqrt(R * R - a * a);
+
+    std::vector<Point<dim>> original(tria.n_vertices());
+    std::vector<bool>       seen(tria.n_vertices(), false);
     for (const auto &cell : tria.active_cell_iterators())
       for (const unsigned int v : cell->vertex_indices())
-        if (!moved[cell->vertex_index(v)])
+        if (!seen[cell->vertex_index(v)])
           {
-            moved[cell->vertex_index(v)] = true;
-            Point<dim> &x                = cell->vertex(v);
-            if (x[2] < plane_z)
-              x[2] = plane_z;
+            seen[cell->vertex_index(v)]     = true;
+            original[cell->vertex_index(v)] = cell->vertex(v);
           }
+    auto move_vertices = [&](const auto &map) {
+      std::vector<bool> moved(tria.n_vertices(), false);
+      for (const auto &cell : tria.active_cell_iterators())
+        for (const unsigned int v : cell->vertex_indices())
+          if (!moved[cell->vertex_index(v)])
+            {
+              moved[cell->vertex_index(v)] = true;
+              cell->vertex(v)              = map(original[cell->vertex_index(v)]);
+            }
+    };
+    move_vertices([plane_z](Point<dim> x) {
+      x[2] = std::max(x[2], plane_z);
+      return x;
+    });
+    if (collapsed_cells() > 0)
+      {
+        move_vertices([&](Point<dim> x) {
+          const double rho = std::hypot(x[0] - c[0], x[1] - c[1]);
+          if (rho >= a || x[2] >= c[2])
+            return x;
+          const double bottom = c[2] - std::sqrt(R * R - rho * rho);
+          const double scale  = (c[2] - plane_z) / (c[2] - bottom);
+          x[2]                = std::max(plane_z, c[2] - (c[2] - x[2]) * scale);
+          return x;
+        });
+        if (const unsigned int n = collapsed_cells(); n > 0)
+          throw ContinuumInputError("Flattening fraction",
+                                    std::to_string(prm.geometry.flattening_fraction) + " leaves " +
+                                        std::to_string(n) +
+                                        " cells of the ball's mesh without volume; flatten less");
+      }
     for (const auto &cell : tria.active_cell_iterators())
       for (const auto &face : cell->face_iterators())
-        if (face->at_boundary() &&
-            std::abs(face->center()[2] - plane_z) < 1e-10 * prm.geometry.ball_radius)
+        if (face->at_boundary() && std::abs(face->center()[2] - plane_z) < 1e-10 * R)
           {
             bool flat = true;
             for (const unsigned int v : face->vertex_indices())
-              flat =
-                  flat && std::abs(face->vertex(v)[2] - plane_z) < 1e-10 * prm.geometry.ball_radius;
+              flat = flat && std::abs(face->vertex(v)[2] - plane_z) < 1e-10 * R;
             if (flat)
               face->set_boundary_id(1);
           }
     tria.reset_all_manifolds();
+  }
+
+  // Cells (over all ranks) of which some vertex has a scaled Jacobian below 1e-3: the det of
+  // the three edges leaving it (lexicographic numbering, vertex = i + 2 j + 4 k) over the product
+  // of their lengths; 1 for a cube, 0 where the edges lie in one plane.
+  unsigned int
+  ViscoelasticSolid::Impl::collapsed_cells() const
+  {
+    unsigned int collapsed = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        double worst = 1;
+        for (unsigned int v = 0; v < GeometryInfo<dim>::vertices_per_cell; ++v)
+          {
+            Tensor<2, dim> edges;
+            double         lengths = 1;
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                const Tensor<1, dim> e = cell->vertex(v | (1u << d)) - cell->vertex(v & ~(1u << d));
+                for (unsigned int k = 0; k < dim; ++k)
+                  edges[k][d] = e[k];
+                lengths *= e.norm();
+              }
+            worst = std::min(worst, lengths > 0 ? determinant(edges) / lengths : -1.0);
+          }
+        if (worst < 1e-3)
+          ++collapsed;
+      }
+    return Utilities::MPI::sum(collapsed, comm);
   }
 
   // ---------------------------------------------------------------- setup_system
