@@ -58,7 +58,7 @@ DEALII_DEBUG_DIR ?= build-dealii-debug
 test-dealii-debug: deps
 	cmake -S . -B $(DEALII_DEBUG_DIR) -DCMAKE_BUILD_TYPE=DealiiDebug -DCMAKE_CXX_FLAGS_DEALIIDEBUG=-O2 -DCELLMECH_DEALII_DEBUG=ON
 	cmake --build $(DEALII_DEBUG_DIR) -j$(JOBS) --target test_continuum
-	OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive ctest --test-dir $(DEALII_DEBUG_DIR) -R '^Continuum' --output-on-failure --timeout 900 -j$(TEST_JOBS)
+	OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive ctest --test-dir $(DEALII_DEBUG_DIR) -R '^Continuum' --output-on-failure -j$(TEST_JOBS)
 
 bench: build
 	ctest --test-dir $(BUILD_DIR) -L bench --output-on-failure

@@ -4,6 +4,10 @@
 
 #include <cstdlib>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace cellmech::continuum
 {
   void
@@ -20,12 +24,38 @@ namespace cellmech::continuum
     // an exit handler registered here, before any of those pools exist, so it runs after them.
     static int    argc = 0;
     static char **argv = nullptr;
-    new dealii::Utilities::MPI::MPI_InitFinalize(argc, argv, 1);
+    {
+      const IgnoredByLeakCheck open_mpi_start_up;
+      new dealii::Utilities::MPI::MPI_InitFinalize(argc, argv, 1);
+    }
     std::atexit([] {
+      check_leaks_before_mpi_finalize();
       int finalized = 0;
       MPI_Finalized(&finalized);
       if (!finalized)
         MPI_Finalize();
     });
+  }
+
+  IgnoredByLeakCheck::IgnoredByLeakCheck()
+  {
+#if defined(__SANITIZE_ADDRESS__)
+    __lsan_disable();
+#endif
+  }
+
+  IgnoredByLeakCheck::~IgnoredByLeakCheck()
+  {
+#if defined(__SANITIZE_ADDRESS__)
+    __lsan_enable();
+#endif
+  }
+
+  void
+  check_leaks_before_mpi_finalize()
+  {
+#if defined(__SANITIZE_ADDRESS__)
+    __lsan_do_leak_check();
+#endif
   }
 } // namespace cellmech::continuum

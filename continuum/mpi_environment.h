@@ -6,4 +6,23 @@ namespace cellmech::continuum
 {
   void
   ensure_mpi_initialized();
-}
+
+  /// In a LeakSanitizer build, the leak check of the process, run now instead of at exit: before
+  /// MPI_Finalize, while Open MPI's components are still loaded and what it keeps for the
+  /// process is still reachable, so that a report names our code, not an unloaded library.
+  /// Nothing in other builds. LeakSanitizer checks once: the exit-time check is then skipped.
+  void
+  check_leaks_before_mpi_finalize();
+
+  /// While one exists, LeakSanitizer ignores what this thread allocates (nothing in other
+  /// builds). Around MPI_Init: Open MPI opens every component there and closes those it does not
+  /// select, so what they keep has no module left to name in a report.
+  struct IgnoredByLeakCheck
+  {
+    IgnoredByLeakCheck();
+    ~IgnoredByLeakCheck();
+    IgnoredByLeakCheck(const IgnoredByLeakCheck &) = delete;
+    IgnoredByLeakCheck &
+    operator=(const IgnoredByLeakCheck &) = delete;
+  };
+} // namespace cellmech::continuum

@@ -39,7 +39,13 @@ namespace cellmech::continuum
       membrane = {true, sm.boundary_id, sm.shear_modulus, sm.area_modulus, {}};
   }
 
-  ViscoelasticSolid::Impl::~Impl() = default;
+  // The integrators' IDA vectors go before the triangulation empties deal.II's vector pools
+  // (WindowIntegrator::release_all).
+  ViscoelasticSolid::Impl::~Impl()
+  {
+    window.reset();
+    WindowIntegrator::release_all();
+  }
 
   // ---------------------------------------------------------------- make_grid
   void

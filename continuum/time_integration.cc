@@ -15,6 +15,8 @@
 #include <sundials/sundials_matrix.h>
 
 #include <cmath>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -55,6 +57,18 @@ namespace cellmech::continuum
     }
   } // namespace
 
+  namespace
+  {
+    // Every integrator alive in the process, for release_all().
+    std::mutex live_mutex;
+    std::set<WindowIntegrator *> &
+    live_integrators()
+    {
+      static std::set<WindowIntegrator *> live;
+      return live;
+    }
+  } // namespace
+
   WindowIntegrator::WindowIntegrator(const TimeIntegrationParameters &parameters,
                                      MPI_Comm                         c,
                                      const VectorType                &differential,
@@ -66,9 +80,24 @@ namespace cellmech::continuum
       , sundials(new Sundials)
   {
     check(SUNContext_Create(&comm, &sundials->context), "SUNContext_Create");
+    const std::lock_guard<std::mutex> lock(live_mutex);
+    live_integrators().insert(this);
   }
 
+
   WindowIntegrator::~WindowIntegrator()
+  {
+    {
+      const std::lock_guard<std::mutex> lock(live_mutex);
+      live_integrators().erase(this);
+    }
+    release();
+    SUNContext_Free(&sundials->context);
+    delete sundials;
+  }
+
+  void
+  WindowIntegrator::release()
   {
     if (sundials->ida)
       IDAFree(&sundials->ida);
@@ -76,8 +105,23 @@ namespace cellmech::continuum
       SUNLinSolFreeEmpty(sundials->solver);
     if (sundials->matrix)
       SUNMatFreeEmpty(sundials->matrix);
-    SUNContext_Free(&sundials->context);
-    delete sundials;
+    sundials->ida    = nullptr;
+    sundials->solver = nullptr;
+    sundials->matrix = nullptr;
+  }
+
+  bool
+  WindowIntegrator::active() const
+  {
+    return sundials->ida != nullptr;
+  }
+
+  void
+  WindowIntegrator::release_all()
+  {
+    const std::lock_guard<std::mutex> lock(live_mutex);
+    for (WindowIntegrator *integrator : live_integrators())
+      integrator->release();
   }
 
   void
@@ -411,7 +455,7 @@ namespace cellmech::continuum
         loads_changed = true;
       }
     keep_good_state(); // the integrator advances y in place
-    if (loads_changed || window->time() != t_now)
+    if (loads_changed || window->time() != t_now || !window->active())
       {
         // A load jump: the algebraic part (equilibrium) is restored with the viscous strains
         // held, and the BDF history, which straddles the jump, is dropped.

@@ -52,8 +52,24 @@ namespace cellmech::continuum
     {
       return t_current;
     }
+    /// False before the first restart and after release_all(): the next window must restart.
+    bool
+    active() const;
+
+    /// Frees the IDA memory of every integrator alive in the process (their BDF history is
+    /// dropped; each restarts at its next window, as after a load jump). Called before a
+    /// distributed triangulation is destroyed: deal.II 9.4's ~TriangulationBase empties every
+    /// GrowingVectorMemory pool, in-use vectors included, and IDA's vectors are clones from
+    /// that pool, so another solid's integrator would be left holding deleted vectors (deal.II's
+    /// Debug build stopped at their release: "this vector has not actually been allocated by
+    /// the same pool").
+    static void
+    release_all();
 
   private:
+    void
+    release();
+
     struct Sundials;
     TimeIntegrationParameters prm;
     MPI_Comm                  comm;

@@ -10,3 +10,6 @@ set_tests_properties(bench_dpd_fluid PROPERTIES LABELS bench TIMEOUT 900)
 # Particle-steps/s of every SIMD target the CPU has, one thread, side by side.
 add_test(NAME bench_dpd_fluid_targets COMMAND bench_dpd_fluid 1000 targets)
 set_tests_properties(bench_dpd_fluid_targets PROPERTIES LABELS bench TIMEOUT 900)
+
+# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
+cellmech_scale_test_timeouts()

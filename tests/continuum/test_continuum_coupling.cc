@@ -673,6 +673,38 @@ TEST(ContinuumCheckpoint, RestartContinuesTheUninterruptedRun)
   std::remove(path.c_str());
 }
 
+// Two solids in one process, the second destroyed while the first is inside its windows:
+// deal.II 9.4's triangulation destructor empties the vector pools that the first solid's IDA
+// took its vectors from, so the first releases its IDA memory beforehand and restarts at its
+// next window (WindowIntegrator::release_all). Without that, it went on with deleted vectors
+// (and deal.II's Debug build stopped at their release).
+TEST(ContinuumCheckpoint, DestroyingAnotherSolidLeavesTheWindowsIntact)
+{
+  const auto pts    = random_points(10, 9);
+  auto       run_to = [&](ViscoelasticSolid &s, const double t) {
+    while (s.time() < t - 1e-12)
+      s.advance_window(0.05);
+  };
+  auto alone = checkpoint_solid(MPI_COMM_WORLD);
+  alone->apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0, 0.01, 0}));
+  run_to(*alone, 0.6);
+
+  auto survivor = checkpoint_solid(MPI_COMM_WORLD);
+  survivor->apply_point_forces(pts, std::vector<Vec3>(pts.size(), Vec3{0, 0.01, 0}));
+  run_to(*survivor, 0.3);
+  {
+    auto other = checkpoint_solid(MPI_COMM_WORLD);
+    run_to(*other, 0.1);
+  }
+  run_to(*survivor, 0.6);
+  double       norm = 0;
+  const double diff = max_abs_diff(state_at(*survivor, pts), state_at(*alone, pts), norm);
+  measure("another solid destroyed at t = 0.3, continued to 0.6 in windows of 0.05: max |survivor "
+          "- alone| / max |u| = " +
+          sci(diff / norm));
+  EXPECT_LT(diff, 1e-4 * norm); // the restart drops IDA's history: rtol-level change
+}
+
 TEST(ContinuumParallel, CheckpointIsWrittenOnOneRankAndRefusedOnSeveral)
 {
   // One rank writes and reads back (ContinuumCheckpoint tests the restart itself); several ranks

@@ -35,3 +35,6 @@ add_test(NAME fuzz.scene_readers_long
   COMMAND cellmech_scene_fuzz --work ${CMAKE_CURRENT_BINARY_DIR}/work_long --seed 20 --inputs 12000
           --input-time-limit 10 --program-every 25 ${CELLMECH_FUZZ_SEEDS})
 set_tests_properties(fuzz.scene_readers_long PROPERTIES LABELS fuzz TIMEOUT 7200)
+
+# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
+cellmech_scale_test_timeouts()

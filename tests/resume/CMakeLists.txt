@@ -126,3 +126,6 @@ cellmech_add_resume_tests(microinjection_coupled
   REFERENCE_FROM ${CMAKE_BINARY_DIR}/regression/microinjection_coupled_small
                  microinjection_coupled_small_run
   ARGS --threads 1)
+
+# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
+cellmech_scale_test_timeouts()

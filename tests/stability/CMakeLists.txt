@@ -66,3 +66,6 @@ stability_adversarial(membrane_touching_box ran cases/membrane_rheology/membrane
   --set "Membrane/Box margin=0.5")
 stability_adversarial(membrane_outside_box input
   cases/membrane_rheology/membrane_rheology_small.prm --set "Membrane/Box margin=0.2")
+
+# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
+cellmech_scale_test_timeouts()

@@ -35,3 +35,6 @@ cellmech_add_study_input_error_test(bad_reference_run
 cellmech_add_study_input_error_test(missing_study_file
   "${error}study: missing the study file; try 'cellmech help'$"
   study --jobs 2)
+
+# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
+cellmech_scale_test_timeouts()
