@@ -70,6 +70,3 @@ foreach(folder ${case_folders})
     add_subdirectory(${folder})
   endif()
 endforeach()
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -137,24 +137,21 @@ namespace cellmech::continuum
     const Point<dim> c       = to_point(prm.geometry.ball_center);
     const double     plane_z = c[2] - std::sqrt(R * R - a * a);
 
-    std::vector<Point<dim>> original(tria.n_vertices());
-    std::vector<bool>       seen(tria.n_vertices(), false);
-    for (const auto &cell : tria.active_cell_iterators())
-      for (const unsigned int v : cell->vertex_indices())
-        if (!seen[cell->vertex_index(v)])
-          {
-            seen[cell->vertex_index(v)]     = true;
-            original[cell->vertex_index(v)] = cell->vertex(v);
-          }
-    auto move_vertices = [&](const auto &map) {
-      std::vector<bool> moved(tria.n_vertices(), false);
+    // Every vertex once, through the cells (a distributed mesh has no writable vertex list).
+    auto for_each_vertex = [&](const auto &f) {
+      std::vector<bool> done(tria.n_vertices(), false);
       for (const auto &cell : tria.active_cell_iterators())
         for (const unsigned int v : cell->vertex_indices())
-          if (!moved[cell->vertex_index(v)])
+          if (!done[cell->vertex_index(v)])
             {
-              moved[cell->vertex_index(v)] = true;
-              cell->vertex(v)              = map(original[cell->vertex_index(v)]);
+              done[cell->vertex_index(v)] = true;
+              f(cell->vertex_index(v), cell->vertex(v));
             }
+    };
+    std::vector<Point<dim>> original(tria.n_vertices());
+    for_each_vertex([&](const unsigned int i, const Point<dim> &x) { original[i] = x; });
+    auto move_vertices = [&](const auto &map) {
+      for_each_vertex([&](const unsigned int i, Point<dim> &x) { x = map(original[i]); });
     };
     move_vertices([plane_z](Point<dim> x) {
       x[2] = std::max(x[2], plane_z);

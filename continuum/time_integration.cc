@@ -55,10 +55,7 @@ namespace cellmech::continuum
         throw SolveFailure(std::string("continuum: ") + call + " failed with IDA flag " +
                            std::to_string(status));
     }
-  } // namespace
 
-  namespace
-  {
     // Every integrator alive in the process, for release_all().
     std::mutex live_mutex;
     std::set<WindowIntegrator *> &
@@ -83,7 +80,6 @@ namespace cellmech::continuum
     const std::lock_guard<std::mutex> lock(live_mutex);
     live_integrators().insert(this);
   }
-
 
   WindowIntegrator::~WindowIntegrator()
   {

@@ -1,6 +1,3 @@
 # Continuum-only aspiration (issue 7): the finite-element viscoelastic solid with a rigid obstacle.
 cellmech_add_case(continuum_aspiration SOURCES continuum_aspiration.cc LIBRARIES cellmech_continuum cellmech_continuum_case_setup)
 target_compile_definitions(cellmech_case_continuum_aspiration PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -36,6 +36,3 @@ add_test(NAME cases.cytoskeleton_rheology_diffusive_polymerization
           ${CMAKE_CURRENT_SOURCE_DIR}/tiny.prm ${CMAKE_CURRENT_BINARY_DIR}/diffusive_run)
 set_tests_properties(cases.cytoskeleton_rheology_diffusive_polymerization PROPERTIES
   LABELS unit TIMEOUT 120)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -105,6 +105,3 @@ add_executable(bench_whole_cell bench_whole_cell.cc)
 target_link_libraries(bench_whole_cell PRIVATE cellmech_particles cellmech_warnings)
 add_test(NAME bench_whole_cell COMMAND bench_whole_cell 500 3 1)
 set_tests_properties(bench_whole_cell PROPERTIES LABELS bench TIMEOUT 900)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -16,6 +16,3 @@ add_test(NAME cases.membrane_rheology_stop_reason
           ${CMAKE_CURRENT_SOURCE_DIR}/membrane_rheology_small.prm
           ${CMAKE_BINARY_DIR}/cases/membrane_rheology_stop_reason)
 set_tests_properties(cases.membrane_rheology_stop_reason PROPERTIES LABELS unit TIMEOUT 120)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

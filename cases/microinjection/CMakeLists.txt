@@ -34,6 +34,3 @@ add_test(NAME regression.microinjection_coupled_small_xdmf
           ${CMAKE_BINARY_DIR}/regression/microinjection_coupled_small aspirated rupture)
 set_tests_properties(regression.microinjection_coupled_small_xdmf PROPERTIES
   LABELS regression TIMEOUT 60 FIXTURES_REQUIRED microinjection_coupled_small_run)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

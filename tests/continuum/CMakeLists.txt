@@ -23,6 +23,3 @@ cellmech_add_gtest(test_calibrated_bulk
   LIBRARIES cellmech_coupled_case cellmech_cases_common cellmech_continuum cellmech_analysis
   TIMEOUT 300)
 target_compile_definitions(test_calibrated_bulk PRIVATE CELLMECH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -15,6 +15,3 @@ if(CELLMECH_MPIEXEC)
     LABELS unit TIMEOUT 600
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -29,6 +29,3 @@ foreach(room membrane cytoskeleton)
   endif()
 endforeach()
 add_subdirectory(builders)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

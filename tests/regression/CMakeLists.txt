@@ -20,6 +20,3 @@ cellmech_add_regression(dpd_fluid_small
   REFERENCE dpd_fluid_small.json
   ARGS --threads 1
   TIMEOUT 300)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -4,6 +4,3 @@ file(GLOB analysis_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc
 cellmech_add_gtest(test_cases_analysis
   SOURCES ${analysis_tests}
   LIBRARIES cellmech_analysis)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -10,6 +10,3 @@ cellmech_add_gtest(cases_common_tests
     test_study.cc
   LIBRARIES cellmech_cases_common cellmech_continuum
   LABELS unit)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -7,6 +7,3 @@ cellmech_add_gtest(test_particles_builders
 cellmech_add_gtest(test_particles_cell_patch
   SOURCES test_cell_patch.cc
   LIBRARIES cellmech_particles)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

@@ -38,6 +38,3 @@ cellmech_add_gtest(bench_polymerization_ensemble
   LIBRARIES cellmech_particles
   LABELS bench
   TIMEOUT 3600)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()

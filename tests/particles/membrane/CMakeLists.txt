@@ -18,6 +18,3 @@ cellmech_add_gtest(test_membrane_thermal
   LIBRARIES cellmech_particles
   LABELS regression
   TIMEOUT 600)
-
-# Limits scaled in the checked builds (cmake/CellMechTesting.cmake).
-cellmech_scale_test_timeouts()
