@@ -316,7 +316,9 @@ namespace cellmech::continuum
   {
     const double coarse =
         shape == "ball" ? ball_radius : (block_max[0] - block_min[0]) / subdivisions[0];
-    return coarse / std::pow(2.0, global_refinements + local_refinements);
+    return coarse / std::pow(2.0,
+                             static_cast<double>(global_refinements + local_refinements +
+                                                 nested_refinements.size()));
   }
   void
   declare_contact_gap_parameter(ParameterHandler &prm)

@@ -34,8 +34,12 @@ namespace cellmech::continuum
     /// second tool acts (microinjection's holding pipette, opposite the coupled patch). Set by
     /// the case, not a scene entry.
     std::vector<std::pair<Vec3, double>> extra_refinements;
-    /// Edge of the finest cells, those around the refinement centre (contact penalties scale
-    /// with it).
+    /// After the local refinements, one more level for each entry, in order, of the cells
+    /// within its radius of its centre: a small contact inside the refined region (the cone's
+    /// tip on the whole cell of `Model = continuum`). Set by the case, not a scene entry.
+    std::vector<std::pair<Vec3, double>> nested_refinements;
+    /// Edge of the finest cells, those around the refinement centre and, with nested
+    /// refinements, inside them (contact penalties scale with it).
     double
     finest_cell_size() const;
   };

@@ -88,6 +88,14 @@ namespace cellmech::continuum
           }
         tria.execute_coarsening_and_refinement();
       }
+    for (const auto &[centre, radius] : prm.geometry.nested_refinements)
+      {
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned() &&
+              cell->center().distance(to_point(centre)) < radius + 0.5 * cell->diameter())
+            cell->set_refine_flag();
+        tria.execute_coarsening_and_refinement();
+      }
     if (prm.geometry.shape == "ball" && prm.geometry.flattening_fraction > 0)
       flatten_bottom();
     // A Dirichlet condition on a boundary the mesh does not have constrains nothing, and the body

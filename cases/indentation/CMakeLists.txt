@@ -58,6 +58,16 @@ if(CELLMECH_CASE_MPIEXEC)
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
+# The same scene as Model = continuum (the whole cell a finite-element ball, the probe a rigid
+# rounded cone on its surface membrane, no particles): deterministic, so the reference holds to
+# 1e-6 (the run under mpirun -np 2 differs by 1e-10); about 30 s. The tip refinement is off to
+# keep it short (the scene's default refines twice under the tip).
+cellmech_add_regression(indentation_continuum_small
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_continuum_small_reference.json
+  ARGS --threads 1 --set Model=continuum --set "Continuum model/Tip refinements=0"
+  TIMEOUT 300)
+
 # Verification against an analytic result: a cold, stiff bare membrane shell indented by the cone;
 # its stiffness against Reissner's thin-shell k/2 (shell_reissner.prm says why these values). The
 # reference's stiffness is the mean of seeds 3, 5, 8 (ratios 0.80, 0.85, 0.91 to Reissner); the

@@ -27,6 +27,9 @@ expect "Substrate/Adhesion radius" "$dir/indentation/indentation_small.prm" --se
 expect "Substrate/Adhesion radius" "$dir/indentation/indentation_small.prm" --set "Substrate/Adhesion radius=0.1"
 expect "Substrate/Adhesion stiffness" "$dir/indentation/indentation_small.prm" --set "Substrate/Adhesion stiffness=0"
 expect "Membrane/Maximum length" "$dir/indentation/indentation_small.prm" --set "Membrane/Maximum length=0.5"
+expect "Continuum model/Contact penalty factor" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Contact penalty factor=0"
+expect "Tip refinements" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Tip refinements=9"
+expect "Model" "$dir/microinjection/microinjection_small.prm" --set Model=continuum
 expect "Holding pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Holding pipette/Gap=-2"
 expect "Injection pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Injection pipette/Gap=-0.5"
 expect "Suction/Pressure" "$dir/microinjection/microinjection_small.prm" --set "Holding pipette/Enabled=false"

@@ -3,10 +3,13 @@
 Model=coupled): binned means with standard errors over the seeds, and the bins where the two
 differ by more than two combined standard errors.
 
-    compare_ensembles.py OUT.png --a LABEL RUN... [--b LABEL RUN...] [--bin 0.05] [--max-depth 1]
+    compare_ensembles.py OUT.png --a LABEL RUN... [--b LABEL RUN...] [--curve LABEL RUN]
+                         [--bin 0.05] [--max-depth 1]
 
 RUN: a run's output folder (force_indentation.csv). Prints one line per bin and a summary. Without
---b it draws and prints the one ensemble's binned means."""
+--b it draws and prints the one ensemble's binned means. --curve adds one deterministic run (a
+Model=continuum run, which has no thermal noise) as a line, binned the same way, and counts the
+bins where it lies within two standard errors of each ensemble's mean."""
 import argparse
 import csv
 import math
@@ -52,6 +55,7 @@ def main():
     p.add_argument("png")
     p.add_argument("--a", nargs="+", required=True)
     p.add_argument("--b", nargs="+", default=None)
+    p.add_argument("--curve", nargs=2, default=None, metavar=("LABEL", "RUN"))
     p.add_argument("--bin", type=float, default=0.05)
     p.add_argument("--max-depth", type=float, default=1.0)
     args = p.parse_args()
@@ -81,6 +85,26 @@ def main():
         pts = [((k + 0.5) * args.bin, s) for k, s in enumerate(stats) if s is not None]
         plt.errorbar([x for x, _ in pts], [s[0] for _, s in pts], yerr=[s[1] for _, s in pts],
                      marker="o", ms=3, capsize=2, label=f"{label} ({len(runs_a if label == label_a else runs_b)} seeds)")
+    if args.curve:
+        label_c, run_c = args.curve
+        n = len(a)
+        sums, counts = [0.0] * n, [0] * n
+        for d, f in curve(run_c):
+            k = int(d / args.bin)
+            if 0 <= k < n:
+                sums[k] += f
+                counts[k] += 1
+        c = [s_ / n_ if n_ else None for s_, n_ in zip(sums, counts)]
+        for stats, label in ((a, label_a), (b, label_b)) if args.b else ((a, label_a),):
+            near = total = 0
+            for k, (sc, se) in enumerate(zip(c, stats)):
+                if sc is None or se is None:
+                    continue
+                total += 1
+                near += abs(sc - se[0]) <= 2 * se[1]
+            print(f"{label_c}: {near} of {total} depth bins within 2 standard errors of {label}")
+        pts = [((k + 0.5) * args.bin, v) for k, v in enumerate(c) if v is not None]
+        plt.plot([x for x, _ in pts], [v for _, v in pts], "k-", lw=1.2, label=f"{label_c} (deterministic)")
     plt.xlabel("depth [um]")
     plt.ylabel("probe force [nN]")
     plt.legend()

@@ -9,13 +9,17 @@
 
 #include "cases/analysis/shell_indentation.h"
 #include "cases/analysis/sneddon_fit.h"
+#include "cases/common/continuum_setup.h"
 #include "cases/common/coupled_cell.h"
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
+#include "cases/common/plotting.h"
+#include "cases/common/progress.h"
 #include "cases/common/result_sink.h"
 #include "cases/common/scene_units.h"
 #include "cases/common/whole_cell_case.h"
+#include "continuum/mpi_environment.h"
 #include "particles/builders/cone_probe.h"
 #include "particles/builders/substrate.h"
 #include "particles/core/region.h"
@@ -47,6 +51,17 @@ namespace cellmech
   namespace
   {
     using namespace particles;
+
+    /// force_travel.csv, the same for every model (tip_winding: the puncture test, 0 where
+    /// there is none).
+    const std::vector<std::string> force_travel_columns{"time",
+                                                        "travel",
+                                                        "force",
+                                                        "substrate_force",
+                                                        "travel_um",
+                                                        "force_nN",
+                                                        "substrate_force_nN",
+                                                        "tip_winding"};
 
     /// Spearman rank correlation (ties broken by order): the "force grows with depth" figure.
     double
@@ -155,6 +170,28 @@ namespace cellmech
     indent(Run &run) const;
     void
     analyse(Run &run) const;
+    /// Contact, Sneddon fit, stiffness and the force-depth figures of a sampled force-travel
+    /// curve (simulation units), the same for every model.
+    void
+    analyse_curve(ResultSink                &results,
+                  const std::vector<double> &travel,
+                  const std::vector<double> &force,
+                  double                     puncture_travel,
+                  std::size_t                bonds_broken) const;
+    /// `Model = continuum`: the whole cell a finite-element ball on the dish, the probe a rigid
+    /// rounded cone pressing on its surface membrane by penalty contact; no particle at all.
+    void
+    run_continuum(RunContext &context) const;
+
+    /// `Continuum model`: what only a whole-cell continuum run needs.
+    struct ContinuumModel
+    {
+      unsigned int tip_refinements       = 2;
+      double       tip_refinement_radius = 1.5;
+      double       penalty_factor        = 20;
+      unsigned int samples               = 80;
+      bool         linearized            = true;
+    };
 
     WholeCellScene                    scene;
     CellModel                         model = CellModel::particles;
@@ -176,6 +213,7 @@ namespace cellmech
     bool                  contact_at_first_touch = false;
     unsigned int          contact_samples        = 5;
     std::array<double, 3> box_lengths{{1, 1, 1}};
+    ContinuumModel        continuum_model;
   };
 
   void
@@ -219,6 +257,32 @@ namespace cellmech
                       "50",
                       Integer(1),
                       "[steps] The probe force is averaged over this many steps per sample.");
+    prm.leave_subsection();
+
+    prm.enter_subsection("Continuum model");
+    prm.declare_entry("Tip refinements",
+                      "2",
+                      Integer(0, 6),
+                      "[count] Model = continuum only: levels of refinement, beyond the Continuum "
+                      "section's, of the ball's cells within Tip refinement radius of its top, "
+                      "where the probe touches (the contact radius is about 0.45 at depth 1; "
+                      "docs/coupling.md has the refinement study).");
+    prm.declare_entry("Tip refinement radius",
+                      "1.5",
+                      Double(0.0),
+                      "[length] Model = continuum only: radius of the tip refinement around the "
+                      "cell's top.");
+    prm.declare_entry("Contact penalty factor",
+                      "20",
+                      Double(0.0),
+                      "[-] Model = continuum only: the probe's penalty is this times the bulk's "
+                      "instantaneous Young's modulus over the finest cell's edge.");
+    prm.declare_entry("Samples",
+                      "80",
+                      Integer(10),
+                      "[count] Model = continuum only: force samples over the probe's travel "
+                      "(Gap + Max depth); the continuum's force has no thermal noise to average.");
+    continuum::declare_contact_gap_parameter(prm);
     prm.leave_subsection();
 
     prm.enter_subsection("Substrate");
@@ -310,10 +374,16 @@ namespace cellmech
     scene.tool_species = {"probe", "substrate"};
     scene.parse_parameters(prm);
     model = parse_cell_model(prm);
-    if (model == CellModel::continuum)
-      throw InputError("Model: continuum is not run from this scene; the finite-element cell "
-                       "alone is cases/continuum_indentation (its own scene)");
     coupled_scene.parse_parameters(prm);
+    prm.enter_subsection("Continuum model");
+    continuum_model.tip_refinements       = prm.get_integer("Tip refinements");
+    continuum_model.tip_refinement_radius = prm.get_double("Tip refinement radius");
+    continuum_model.penalty_factor        = prm.get_double("Contact penalty factor");
+    continuum_model.samples               = prm.get_integer("Samples");
+    continuum_model.linearized            = continuum::contact_gap_is_linearized(prm);
+    prm.leave_subsection();
+    if (model == CellModel::continuum && !(continuum_model.penalty_factor > 0))
+      throw InputError("Continuum model/Contact penalty factor: must be positive");
     coupled_scene.patch.centre_direction = Eigen::Vector3d::UnitZ();
     if (model == CellModel::coupled)
       coupled_scene.patch.validate(scene.cell.radius);
@@ -361,7 +431,7 @@ namespace cellmech
                        " is shallower than Analysis/Depth max");
     if (!(substrate_side >= scene.cell.radius))
       throw InputError("Substrate/Side: must be at least Cell/Radius, the cell would roll off");
-    if (adhesion_radius > 0 && model != CellModel::coupled)
+    if (adhesion_radius > 0 && model == CellModel::particles)
       {
         // A footprint narrower than the membrane's edge may hold no particle at all, and that
         // would show only after the relaxation: refused here, from the edge of a sphere of
@@ -410,6 +480,11 @@ namespace cellmech
   void
   Indentation::run(RunContext &context)
   {
+    if (model == CellModel::continuum)
+      {
+        run_continuum(context);
+        return;
+      }
     Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
     // What the steps change beyond the engine's state: in the checkpoints.
     const std::array<RunCheckpoint::Tracked, 3> tracked{
@@ -640,15 +715,7 @@ namespace cellmech
     const double t0 = system.time;
     const auto   total_steps =
         static_cast<unsigned long long>(std::ceil((gap + max_depth) / speed / eng.time_step()));
-    CsvTable curve_csv = run.context().results.open_csv("force_travel.csv",
-                                                        {"time",
-                                                         "travel",
-                                                         "force",
-                                                         "substrate_force",
-                                                         "travel_um",
-                                                         "force_nN",
-                                                         "substrate_force_nN",
-                                                         "tip_winding"});
+    CsvTable curve_csv = run.context().results.open_csv("force_travel.csv", force_travel_columns);
     // The footprint's springs are part of the dish: their reaction is averaged over the same
     // steps as the substrate's load, summed before the sampler reads it (attached first).
     double                                      adhesion_sum   = 0;
@@ -727,11 +794,31 @@ namespace cellmech
   void
   Indentation::analyse(Run &run) const
   {
-    const auto  &units           = scene.units;
-    auto        &results         = run.context().results;
-    const auto  &travel          = run.travel;
-    const auto  &force           = run.force;
-    const double puncture_travel = run.puncture_travel;
+    auto &results = run.context().results;
+    analyse_curve(results, run.travel, run.force, run.puncture_travel, run.cell().rupture->count());
+    if (run.coupled)
+      {
+        Observables o;
+        run.engine().observe_now(o);
+        run.coupled->report(results, o.potential_energy());
+        std::ostringstream c;
+        c << "coupled: " << run.system().size() << " particles ("
+          << run.coupled->tether().ids().size() << " in the handshake, "
+          << run.coupled->particles_per_fe_cell() << " per FE cell), "
+          << run.coupled->solid().n_dofs() << " FE dofs, " << run.coupled->driver().windows()
+          << " windows";
+        results.add_headline(c.str());
+      }
+  }
+
+  void
+  Indentation::analyse_curve(ResultSink                &results,
+                             const std::vector<double> &travel,
+                             const std::vector<double> &force,
+                             const double               puncture_travel,
+                             const std::size_t          bonds_broken) const
+  {
+    const auto &units = scene.units;
     // Contact: the samples before the nominal contact (the gap) give the noise baseline.
     std::size_t baseline = 0;
     while (baseline < travel.size() && travel[baseline] < 0.5 * gap)
@@ -826,22 +913,9 @@ namespace cellmech
     results.set_result("force_depth_exponent",
                        analysis::force_depth_exponent(depth, curve.force, window_min, window_max));
     set_sim_result(results, units, "probe_speed", speed, "um_per_s");
-    results.set_result("membrane_bonds_broken", static_cast<double>(run.cell().rupture->count()));
+    results.set_result("membrane_bonds_broken", static_cast<double>(bonds_broken));
     const double puncture_depth = puncture_travel - contact.travel;
     results.set_result("probe_punctured", std::isnan(puncture_travel) ? 0.0 : 1.0);
-    if (run.coupled)
-      {
-        Observables o;
-        run.engine().observe_now(o);
-        run.coupled->report(results, o.potential_energy());
-        std::ostringstream c;
-        c << "coupled: " << run.system().size() << " particles ("
-          << run.coupled->tether().ids().size() << " in the handshake, "
-          << run.coupled->particles_per_fe_cell() << " per FE cell), "
-          << run.coupled->solid().n_dofs() << " FE dofs, " << run.coupled->driver().windows()
-          << " windows";
-        results.add_headline(c.str());
-      }
     set_sim_result(results, units, "probe_puncture_depth", puncture_depth, "um");
     const double       E_kPa = units.pressure_kPa(fit.young_modulus);
     std::ostringstream line;
@@ -875,6 +949,122 @@ namespace cellmech
           line3 << ", and the Sneddon window reaches past it";
         results.add_headline(line3.str());
       }
+  }
+
+  void
+  Indentation::run_continuum(RunContext &context) const
+  {
+    // The ball is the coupled run's (same Continuum section, dish and flattening, the same
+    // refinement around the top), refined further under the tip; its whole surface carries the
+    // membrane's continuum moduli, the cell's volume and total area are held as in the coupled
+    // run (the other body's part zero). The probe starts Gap above the ball's top.
+    continuum::ensure_mpi_initialized();
+    auto                 &results = context.results;
+    const auto           &cell    = scene.cell;
+    const Eigen::Vector3d top     = cell.centre + cell.radius * Eigen::Vector3d::UnitZ();
+    continuum::Parameters p       = continuum_cell_parameters(
+        coupled_scene, cell, top, coupled_scene.coupling.zone.outer_radius() + 1.0);
+    for (unsigned int level = 0; level < continuum_model.tip_refinements; ++level)
+      p.geometry.nested_refinements.push_back(
+          {{top.x(), top.y(), top.z()}, continuum_model.tip_refinement_radius});
+    // The run's timer: its sections are summary.json's "timers", as the engine's are.
+    dealii::TimerOutput         &timer = context.timer;
+    continuum::ViscoelasticSolid ball(p, MPI_COMM_WORLD);
+    ball.set_failure_state_path((results.directory() / "last_good_continuum.h5").string());
+    ball.add_dirichlet(
+        1,
+        {true, true, true},
+        [](const continuum::Vec3 &, double) { return continuum::Vec3{}; },
+        false);
+    ball.set_surface_membrane(0,
+                              cell.wlc.mu0,
+                              surface_membrane_area_modulus(
+                                  cell, coupled_scene.coupling.area_constraint && cell.area.ka > 0),
+                              {});
+    continuum::ConeIndenter cone;
+    cone.half_angle    = probe.half_angle;
+    cone.tip_radius    = probe.tip_radius;
+    cone.linearized    = continuum_model.linearized;
+    cone.penalty       = continuum_setup::contact_penalty(p, continuum_model.penalty_factor);
+    cone.boundary_ids  = {0};
+    const double start = top.z() + gap;
+    cone.apex          = [x = top.x(), y = top.y(), start, v = speed](double t) {
+      return std::array<double, 3>{x, y, start - v * t};
+    };
+    try
+      {
+        ball.set_indenter(cone);
+        const dealii::TimerOutput::Scope section(timer, "continuum setup");
+        ball.setup();
+      }
+    catch (const continuum::ContinuumInputError &e)
+      {
+        throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
+                         e.parameter() + ": " + e.reason());
+      }
+    // The Coupling section's switches mean the same here: the cell's volume and the
+    // membrane's total area held (otherwise k_a acts locally in the surface membrane).
+    const continuum::Vec3 origin{cell.centre.x(), cell.centre.y(), cell.centre.z()};
+    const auto            whole = [](const continuum::Vec3 &) { return 1.0; };
+    const bool hold_volume      = coupled_scene.coupling.volume_constraint && cell.volume.kv > 0;
+    const bool hold_area        = coupled_scene.coupling.area_constraint && cell.area.ka > 0;
+    double     V0 = 0, A0 = 0;
+    if (hold_volume)
+      {
+        ball.set_volume_coupling(whole, origin, cell.volume.kv);
+        V0 = ball.coupled_volume().first;
+        ball.set_volume_coupling_state(0, V0);
+      }
+    if (hold_area)
+      {
+        ball.set_area_coupling(whole, cell.area.ka);
+        A0 = ball.coupled_area().first;
+        ball.set_area_coupling_state(0, A0);
+      }
+
+    CsvTable            curve_csv = results.open_csv("force_travel.csv", force_travel_columns);
+    std::vector<double> travel, force;
+    const double        t_end = (gap + max_depth) / speed;
+    context.progress.begin_phase("indentation", continuum_model.samples);
+    {
+      const dealii::TimerOutput::Scope section(timer, "continuum indentation");
+      ball.advance_to(t_end, t_end / continuum_model.samples, [&](const double t) {
+        const double f    = -ball.indenter_force()[2];
+        const double dish = -ball.boundary_reaction(1)[2];
+        travel.push_back(speed * t);
+        force.push_back(f);
+        curve_csv.add_row({t,
+                           speed * t,
+                           f,
+                           dish,
+                           scene.units.length_um(speed * t),
+                           scene.units.force_nN(f),
+                           scene.units.force_nN(dish),
+                           0.0});
+        context.progress.update(travel.size(), t);
+      });
+    }
+    curve_csv.close();
+    {
+      const dealii::TimerOutput::Scope section(timer, "continuum output");
+      ball.output_results(results.directory().string(), "indented_continuum");
+    }
+
+    analyse_curve(results, travel, force, std::numeric_limits<double>::quiet_NaN(), 0);
+    results.set_result("continuum_fe_dofs", static_cast<double>(ball.n_dofs()));
+    set_sim_result(
+        results, scene.units, "continuum_finest_cell", p.geometry.finest_cell_size(), "um");
+    if (hold_volume)
+      results.set_result("coupled_volume_change", (ball.coupled_volume().first - V0) / V0);
+    if (hold_area)
+      results.set_result("coupled_area_change", (ball.coupled_area().first - A0) / A0);
+    std::ostringstream c;
+    c << "continuum: " << ball.n_dofs() << " FE dofs, finest cell " << p.geometry.finest_cell_size()
+      << ", " << travel.size() << " samples";
+    results.add_headline(c.str());
+    draw_plots(std::filesystem::path(CELLMECH_SOURCE_DIR) / "cases/indentation/plot_indentation.py",
+               results.directory(),
+               context.quiet);
   }
 
   CELLMECH_REGISTER_EXPERIMENT(Indentation,

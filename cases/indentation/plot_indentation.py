@@ -23,7 +23,9 @@ def read(path):
 def main(folder):
     c = read(os.path.join(folder, "force_indentation.csv"))
     t = read(os.path.join(folder, "force_travel.csv"))
-    r = read(os.path.join(folder, "relaxation.csv"))
+    # A continuum run (Model = continuum) starts from the stress-free ball: no relaxation.
+    relaxation = os.path.join(folder, "relaxation.csv")
+    r = read(relaxation) if os.path.exists(relaxation) else {}
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
     a = ax[0]
     a.plot(c["depth_um"], c["force_nN"], ".", ms=3, label="simulation")
@@ -43,6 +45,18 @@ def main(folder):
     a.set_title("force-travel (raw samples)")
     a.legend()
     a = ax[2]
+    if not r:
+        a.text(0.5, 0.5, "no relaxation\n(continuum model)", ha="center", va="center")
+        a.set_axis_off()
+    else:
+        plot_relaxation(a, r)
+    fig.tight_layout()
+    tmp = os.path.join(folder, "force_indentation.png.tmp")
+    fig.savefig(tmp, format="png", dpi=120)
+    os.replace(tmp, os.path.join(folder, "force_indentation.png"))
+
+
+def plot_relaxation(a, r):
     a.plot(r["step"], r["potential_energy"], "o-")
     a.set_xlabel("relaxation step")
     a.set_ylabel("potential energy")
@@ -50,10 +64,6 @@ def main(folder):
     b.plot(r["step"], r["cell_height"], "s-", color="C1")
     b.set_ylabel("cell height", color="C1")
     a.set_title("relaxation")
-    fig.tight_layout()
-    tmp = os.path.join(folder, "force_indentation.png.tmp")
-    fig.savefig(tmp, format="png", dpi=120)
-    os.replace(tmp, os.path.join(folder, "force_indentation.png"))
 
 
 if __name__ == "__main__":

@@ -356,8 +356,9 @@ namespace cellmech
 
     model = parse_cell_model(prm);
     if (model == CellModel::continuum)
-      throw InputError("Model: continuum is not run from this scene; the finite-element cell "
-                       "alone in a holding pipette is cases/continuum_aspiration (its own scene)");
+      throw InputError("Model: continuum is not built for microinjection (a finite-element "
+                       "membrane has no bond or puncture rupture); the finite-element cell alone "
+                       "in a holding pipette is cases/continuum_aspiration (its own scene)");
     coupled_scene.dish = false;
     coupled_scene.parse_parameters(prm);
     // The patch lies under the injection pipette, which approaches along -y from the +y side.

@@ -18,6 +18,10 @@ namespace cellmech::continuum
       return cone.penalty;
     }
 
+    /// The probe's height above its lowest point at distance r from its axis.
+    double
+    profile_height(double r) const;
+
   private:
     ConeIndenter cone;
   };

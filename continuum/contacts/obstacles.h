@@ -9,8 +9,11 @@
 
 namespace cellmech::continuum
 {
-  /// Rigid cone pressed along -z with its apex at `apex(t)`; frictionless penalty contact with
-  /// the boundary faces listed in `boundary_ids`.
+  /// Rigid cone pressed along -z with its lowest point at `apex(t)`; frictionless penalty
+  /// contact with the boundary faces listed in `boundary_ids`. With `tip_radius` R_t > 0 the
+  /// tip is a spherical cap tangent to the flanks (an AFM tip, and the particle probe of
+  /// particles/builders/cone_probe.h): the profile height above the lowest point is
+  /// R_t - sqrt(R_t^2 - r^2) out to r = R_t cos(alpha), then the flank, C^1 across the circle.
   ///
   /// `linearized` (default): the small-strain (Signorini) contact of Sneddon's theory, a vertical
   /// gap between the surface height z + u_z and the cone flank at the point's reference radius,
@@ -25,6 +28,7 @@ namespace cellmech::continuum
     double                                         penalty    = 0.0; ///< [pressure / length]
     std::vector<unsigned int>                      boundary_ids;
     bool                                           linearized = true;
+    double                                         tip_radius = 0.0; ///< [length] 0: sharp
   };
 
   /// Holding pipette along +z (axis through `axis_point`), mouth at z = mouth_z, inner radius

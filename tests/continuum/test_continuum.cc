@@ -4,6 +4,7 @@
 // Figures are printed on rank 0 ("[measure] ...") for docs/continuum.md.
 #include "cases/analysis/sinusoid_fit.h"
 #include "cases/analysis/sneddon_fit.h"
+#include "continuum/contacts/cone_indenter.h"
 #include "continuum/contacts/pipette.h"
 #include "continuum/contacts/placed_contact.h"
 #include "continuum/solve_failure.h"
@@ -503,39 +504,87 @@ namespace
   }
 } // namespace
 
-// Sneddon: a rigid 70-degree cone pressed 1 um into an elastic half-space (E = 1, nu = 0.3),
-// F = (2/pi) E/(1-nu^2) tan(alpha) d^2. Block 160 x 160 x 80 um (contact radius at 1 um depth
-// 1.75 um), tip cells 0.31 um, 6 x 6 contact points per face. The refinement study behind this
-// setting is in docs/continuum.md; a 40 x 40 x 20 block is 7 % stiff.
+namespace
+{
+  // A rigid cone (half angle in degrees, tip radius) pressed along -z into the elastic
+  // half-space (E = 1, nu = 0.3; block 160 x 160 x 80 um, tip cells 0.31 um, 6 x 6 contact points
+  // per face) to `depth` at unit speed: the force sampled every `interval`.
+  struct HalfSpaceIndentation
+  {
+    std::vector<double>             depth, force;
+    dealii::types::global_dof_index n_dofs = 0;
+  };
+
+  HalfSpaceIndentation
+  indent_half_space(const double half_angle_deg,
+                    const double tip_radius,
+                    const double depth,
+                    const double interval)
+  {
+    Parameters   p                     = half_space(80, 6);
+    const double nu                    = 0.3;
+    const double E                     = 1.0;
+    p.material.long_term_shear_modulus = E / (2 * (1 + nu));
+    p.material.poisson_ratio           = nu;
+    p.discretization.face_quadrature   = 6;
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
+    ConeIndenter cone;
+    cone.half_angle   = half_angle_deg * M_PI / 180;
+    cone.tip_radius   = tip_radius;
+    cone.penalty      = 20 * E / tip_cell_size(p);
+    cone.boundary_ids = {5};
+    cone.apex         = [](double t) { return Vec3{0, 0, -t}; };
+    solid.set_indenter(cone);
+    solid.setup();
+    HalfSpaceIndentation run;
+    solid.advance_to(depth, interval, [&](double t) {
+      run.depth.push_back(t);
+      run.force.push_back(-solid.indenter_force()[2]);
+    });
+    run.n_dofs = solid.n_dofs();
+    return run;
+  }
+} // namespace
+
+// Sneddon: a rigid 70-degree cone pressed 1 um into the elastic half-space (E = 1, nu = 0.3),
+// F = (2/pi) E/(1-nu^2) tan(alpha) d^2. The block's contact radius at 1 um depth is 1.75 um. The
+// refinement study behind this setting is in docs/continuum.md; a 40 x 40 x 20 block is 7 %
+// stiff.
 TEST(ContinuumContact, ConeIndentationMatchesSneddon)
 {
-  Parameters   p                     = half_space(80, 6);
-  const double nu                    = 0.3;
-  const double E                     = 1.0;
-  p.material.long_term_shear_modulus = E / (2 * (1 + nu));
-  p.material.poisson_ratio           = nu;
-  p.discretization.face_quadrature   = 6;
-  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-  solid.add_dirichlet(4, {true, true, true}, [](const Vec3 &, double) { return Vec3{0, 0, 0}; });
-  ConeIndenter cone;
-  cone.half_angle   = 70 * M_PI / 180;
-  cone.penalty      = 20 * E / tip_cell_size(p);
-  cone.boundary_ids = {5};
-  cone.apex         = [](double t) { return Vec3{0, 0, -t}; };
-  solid.set_indenter(cone);
-  solid.setup();
-  std::vector<double> depth{0}, force{0};
-  solid.advance_to(1.0, 0.1, [&](double t) {
-    depth.push_back(t);
-    force.push_back(-solid.indenter_force()[2]);
-  });
+  auto run = indent_half_space(70, 0, 1.0, 0.1);
+  run.depth.insert(run.depth.begin(), 0.0);
+  run.force.insert(run.force.begin(), 0.0);
   const auto fit =
-      cellmech::analysis::fit_sneddon_cone(depth, force, cone.half_angle, nu, 0.4, 0.8);
-  measure("Sneddon cone, " + std::to_string(solid.n_dofs()) +
-          " dofs: E_fit / E = " + sci(fit.young_modulus / E) +
-          " (least squares 0.4-0.8 um), two-point " + sci(fit.young_modulus_two_point / E));
-  EXPECT_NEAR(fit.young_modulus / E, 1.0, 0.05);
-  EXPECT_NEAR(fit.young_modulus_two_point / E, 1.0, 0.05);
+      cellmech::analysis::fit_sneddon_cone(run.depth, run.force, 70 * M_PI / 180, 0.3, 0.4, 0.8);
+  measure("Sneddon cone, " + std::to_string(run.n_dofs) +
+          " dofs: E_fit / E = " + sci(fit.young_modulus) +
+          " (least squares 0.4-0.8 um), two-point " + sci(fit.young_modulus_two_point));
+  EXPECT_NEAR(fit.young_modulus, 1.0, 0.05);
+  EXPECT_NEAR(fit.young_modulus_two_point, 1.0, 0.05);
+}
+
+// Hertz: the rounded tip (radius R_t = 2, an 18-degree cone beyond it) pressed 0.5 deep into the
+// half-space touches with its spherical cap alone (the cap reaches R_t (1 - sin 18) = 1.38 up),
+// F = (4/3) E/(1-nu^2) sqrt(R_t) d^(3/2). Contact radius sqrt(R_t d) = 1 at the end.
+TEST(ContinuumContact, RoundedTipIndentationMatchesHertz)
+{
+  const double R_t = 2.0, nu = 0.3;
+  const auto   run = indent_half_space(18, R_t, 0.5, 0.05);
+  // Least squares of F = c d^(3/2) over 0.2-0.5.
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < run.depth.size(); ++k)
+    if (run.depth[k] >= 0.2 - 1e-12)
+      {
+        const double x = std::pow(run.depth[k], 1.5);
+        sxy += x * run.force[k];
+        sxx += x * x;
+      }
+  const double E_fit = (sxy / sxx) * 3 * (1 - nu * nu) / (4 * std::sqrt(R_t));
+  measure("Hertz, rounded tip R_t = 2, " + std::to_string(run.n_dofs) +
+          " dofs: E_fit / E = " + sci(E_fit) + " (least squares of F = c d^1.5, 0.2-0.5)");
+  EXPECT_NEAR(E_fit, 1.0, 0.05);
 }
 
 // Theret et al. 1988: aspirated length L = 3 Phi Delta P R_p / (2 pi E) of an elastic half-space
@@ -1065,6 +1114,29 @@ namespace
   }
 } // namespace
 
+namespace
+{
+  // d traction / du at (X, u) by central differences of step 1e-6.
+  template <typename Traction>
+  dealii::Tensor<2, 3>
+  central_difference_jacobian(const Traction             &traction,
+                              const dealii::Point<3>     &X,
+                              const dealii::Tensor<1, 3> &u)
+  {
+    dealii::Tensor<2, 3> fd;
+    const double         h = 1e-6;
+    for (unsigned int j = 0; j < 3; ++j)
+      {
+        dealii::Tensor<1, 3> du;
+        du[j]                         = h;
+        const dealii::Tensor<1, 3> df = (traction(X, u + du) - traction(X, u - du)) / (2 * h);
+        for (unsigned int i = 0; i < 3; ++i)
+          fd[i][j] = df[i];
+      }
+    return fd;
+  }
+} // namespace
+
 // The penalty traction eps * depth * n of the rounded lip, placed on an axis: its derivative in
 // u is eps (-n n + depth dn/dx) (the Newton matrix's contact block). Central differences at
 // penetrating points around the lip's end, the corner and the inner wall, for the displaced
@@ -1097,18 +1169,9 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
           const dealii::Tensor<2, 3> analytic =
               -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
           const dealii::Tensor<2, 3> without = -outer_product(c.normal, c.normal);
-          dealii::Tensor<2, 3>       fd;
-          const double               h = 1e-6;
-          for (unsigned int j = 0; j < 3; ++j)
-            {
-              dealii::Tensor<1, 3> du;
-              du[j]                         = h;
-              const dealii::Tensor<1, 3> df = (traction(X, u + du) - traction(X, u - du)) / (2 * h);
-              for (unsigned int i = 0; i < 3; ++i)
-                fd[i][j] = df[i];
-            }
-          worst         = std::max(worst, (analytic - fd).norm());
-          worst_without = std::max(worst_without, (without - fd).norm());
+          const dealii::Tensor<2, 3> fd      = central_difference_jacobian(traction, X, u);
+          worst                              = std::max(worst, (analytic - fd).norm());
+          worst_without                      = std::max(worst_without, (without - fd).norm());
         }
       measure(std::string("placed rounded lip, ") + (linearized ? "linearized" : "displaced") +
               " radius: " + std::to_string(tested) + " points, |d(depth n)/du - FD| <= " +
@@ -1117,6 +1180,89 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
       EXPECT_LT(worst, 1e-6);
       EXPECT_GT(worst_without, 0.05); // the term matters at these depths
     }
+}
+
+// The rounded cone tip (the particle probe's spherical cap, tip radius R_t): the profile is
+// the sphere out to r = R_t cos(alpha) and the flank beyond, continuous with its slope; far
+// from the axis it is the sharp cone lowered by R_t (1/sin(alpha) - 1), the cone's virtual
+// apex lying that far below the cap's lowest point. For the displaced
+// point's gap, depth = R_t - |x - c| in the cap and the flank's distance outside it, and the
+// traction's derivative matches central differences in both parts.
+TEST(ContinuumContact, RoundedConeTipProfileAndTangent)
+{
+  ConeIndenter cone;
+  cone.half_angle   = 18 * M_PI / 180;
+  cone.tip_radius   = 0.5;
+  cone.penalty      = 1;
+  cone.boundary_ids = {0};
+  cone.apex         = [](double) { return Vec3{0.2, -0.1, 1.0}; };
+  const ConeIndenterBoundary rounded(cone);
+  ConeIndenter               sharp_cone = cone;
+  sharp_cone.tip_radius                 = 0;
+  const ConeIndenterBoundary sharp(sharp_cone);
+  const double               th = cone.half_angle, R = cone.tip_radius;
+  const double               rt = R * std::cos(th);
+  EXPECT_NEAR(
+      rounded.profile_height(rt * (1 - 1e-12)), rounded.profile_height(rt * (1 + 1e-12)), 1e-10);
+  const double h         = 1e-7;
+  const double slope_in  = (rounded.profile_height(rt) - rounded.profile_height(rt - h)) / h;
+  const double slope_out = (rounded.profile_height(rt + h) - rounded.profile_height(rt)) / h;
+  EXPECT_NEAR(slope_in, 1 / std::tan(th), 1e-5);
+  EXPECT_NEAR(slope_out, 1 / std::tan(th), 1e-5);
+  EXPECT_NEAR(
+      sharp.profile_height(3.0) - rounded.profile_height(3.0), R * (1 / std::sin(th) - 1), 1e-12);
+  EXPECT_NEAR(rounded.profile_height(0.1), R - std::sqrt(R * R - 0.01), 1e-15);
+
+  cone.linearized = false;
+  const ConeIndenterBoundary displaced(cone);
+  // On the axis, 0.1 above the lowest point: 0.1 deep along -z.
+  const ContactPoint axis_point =
+      displaced.gap(dealii::Point<3>(0.2, -0.1, 1.1), dealii::Tensor<1, 3>(), 0);
+  EXPECT_NEAR(axis_point.depth, 0.1, 1e-14);
+  EXPECT_NEAR(axis_point.normal[2], -1, 1e-14);
+  const auto traction = [&](const dealii::Point<3> &X, const dealii::Tensor<1, 3> &u) {
+    const ContactPoint c = displaced.gap(X, u, 0);
+    return c.depth > 0 ? dealii::Tensor<1, 3>(c.depth * c.normal) : dealii::Tensor<1, 3>();
+  };
+  std::mt19937                           gen(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  double                                 worst = 0, worst_depth_jump = 0;
+  int                                    in_cap = 0, on_flank = 0;
+  for (int k = 0; k < 40000 && (in_cap < 100 || on_flank < 100); ++k)
+    {
+      const dealii::Point<3>     X(0.2 + U(gen), -0.1 + U(gen), 1.0 + 1.0 + U(gen));
+      const dealii::Tensor<1, 3> u({0.05 * U(gen), 0.05 * U(gen), 0.05 * U(gen)});
+      const ContactPoint         c = displaced.gap(X, u, 0);
+      if (!(c.depth > 0.01 && c.depth < 0.1))
+        continue;
+      const dealii::Point<3> x = X + u;
+      const double           q_len =
+          std::sqrt(std::pow(x[0] - 0.2, 2) + std::pow(x[1] + 0.1, 2) + std::pow(x[2] - 1.5, 2));
+      const bool cap = -(x[2] - 1.5) >= q_len * std::sin(th);
+      // Away from the junction, where the two parts' curvatures differ.
+      if (std::abs(-(x[2] - 1.5) - q_len * std::sin(th)) < 0.02)
+        continue;
+      (cap ? in_cap : on_flank) += 1;
+      const dealii::Tensor<2, 3> analytic =
+          -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
+      worst = std::max(worst, (analytic - central_difference_jacobian(traction, X, u)).norm());
+    }
+  // Across the junction the depth is continuous: the flank is the sphere's tangent plane there.
+  for (int k = 0; k <= 100; ++k)
+    {
+      const double     phi = -th + (k - 50) * 1e-4; // angle of x - c below the horizontal
+      const double     len = R - 0.05;
+      dealii::Point<3> x(0.2 + len * std::cos(phi), -0.1, 1.5 + len * std::sin(phi));
+      const double     depth_here = displaced.gap(x, dealii::Tensor<1, 3>(), 0).depth;
+      worst_depth_jump            = std::max(worst_depth_jump, std::abs(depth_here - 0.05));
+    }
+  measure("rounded cone tip: " + std::to_string(in_cap) + " cap and " + std::to_string(on_flank) +
+          " flank points, |d(depth n)/du - FD| <= " + sci(worst) +
+          "; depth across the cap-flank junction within " + sci(worst_depth_jump) + " of 0.05");
+  EXPECT_GE(in_cap, 100);
+  EXPECT_GE(on_flank, 100);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_depth_jump, 1e-4);
 }
 
 TEST(ContinuumContact, PlacedPipetteIsTheLocalOneTurned)
