@@ -141,6 +141,13 @@ namespace cellmech
           "aspiration.csv",
           {"time_s", "delta_p_kPa", "aspirated_length_um", "theret_length_um", "theret_ratio"});
       double last_length = 0, last_ratio = 0, worst = 0;
+      // Creep under the first pressure of a one-branch (standard linear) solid: the aspirated
+      // length follows the shear creep compliance J(t) (correspondence principle; exact for an
+      // incompressible body, whose Theret length is proportional to 1/G), so L(t) / L(t_end)
+      // against J(t) / J(t_end) measures the time integration alone: Theret's geometric factor
+      // and the mesh's cancel in the ratio.
+      const bool          creep_reference = hold_time > 0 && solid.material.branches.size() == 1;
+      std::vector<double> creep_times, creep_lengths;
       for (std::size_t i = 0; i < pressures.size(); ++i)
         {
           // A new pressure acts from the start of its step; sample once at its end (elastic) or
@@ -154,6 +161,11 @@ namespace cellmech
             csv.add_row({t, dp, length, theret, length / theret});
             last_length = length;
             last_ratio  = length / theret;
+            if (creep_reference && i == 0)
+              {
+                creep_times.push_back(t);
+                creep_lengths.push_back(length);
+              }
           });
           worst = std::max(worst, std::abs(last_ratio - 1));
           context.results.set_result("theret_ratio_" + std::to_string(i + 1), last_ratio);
@@ -165,6 +177,26 @@ namespace cellmech
           body.advance_to(t_end);
         }
       csv.close();
+      if (creep_reference && creep_lengths.size() >= 2)
+        {
+          const double G_inf = solid.material.long_term_shear_modulus;
+          const double G_0   = G_inf + solid.material.branches[0].shear_modulus;
+          const double tau   = solid.material.branches[0].relaxation_time;
+          // J(t) = 1/G_inf - (1/G_inf - 1/G_0) exp(-t / tau_c), retardation tau_c = tau G_0/G_inf.
+          const auto compliance = [&](const double t) {
+            return 1 / G_inf - (1 / G_inf - 1 / G_0) * std::exp(-t * G_inf / (G_0 * tau));
+          };
+          double shape_error = 0;
+          for (std::size_t k = 0; k < creep_times.size(); ++k)
+            shape_error =
+                std::max(shape_error,
+                         std::abs(creep_lengths[k] / creep_lengths.back() -
+                                  compliance(creep_times[k]) / compliance(creep_times.back())));
+          context.results.set_result("creep_shape_error", shape_error);
+          context.results.set_result("creep_growth", creep_lengths.back() / creep_lengths.front());
+          context.results.set_result(
+              "creep_growth_sls", compliance(creep_times.back()) / compliance(creep_times.front()));
+        }
       if (write_fields)
         body.output_results((context.results.directory() / "fields").string(), "aspiration");
       set_si_result(context.results, units, "aspirated_length", last_length, "um");
