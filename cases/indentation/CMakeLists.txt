@@ -60,7 +60,7 @@ endif()
 
 # The same scene as Model = continuum (the whole cell a finite-element ball, the probe a rigid
 # rounded cone on its surface membrane, no particles): deterministic, so the reference holds to
-# 1e-6 (the run under mpirun -np 2 differs by 1e-10); about 30 s. The tip refinement is off to
+# 1e-6 (the run under mpirun -np 2 differs by 1e-10); about 10 s. The tip refinement is off to
 # keep it short (the scene's default refines twice under the tip).
 cellmech_add_regression(indentation_continuum_small
   SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm

@@ -976,11 +976,11 @@ namespace cellmech
         {true, true, true},
         [](const continuum::Vec3 &, double) { return continuum::Vec3{}; },
         false);
-    ball.set_surface_membrane(0,
-                              cell.wlc.mu0,
-                              surface_membrane_area_modulus(
-                                  cell, coupled_scene.coupling.area_constraint && cell.area.ka > 0),
-                              {});
+    // The Coupling section's switches mean the same here: the cell's volume and the
+    // membrane's total area held (otherwise k_a acts locally in the surface membrane).
+    const bool hold_volume = coupled_scene.coupling.volume_constraint && cell.volume.kv > 0;
+    const bool hold_area   = coupled_scene.coupling.area_constraint && cell.area.ka > 0;
+    ball.set_surface_membrane(0, cell.wlc.mu0, surface_membrane_area_modulus(cell, hold_area), {});
     continuum::ConeIndenter cone;
     cone.half_angle    = probe.half_angle;
     cone.tip_radius    = probe.tip_radius;
@@ -1002,13 +1002,9 @@ namespace cellmech
         throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
                          e.parameter() + ": " + e.reason());
       }
-    // The Coupling section's switches mean the same here: the cell's volume and the
-    // membrane's total area held (otherwise k_a acts locally in the surface membrane).
     const continuum::Vec3 origin{cell.centre.x(), cell.centre.y(), cell.centre.z()};
     const auto            whole = [](const continuum::Vec3 &) { return 1.0; };
-    const bool hold_volume      = coupled_scene.coupling.volume_constraint && cell.volume.kv > 0;
-    const bool hold_area        = coupled_scene.coupling.area_constraint && cell.area.ka > 0;
-    double     V0 = 0, A0 = 0;
+    double                V0 = 0, A0 = 0;
     if (hold_volume)
       {
         ball.set_volume_coupling(whole, origin, cell.volume.kv);
