@@ -204,6 +204,27 @@ namespace cellmech
     return 2 * cell.wlc.mu0 + cell.area.kd + (global_area ? 0.0 : cell.area.ka);
   }
 
+  void
+  clamp_on_dish(continuum::ViscoelasticSolid &ball)
+  {
+    ball.add_dirichlet(1, {true, true, true}, zero_displacement, false);
+  }
+
+  void
+  set_up_cell_ball(continuum::ViscoelasticSolid &ball)
+  {
+    try
+      {
+        ball.setup();
+      }
+    catch (const continuum::ContinuumInputError &e)
+      {
+        // The ball's geometry comes from the cell and the Coupling section (the flattening).
+        throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
+                         e.parameter() + ": " + e.reason());
+      }
+  }
+
   CoupledCell::CoupledCell(const CoupledCellScene                                         &scene,
                            const WholeCellParameters                                      &cell,
                            WholeCellRun                                                   &run,
@@ -268,7 +289,7 @@ namespace cellmech
     ball->set_failure_state_path(
         (run.context().results.directory() / "last_good_continuum.h5").string());
     if (scene.dish)
-      ball->add_dirichlet(1, {true, true, true}, zero_displacement, false);
+      clamp_on_dish(*ball);
     else if (supports.empty())
       throw std::logic_error("CoupledCell: a ball without a dish needs contacts to hold it");
     for (const auto &contact : supports)
@@ -277,16 +298,7 @@ namespace cellmech
     const double mu0          = cell.wlc.mu0;
     const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
     ball->set_surface_membrane(0, mu0, area_modulus, ball_weight(handshake));
-    try
-      {
-        ball->setup();
-      }
-    catch (const continuum::ContinuumInputError &e)
-      {
-        // The ball's geometry comes from the cell and the Coupling section (the flattening).
-        throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
-                         e.parameter() + ": " + e.reason());
-      }
+    set_up_cell_ball(*ball);
 
     // The handshake particles, tied to the ball where they meet it: membrane vertices lie on
     // the sphere, outside the mesh's faces (bilinear patches between vertices on the sphere) by

@@ -77,6 +77,15 @@ namespace cellmech
   double
   surface_membrane_area_modulus(const particles::WholeCellParameters &cell, bool global_area);
 
+  /// The flat face (boundary 1) of a ball of continuum_cell_parameters clamped: the dish.
+  void
+  clamp_on_dish(continuum::ViscoelasticSolid &ball);
+
+  /// ball.setup() for a ball of continuum_cell_parameters: a geometry it refuses is an
+  /// InputError naming the scene's entry (Coupling/Flattening fraction or Continuum/...).
+  void
+  set_up_cell_ball(continuum::ViscoelasticSolid &ball);
+
   class CoupledCell
   {
   public:

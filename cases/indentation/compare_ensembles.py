@@ -27,17 +27,20 @@ def curve(folder):
     return [(float(r["depth_um"]), float(r["force_nN"])) for r in rows]
 
 
+def bin_means(run, width, n):
+    """One run's mean force in each of n depth bins of the given width (None where empty)."""
+    sums, counts = [0.0] * n, [0] * n
+    for d, f in curve(run):
+        k = int(d / width)
+        if 0 <= k < n:
+            sums[k] += f
+            counts[k] += 1
+    return [s / c if c else None for s, c in zip(sums, counts)]
+
+
 def binned(runs, width, top):
     n = int(round(top / width))
-    per_run = []
-    for run in runs:
-        sums, counts = [0.0] * n, [0] * n
-        for d, f in curve(run):
-            k = int(d / width)
-            if 0 <= k < n:
-                sums[k] += f
-                counts[k] += 1
-        per_run.append([s / c if c else None for s, c in zip(sums, counts)])
+    per_run = [bin_means(run, width, n) for run in runs]
     stats = []
     for k in range(n):
         values = [r[k] for r in per_run if r[k] is not None]
@@ -87,14 +90,7 @@ def main():
                      marker="o", ms=3, capsize=2, label=f"{label} ({len(runs_a if label == label_a else runs_b)} seeds)")
     if args.curve:
         label_c, run_c = args.curve
-        n = len(a)
-        sums, counts = [0.0] * n, [0] * n
-        for d, f in curve(run_c):
-            k = int(d / args.bin)
-            if 0 <= k < n:
-                sums[k] += f
-                counts[k] += 1
-        c = [s_ / n_ if n_ else None for s_, n_ in zip(sums, counts)]
+        c = bin_means(run_c, args.bin, len(a))
         for stats, label in ((a, label_a), (b, label_b)) if args.b else ((a, label_a),):
             near = total = 0
             for k, (sc, se) in enumerate(zip(c, stats)):

@@ -971,11 +971,7 @@ namespace cellmech
     dealii::TimerOutput         &timer = context.timer;
     continuum::ViscoelasticSolid ball(p, MPI_COMM_WORLD);
     ball.set_failure_state_path((results.directory() / "last_good_continuum.h5").string());
-    ball.add_dirichlet(
-        1,
-        {true, true, true},
-        [](const continuum::Vec3 &, double) { return continuum::Vec3{}; },
-        false);
+    clamp_on_dish(ball);
     // The Coupling section's switches mean the same here: the cell's volume and the
     // membrane's total area held (otherwise k_a acts locally in the surface membrane).
     const bool hold_volume = coupled_scene.coupling.volume_constraint && cell.volume.kv > 0;
@@ -991,17 +987,11 @@ namespace cellmech
     cone.apex          = [x = top.x(), y = top.y(), start, v = speed](double t) {
       return std::array<double, 3>{x, y, start - v * t};
     };
-    try
-      {
-        ball.set_indenter(cone);
-        const dealii::TimerOutput::Scope section(timer, "continuum setup");
-        ball.setup();
-      }
-    catch (const continuum::ContinuumInputError &e)
-      {
-        throw InputError((e.parameter() == "Flattening fraction" ? "Coupling/" : "Continuum/") +
-                         e.parameter() + ": " + e.reason());
-      }
+    ball.set_indenter(cone);
+    {
+      const dealii::TimerOutput::Scope section(timer, "continuum setup");
+      set_up_cell_ball(ball);
+    }
     const continuum::Vec3 origin{cell.centre.x(), cell.centre.y(), cell.centre.z()};
     const auto            whole = [](const continuum::Vec3 &) { return 1.0; };
     double                V0 = 0, A0 = 0;

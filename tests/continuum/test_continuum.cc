@@ -1116,10 +1116,19 @@ namespace
 
 namespace
 {
-  // d traction / du at (X, u) by central differences of step 1e-6.
-  template <typename Traction>
+  // depth * n of a contact at (X, u), the penalty traction per unit penalty (0 outside).
+  dealii::Tensor<1, 3>
+  unit_penalty_traction(const ContactBoundary      &contact,
+                        const dealii::Point<3>     &X,
+                        const dealii::Tensor<1, 3> &u)
+  {
+    const ContactPoint c = contact.gap(X, u, 0);
+    return c.depth > 0 ? dealii::Tensor<1, 3>(c.depth * c.normal) : dealii::Tensor<1, 3>();
+  }
+
+  // d(depth n)/du at (X, u) by central differences of step 1e-6.
   dealii::Tensor<2, 3>
-  central_difference_jacobian(const Traction             &traction,
+  central_difference_jacobian(const ContactBoundary      &contact,
                               const dealii::Point<3>     &X,
                               const dealii::Tensor<1, 3> &u)
   {
@@ -1129,11 +1138,20 @@ namespace
       {
         dealii::Tensor<1, 3> du;
         du[j]                         = h;
-        const dealii::Tensor<1, 3> df = (traction(X, u + du) - traction(X, u - du)) / (2 * h);
+        const dealii::Tensor<1, 3> df = (unit_penalty_traction(contact, X, u + du) -
+                                         unit_penalty_traction(contact, X, u - du)) /
+                                        (2 * h);
         for (unsigned int i = 0; i < 3; ++i)
           fd[i][j] = df[i];
       }
     return fd;
+  }
+
+  // The same derivative as the Newton matrix's contact block has it: -n n + depth dn/dx.
+  dealii::Tensor<2, 3>
+  analytic_jacobian(const ContactPoint &c)
+  {
+    return -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
   }
 } // namespace
 
@@ -1149,11 +1167,7 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
       const Pipette       pip = rounded_test_pipette(linearized, 1, 0);
       const Vec3          m{1, 2, 3}, axis{0.3, -2, 0.5};
       const PlacedContact placed(std::make_shared<PipetteBoundary>(pip), {0}, m, axis);
-      const auto          traction = [&](const dealii::Point<3> &X, const dealii::Tensor<1, 3> &u) {
-        const ContactPoint c = placed.gap(X, u, 0);
-        return c.depth > 0 ? dealii::Tensor<1, 3>(c.depth * c.normal) : dealii::Tensor<1, 3>();
-      };
-      std::mt19937                           gen(7);
+      std::mt19937        gen(7);
       std::uniform_real_distribution<double> U(-1.5, 1.5);
       double                                 worst = 0, worst_without = 0;
       int                                    tested = 0;
@@ -1166,12 +1180,11 @@ TEST(ContinuumContact, PenaltyTractionTangentMatchesFiniteDifferences)
           if (!(c.depth > 0.01 && c.depth < 0.15))
             continue;
           ++tested;
-          const dealii::Tensor<2, 3> analytic =
-              -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
-          const dealii::Tensor<2, 3> without = -outer_product(c.normal, c.normal);
-          const dealii::Tensor<2, 3> fd      = central_difference_jacobian(traction, X, u);
-          worst                              = std::max(worst, (analytic - fd).norm());
-          worst_without                      = std::max(worst_without, (without - fd).norm());
+          const dealii::Tensor<2, 3> analytic = analytic_jacobian(c);
+          const dealii::Tensor<2, 3> without  = -outer_product(c.normal, c.normal);
+          const dealii::Tensor<2, 3> fd       = central_difference_jacobian(placed, X, u);
+          worst                               = std::max(worst, (analytic - fd).norm());
+          worst_without                       = std::max(worst_without, (without - fd).norm());
         }
       measure(std::string("placed rounded lip, ") + (linearized ? "linearized" : "displaced") +
               " radius: " + std::to_string(tested) + " points, |d(depth n)/du - FD| <= " +
@@ -1220,10 +1233,6 @@ TEST(ContinuumContact, RoundedConeTipProfileAndTangent)
       displaced.gap(dealii::Point<3>(0.2, -0.1, 1.1), dealii::Tensor<1, 3>(), 0);
   EXPECT_NEAR(axis_point.depth, 0.1, 1e-14);
   EXPECT_NEAR(axis_point.normal[2], -1, 1e-14);
-  const auto traction = [&](const dealii::Point<3> &X, const dealii::Tensor<1, 3> &u) {
-    const ContactPoint c = displaced.gap(X, u, 0);
-    return c.depth > 0 ? dealii::Tensor<1, 3>(c.depth * c.normal) : dealii::Tensor<1, 3>();
-  };
   std::mt19937                           gen(11);
   std::uniform_real_distribution<double> U(-1, 1);
   double                                 worst = 0, worst_depth_jump = 0;
@@ -1243,9 +1252,8 @@ TEST(ContinuumContact, RoundedConeTipProfileAndTangent)
       if (std::abs(-(x[2] - 1.5) - q_len * std::sin(th)) < 0.02)
         continue;
       (cap ? in_cap : on_flank) += 1;
-      const dealii::Tensor<2, 3> analytic =
-          -outer_product(c.normal, c.normal) + c.depth * c.normal_derivative;
-      worst = std::max(worst, (analytic - central_difference_jacobian(traction, X, u)).norm());
+      worst = std::max(
+          worst, (analytic_jacobian(c) - central_difference_jacobian(displaced, X, u)).norm());
     }
   // Across the junction the depth is continuous: the flank is the sphere's tangent plane there.
   for (int k = 0; k <= 100; ++k)
