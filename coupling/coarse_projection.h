@@ -23,6 +23,10 @@ namespace cellmech::coupling
 {
   /// One 3-vector per row (particles or nodes).
   using Field3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+  /// W values per particle side by side (row-major): the layout of the tether's per-step
+  /// operator, which handles all W columns of a row together.
+  template <int W>
+  using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>;
 
   class CoarseProjection
   {
@@ -79,6 +83,14 @@ namespace cellmech::coupling
     {
       return u - interpolate(project(u));
     }
+    /// N P x, the coarse part of W columns at once: the same arithmetic as
+    /// interpolate(project(x)), bit for bit, but every nonzero of N and of the factor is read
+    /// once for all W columns (Eigen's sparse triangular solve sweeps the factor once per
+    /// column, four times slower for the tether's 6 + 3 columns per particle step). W = 3 or 6.
+    template <int W>
+    void
+    coarse_part(const RowBlock<W> &x, RowBlock<W> &out) const;
+
     /// Particles per node of the finite-element space (the number of nonzeros of each column of
     /// N), for the report of how well the handshake resolves the coarse field.
     std::vector<unsigned int>
@@ -88,5 +100,13 @@ namespace cellmech::coupling
     std::vector<std::uint64_t>                         node_names;
     Eigen::SparseMatrix<double>                        N;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> mass;
+
+    // coarse_part()'s copies: N by rows with its columns in the factor's (fill-reducing) node
+    // order, and the factor L D L^T of that order, L by columns without its unit diagonal.
+    std::vector<int>    n_row_start, n_node;
+    std::vector<double> n_value;
+    std::vector<int>    l_column_start, l_row;
+    std::vector<double> l_value;
+    Eigen::VectorXd     inverse_pivot;
   };
 } // namespace cellmech::coupling

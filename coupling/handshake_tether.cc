@@ -97,7 +97,6 @@ namespace cellmech::coupling
     target_u            = Field3::Zero(n, 3);
     target_v            = Field3::Zero(n, 3);
     load                = Field3::Zero(n, 3);
-    tether_force        = Field3::Zero(n, 3);
     coarse_displacement = Field3::Zero(n, 3);
   }
 
@@ -126,89 +125,87 @@ namespace cellmech::coupling
     const auto &L = context.box.lengths();
     const auto  n = static_cast<Eigen::Index>(particle_ids.size());
 
-    // Displacements and the velocities the other dissipative forces see (Groot-Warren
-    // prediction), side by side so that one projection serves both.
-    Eigen::MatrixXd uv(n, 6);
+    // The mismatch with the continuum of the displacements and of the velocities the other
+    // dissipative forces see (Groot-Warren prediction), side by side so that one projection
+    // serves both. With a ridge the projection is not exact, but on u - ubar it leaves the
+    // continuum's own field alone.
+    const double lead = extrapolate ? context.time - target_time : 0.0;
+    RowBlock<6>  mismatch(n, 6);
     for (Eigen::Index a = 0; a < n; ++a)
       {
-        const std::size_t i = s.index(particle_ids[static_cast<std::size_t>(a)]);
-        const auto       &X = reference[static_cast<std::size_t>(a)];
-        uv(a, 0)            = s.x[i] + s.image_x[i] * L[0] - X[0];
-        uv(a, 1)            = s.y[i] + s.image_y[i] * L[1] - X[1];
-        uv(a, 2)            = s.z[i] + s.image_z[i] * L[2] - X[2];
-        const float *v      = context.kernel_state.velocity(i);
-        uv(a, 3)            = v[0];
-        uv(a, 4)            = v[1];
-        uv(a, 5)            = v[2];
-      }
-    // The mismatch with the continuum, projected: with a ridge the projection is not exact, but
-    // on u - ubar it leaves the continuum's own field alone.
-    const double    lead = extrapolate ? context.time - target_time : 0.0;
-    Eigen::MatrixXd mismatch(n, 6);
-    mismatch.leftCols<3>()                = uv.leftCols<3>() - (target_u + lead * target_v);
-    mismatch.rightCols<3>()               = uv.rightCols<3>() - target_v;
-    const Eigen::MatrixXd coarse_mismatch = coarse.interpolate(coarse.project(mismatch));
-    const Field3          delta_u         = coarse_mismatch.leftCols<3>();
-    const Field3          delta_v         = coarse_mismatch.rightCols<3>();
-    const Field3          fine_v          = mismatch.rightCols<3>() - delta_v;
-    coarse_displacement                   = target_u + lead * target_v + delta_u;
-
-    // Columns: the load g, the coarse noise of the tether damping, z of the fine friction.
-    const bool      thermal      = prm.kBT > 0 && context.time_step > 0;
-    const bool      coarse_noise = thermal && prm.damping > 0;
-    const bool      fine         = prm.fine_friction > 0 && context.time_step > 0;
-    Eigen::MatrixXd rhs          = Eigen::MatrixXd::Zero(n, 9);
-    energy                       = 0;
-    for (Eigen::Index a = 0; a < n; ++a)
-      {
-        const double beta = tether_weight[static_cast<std::size_t>(a)];
-        load.row(a)       = beta * (prm.stiffness * delta_u.row(a) + prm.damping * delta_v.row(a));
-        energy += 0.5 * prm.stiffness * beta * delta_u.row(a).squaredNorm();
-      }
-    rhs.leftCols<3>() = load;
-    if (coarse_noise || fine)
-      {
-        // The damping of the coarse mismatch, c P^T N^T B N P, and the fine friction
-        // gamma (I - N P) B (I - N P) are friction matrices; each gets the noise of covariance
-        // 2 kBT / dt times itself, drawn as P^T N^T B^1/2 xi and (I - N P) B^1/2 xi'. The coarse
-        // noise acts on the particles only: random forces never reach the finite elements.
-        const double sigma_c =
-            thermal ? std::sqrt(2 * prm.damping * prm.kBT / context.time_step) : 0;
-        const double sigma_f =
-            thermal ? std::sqrt(2 * prm.fine_friction * prm.kBT / context.time_step) : 0;
-        const r123::Philox4x32::key_type key = {
-            {particles::stream_key(context.seed, context.step, particles::RandomStream::handshake),
-             0x48534B54u}};
-        for (Eigen::Index a = 0; a < n; ++a)
+        const std::size_t i    = s.index(particle_ids[static_cast<std::size_t>(a)]);
+        const auto       &X    = reference[static_cast<std::size_t>(a)];
+        const double      u[3] = {s.x[i] + s.image_x[i] * L[0] - X[0],
+                                  s.y[i] + s.image_y[i] * L[1] - X[1],
+                                  s.z[i] + s.image_z[i] * L[2] - X[2]};
+        const float      *v    = context.kernel_state.velocity(i);
+        for (int c = 0; c < 3; ++c)
           {
-            const double        beta        = tether_weight[static_cast<std::size_t>(a)];
+            mismatch(a, c)     = u[c] - (target_u(a, c) + lead * target_v(a, c));
+            mismatch(a, 3 + c) = double(v[c]) - target_v(a, c);
+          }
+      }
+    RowBlock<6> coarse_mismatch;
+    coarse.coarse_part<6>(mismatch, coarse_mismatch);
+
+    // What the step spreads with -N P: the load g, the coarse noise of the tether damping and z of
+    // the fine friction, summed, since the force on the particles is z - N P (g + noise + z).
+    // The damping of the coarse mismatch, c P^T N^T B N P, and the fine friction
+    // gamma (I - N P) B (I - N P) are friction matrices; each gets the noise of covariance
+    // 2 kBT / dt times itself, drawn as P^T N^T B^1/2 xi and (I - N P) B^1/2 xi'. The coarse
+    // noise acts on the particles only: random forces never reach the finite elements.
+    const bool   thermal      = prm.kBT > 0 && context.time_step > 0;
+    const bool   coarse_noise = thermal && prm.damping > 0;
+    const bool   fine         = prm.fine_friction > 0 && context.time_step > 0;
+    const double sigma_c = thermal ? std::sqrt(2 * prm.damping * prm.kBT / context.time_step) : 0;
+    const double sigma_f =
+        thermal ? std::sqrt(2 * prm.fine_friction * prm.kBT / context.time_step) : 0;
+    const r123::Philox4x32::key_type key = {
+        {particles::stream_key(context.seed, context.step, particles::RandomStream::handshake),
+         0x48534B54u}};
+    RowBlock<3> fine_z = RowBlock<3>::Zero(n, 3);
+    RowBlock<3> spread_input(n, 3);
+    energy = 0;
+    for (Eigen::Index a = 0; a < n; ++a)
+      {
+        const double             beta    = tether_weight[static_cast<std::size_t>(a)];
+        const Eigen::RowVector3d delta_u = coarse_mismatch.block<1, 3>(a, 0);
+        const Eigen::RowVector3d delta_v = coarse_mismatch.block<1, 3>(a, 3);
+        load.row(a)                      = beta * (prm.stiffness * delta_u + prm.damping * delta_v);
+        energy += 0.5 * prm.stiffness * beta * delta_u.squaredNorm();
+        coarse_displacement.row(a) = target_u.row(a) + lead * target_v.row(a) + delta_u;
+        Eigen::RowVector3d noise   = Eigen::RowVector3d::Zero();
+        if (coarse_noise || fine)
+          {
             const std::uint32_t id          = particle_ids[static_cast<std::size_t>(a)];
             const auto          coarse_bits = r123::Philox4x32()({{id, 0, 0, 0}}, key);
             const auto          fine_bits   = r123::Philox4x32()({{id, 1, 0, 0}}, key);
             for (int c = 0; c < 3; ++c)
               {
-                rhs(a, 3 + c) =
-                    sigma_c * std::sqrt(beta) *
-                    static_cast<double>(particles::unit_variance_uniform(coarse_bits[c]));
+                noise[c] = sigma_c * std::sqrt(beta) *
+                           static_cast<double>(particles::unit_variance_uniform(coarse_bits[c]));
                 if (fine)
-                  rhs(a, 6 + c) =
-                      -prm.fine_friction * beta * fine_v(a, c) +
+                  fine_z(a, c) =
+                      -prm.fine_friction * beta * (mismatch(a, 3 + c) - delta_v[c]) +
                       sigma_f * std::sqrt(beta) *
                           static_cast<double>(particles::unit_variance_uniform(fine_bits[c]));
               }
           }
+        spread_input.row(a) = load.row(a) + noise + fine_z.row(a);
       }
-    const Eigen::MatrixXd spread = coarse.interpolate(coarse.solve(coarse.restrict_to_nodes(rhs)));
-    tether_force                 = -spread.leftCols<3>();
+    RowBlock<3> spread;
+    coarse.coarse_part<3>(spread_input, spread);
 
+    // The tallies split the force into the tether's conservative part -N P g and the rest; the
+    // extra projection for it leaves the force, and so the trajectory, as without tallies.
+    RowBlock<3> conservative;
+    if (context.tallies)
+      coarse.coarse_part<3>(RowBlock<3>(load), conservative);
     const int ab[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
     for (Eigen::Index a = 0; a < n; ++a)
       {
-        const std::size_t i = s.index(particle_ids[static_cast<std::size_t>(a)]);
-        // The thermal and fine parts: -N P of the coarse noise, (I - N P) z.
-        const Eigen::RowVector3d f_fine =
-            -spread.block<1, 3>(a, 3) + rhs.block<1, 3>(a, 6) - spread.block<1, 3>(a, 6);
-        const Eigen::RowVector3d f = tether_force.row(a) + f_fine;
+        const std::size_t        i = s.index(particle_ids[static_cast<std::size_t>(a)]);
+        const Eigen::RowVector3d f = fine_z.row(a) - spread.row(a);
         forces.add(i, f[0], f[1], f[2]);
         if (!context.tallies)
           continue;
@@ -218,8 +215,9 @@ namespace cellmech::coupling
         auto        &t    = (*context.tallies)[context.bin_of ? (*context.bin_of)[i] : 0];
         for (int c = 0; c < 6; ++c)
           {
-            t.conservative[c] += x[ab[c][0]] * tether_force(a, ab[c][1]);
-            t.dissipative[c] += x[ab[c][0]] * f_fine[ab[c][1]];
+            const double f_conservative = -conservative(a, ab[c][1]);
+            t.conservative[c] += x[ab[c][0]] * f_conservative;
+            t.dissipative[c] += x[ab[c][0]] * (f[ab[c][1]] - f_conservative);
           }
       }
     if (context.tallies && n > 0)
@@ -228,6 +226,14 @@ namespace cellmech::coupling
         const std::size_t i0 = s.index(particle_ids.front());
         (*context.tallies)[context.bin_of ? (*context.bin_of)[i0] : 0].energy += energy;
       }
+  }
+
+  Field3
+  HandshakeTether::last_tether_forces() const
+  {
+    RowBlock<3> spread;
+    coarse.coarse_part<3>(RowBlock<3>(load), spread);
+    return -spread;
   }
 
   void

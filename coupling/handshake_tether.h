@@ -150,12 +150,10 @@ namespace cellmech::coupling
     {
       return coarse_displacement;
     }
-    /// Tether forces on the particles of the last evaluation (without the fine friction).
-    const Field3 &
-    last_tether_forces() const
-    {
-      return tether_force;
-    }
+    /// Tether forces on the particles of the last evaluation (without the fine friction):
+    /// -N P of the load, computed on request (the step applies it summed with the friction).
+    Field3
+    last_tether_forces() const;
     /// The tether energy 0.5 k sum beta |delta|^2 of the last evaluation.
     double
     last_energy() const
@@ -175,7 +173,7 @@ namespace cellmech::coupling
     double target_time = 0;
     bool   extrapolate = false;
 
-    Field3 load, tether_force, coarse_displacement;
+    Field3 load, coarse_displacement;
     double energy = 0;
   };
 

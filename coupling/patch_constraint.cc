@@ -77,12 +77,20 @@ namespace cellmech::coupling
   void
   PatchConstraint::compute(const particles::ForceContext &context, particles::ForceBuffer &forces)
   {
-    last_part = patch_part(context.system, context.box);
-    if (!(target_value > 0) || k == 0)
+    const bool active = target_value > 0 && k != 0;
+    if (!active)
       {
-        pressure = 0;
+        last_part = patch_part(context.system, context.box);
+        pressure  = 0;
         return;
       }
+    // One pass for the measure and its gradients (kept until the pressure is known): the
+    // measure is the same sum as patch_part()'s.
+    gradients.resize(triangles.size());
+    last_part = 0;
+    for (std::size_t t = 0; t < triangles.size(); ++t)
+      last_part +=
+          weight[t] * triangle_measure(corners(context.system, context.box, t), &gradients[t]);
     const double Ms =
         continuum_part + (extrapolate ? continuum_rate * (context.time - continuum_time) : 0.0);
     const double M = last_part + Ms;
@@ -91,17 +99,16 @@ namespace cellmech::coupling
     // ball's part of it is the same energy seen from the other side.
     const double energy = k * (M - target_value) * (M - target_value) / (2 * target_value) /
                           static_cast<double>(std::max<std::size_t>(triangles.size(), 1));
-    std::array<Eigen::Vector3d, 3> grad, f;
+    std::array<Eigen::Vector3d, 3> f;
     for (std::size_t t = 0; t < triangles.size(); ++t)
       {
-        const auto r = corners(context.system, context.box, t);
-        triangle_measure(r, &grad);
         for (int a = 0; a < 3; ++a)
-          f[a] = -pressure * weight[t] * grad[a];
+          f[a] = -pressure * weight[t] * gradients[t][a];
         const auto &idx = triangles.indices(t);
         particles::membrane::add_forces<3>(forces, idx, f);
         if (context.tallies)
-          particles::tally_tuple<3>(context, idx, r, f, energy);
+          particles::tally_tuple<3>(
+              context, idx, corners(context.system, context.box, t), f, energy);
       }
   }
 

@@ -112,5 +112,6 @@ namespace cellmech::coupling
     double                 continuum_part = 0, continuum_rate = 0, continuum_time = 0;
     bool                   extrapolate = false;
     double                 last_part = 0, pressure = 0;
+    std::vector<std::array<Eigen::Vector3d, 3>> gradients; ///< compute()'s scratch
   };
 } // namespace cellmech::coupling

@@ -89,6 +89,40 @@ TEST(HandshakeTransfer, ProjectionReproducesFiniteElementFields)
   EXPECT_GE(double(ids.size()) / cells_touched(rows), 10.0);
 }
 
+// The tether's per-step operator, all columns of a row at once, does the general projection's
+// arithmetic in the same order: the same bits here (a compiler that fuses multiply-adds in one
+// path and not the other may differ in the last place, hence the tolerance), with and without a
+// ridge, for 3 and 6 columns.
+TEST(HandshakeTransfer, BlockedCoarsePartIsTheProjection)
+{
+  continuum::ViscoelasticSolid solid(block(8, 4, 1.0), MPI_COMM_WORLD);
+  solid.setup();
+  const HandshakeZone zone = zone_at(centre, 1.5, 2.0);
+  SpringBall          ball(centre, zone.outer_radius(), 0.5);
+  const auto          rows =
+      solid.interpolation_rows(positions(ball.system, handshake_particles(ball.system, zone)));
+  for (const double ridge : {0.0, 1e-2})
+    {
+      const CoarseProjection projection(rows, ridge);
+      const auto             n        = static_cast<Eigen::Index>(projection.n_points());
+      const Eigen::MatrixXd  x        = random_matrix(n, 6, 11);
+      const Eigen::MatrixXd  expected = projection.interpolate(projection.project(x));
+      RowBlock<6>            six;
+      projection.coarse_part<6>(RowBlock<6>(x), six);
+      RowBlock<3> three;
+      projection.coarse_part<3>(RowBlock<3>(x.leftCols<3>()), three);
+      const double scale     = expected.cwiseAbs().maxCoeff();
+      const double six_error = (Eigen::MatrixXd(six) - expected).cwiseAbs().maxCoeff() / scale;
+      const double three_error =
+          (Eigen::MatrixXd(three) - expected.leftCols<3>()).cwiseAbs().maxCoeff() / scale;
+      if (rank0())
+        std::cout << "[measure] ridge " << ridge << ": blocked coarse part against the projection, "
+                  << "6 columns " << six_error << ", 3 columns " << three_error << "\n";
+      EXPECT_LE(six_error, 1e-14);
+      EXPECT_LE(three_error, 1e-14);
+    }
+}
+
 TEST(HandshakeTransfer, PointForcesAndEvaluationAreAdjoint)
 {
   continuum::ViscoelasticSolid solid(block(8, 4, 1.0), MPI_COMM_WORLD);
