@@ -53,6 +53,18 @@ namespace cellmech::coupling
                       "area modulus 2 mu0 + k_d (docs/coupling.md, Volume and area). false: the "
                       "cap has no area term and the ball's surface membrane holds 2 mu0 + k_a + "
                       "k_d locally.");
+    prm.declare_entry(
+        "Patch friction",
+        "0",
+        Double(0),
+        "[mass/time] Langevin friction zeta, with its noise at kBT, on the patch's particles "
+        "after the relaxation (which has its own, Relaxation/Friction). The finite-element ball "
+        "is quasi-static and the patch's particles carry all of the coupled cell's inertia: "
+        "without it the patch of the indentation scenes rides the ball as a mass on a spring "
+        "(a period of about 6.5 time units, its momentum undamped by the pair forces) and moves "
+        "away from the probe (docs/coupling.md, The patch's own mode); 2, their setting, damps "
+        "that mode about critically. Off by default: on a free ball (microinjection) it also "
+        "drags the whole cell, which then ruptures at a third of the depth. 0: none.");
     prm.leave_subsection();
   }
 
@@ -67,6 +79,7 @@ namespace cellmech::coupling
     material_floor    = prm.get_double("Material weight floor");
     volume_constraint = prm.get_bool("Volume constraint");
     area_constraint   = prm.get_bool("Area constraint");
+    patch_friction    = prm.get_double("Patch friction");
     prm.leave_subsection();
     if (!(material_floor > 0))
       throw particles::ParameterError("Coupling/Material weight floor",

@@ -41,6 +41,7 @@ namespace cellmech::coupling
     double           material_floor    = 1e-3;  ///< smallest weight of the FE material (inside P)
     bool             volume_constraint = false; ///< the cell's volume over both halves
     bool             area_constraint   = false; ///< the membrane's area over both halves
+    double           patch_friction    = 0;     ///< Langevin zeta on the patch after relaxation
 
     /// Declares the subsection `Coupling`.
     static void

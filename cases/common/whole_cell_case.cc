@@ -9,6 +9,7 @@
 #include "particles/core/instability_error.h"
 #include "particles/forces/langevin_thermostat.h"
 
+#include <algorithm>
 #include <deal.II/base/parameter_handler.h>
 
 namespace cellmech
@@ -81,9 +82,11 @@ namespace cellmech
 
   Engine &
   WholeCellRun::start_engine(const std::array<double, 3>  &box_lengths,
-                             const CellAssemblyParameters &assembly)
+                             const CellAssemblyParameters &assembly,
+                             const double                  friction_after_relaxation)
   {
-    particle_engine = std::make_unique<Engine>(
+    protocol_friction = friction_after_relaxation;
+    particle_engine   = std::make_unique<Engine>(
         particle_system, Box(box_lengths, {{false, false, false}}), scene.engine);
     Engine &eng = *particle_engine;
     eng.set_timer(&run_context.timer);
@@ -91,10 +94,12 @@ namespace cellmech
     auto pair_dpd = std::make_unique<PairDpd>(scene.pair, particle_system.species_table());
     pair          = pair_dpd.get();
     eng.add_force_term(std::move(pair_dpd));
-    terms = patch ? install_patch(*patch, eng, scene.cell)
-                  : install_cell_terms(whole_cell, eng, scene.cell, CellSurface::closed);
-    relaxation_damping =
-        add_relaxation_damping(eng, species_table, assembly.friction, scene.pair.kBT);
+    terms              = patch ? install_patch(*patch, eng, scene.cell)
+                               : install_cell_terms(whole_cell, eng, scene.cell, CellSurface::closed);
+    relaxation_damping = add_relaxation_damping(
+        eng, species_table, std::max(assembly.friction, protocol_friction), scene.pair.kBT);
+    if (relaxation_damping)
+      relaxation_damping->set_friction(assembly.friction);
     if (run_context.checkpoint)
       run_context.checkpoint->set_engine(eng);
     return eng;
@@ -133,7 +138,7 @@ namespace cellmech
   WholeCellRun::end_relaxation()
   {
     if (relaxation_damping)
-      relaxation_damping->set_friction(0);
+      relaxation_damping->set_friction(protocol_friction);
   }
 
   void

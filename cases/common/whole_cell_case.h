@@ -88,10 +88,13 @@ namespace cellmech
     add_tool(const std::string &species, const std::vector<Eigen::Vector3d> &points);
 
     /// The engine in a closed box: DPD pairs, the cell's terms and plugins (install), the
-    /// relaxation's Langevin damping; the last good state goes to last_good_state.h5 on failure.
+    /// relaxation's Langevin damping, and after the relaxation `protocol_friction` on the same
+    /// particles (a coupled run's Coupling/Patch friction; 0 for a particle cell); the last good
+    /// state goes to last_good_state.h5 on failure.
     particles::Engine &
     start_engine(const std::array<double, 3>             &box_lengths,
-                 const particles::CellAssemblyParameters &assembly);
+                 const particles::CellAssemblyParameters &assembly,
+                 double                                   protocol_friction = 0);
 
     /// What advances a coupled run by about `steps` particle steps (whole coupling windows);
     /// `tick(steps done)` after each window.
@@ -118,7 +121,8 @@ namespace cellmech
       return cellmech::track(run_context.checkpoint, name, value);
     }
 
-    /// The relaxation is over: its damping goes (the case's protocol runs without it).
+    /// The relaxation is over: its damping goes (the case's protocol runs with the protocol
+    /// friction of start_engine, none for a particle cell).
     void
     end_relaxation();
 
@@ -191,6 +195,7 @@ namespace cellmech
     particles::PairDpd                 *pair = nullptr;
     WindowRunner                        window_runner;
     particles::LangevinThermostat      *relaxation_damping = nullptr;
+    double                              protocol_friction  = 0;
     unsigned long long                  steps_done         = 0;
   };
 

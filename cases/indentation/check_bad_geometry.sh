@@ -29,6 +29,7 @@ expect "Substrate/Adhesion stiffness" "$dir/indentation/indentation_small.prm" -
 expect "Membrane/Maximum length" "$dir/indentation/indentation_small.prm" --set "Membrane/Maximum length=0.5"
 expect "Continuum model/Contact penalty factor" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Contact penalty factor=0"
 expect "Tip refinements" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Tip refinements=9"
+expect "Patch friction" "$dir/indentation/indentation_coupled_small.prm" --set "Coupling/Patch friction=-1"
 expect "Model" "$dir/microinjection/microinjection_small.prm" --set Model=continuum
 expect "Holding pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Holding pipette/Gap=-2"
 expect "Injection pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Injection pipette/Gap=-0.5"

@@ -513,7 +513,8 @@ namespace cellmech
     const auto slab_ids     = coupled ? std::vector<std::uint32_t>{}
                                       : run.add_tool("substrate", substrate_points(substrate));
     run.membrane_ids        = run.cell().membrane_ids();
-    Engine &eng             = run.start_engine(box_lengths, assembly);
+    Engine &eng             = run.start_engine(
+        box_lengths, assembly, coupled ? coupled_scene.coupling.patch_friction : 0.0);
     if (settling_force > 0 && !coupled)
       eng.add_force_term(std::make_unique<ExternalField>(whole_cell_mask(run.species()),
                                                          Region::everywhere(),

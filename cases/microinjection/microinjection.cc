@@ -511,7 +511,8 @@ namespace cellmech
     run.strain_ids    = run.cell().cytoskeleton_ids();
     if (run.strain_ids.empty())
       run.strain_ids = run.membrane_ids;
-    Engine         &eng    = run.start_engine(box_lengths, assembly);
+    Engine &eng = run.start_engine(
+        box_lengths, assembly, coupled ? coupled_scene.coupling.patch_friction : 0.0);
     ParticleSystem &system = run.system();
     if (!holding_ids.empty())
       eng.add_rigid_body(RigidBody(
