@@ -61,7 +61,7 @@ namespace cellmech::coupling
         "after the relaxation (which has its own, Relaxation/Friction). The finite-element ball "
         "is quasi-static and the patch's particles carry all of the coupled cell's inertia: "
         "without it the patch of the indentation scenes rides the ball as a mass on a spring "
-        "(a period of about 6.5 time units, its momentum undamped by the pair forces) and moves "
+        "(a period of about 6 time units, its momentum undamped by the pair forces) and moves "
         "away from the probe (docs/coupling.md, The patch's own mode); 2, their setting, damps "
         "that mode about critically. Off by default: on a free ball (microinjection) it also "
         "drags the whole cell, which then ruptures at a third of the depth. 0: none.");
