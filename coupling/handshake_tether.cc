@@ -180,14 +180,15 @@ namespace cellmech::coupling
             const std::uint32_t id          = particle_ids[static_cast<std::size_t>(a)];
             const auto          coarse_bits = r123::Philox4x32()({{id, 0, 0, 0}}, key);
             const auto          fine_bits   = r123::Philox4x32()({{id, 1, 0, 0}}, key);
+            const double        root_beta   = std::sqrt(beta);
             for (int c = 0; c < 3; ++c)
               {
-                noise[c] = sigma_c * std::sqrt(beta) *
+                noise[c] = sigma_c * root_beta *
                            static_cast<double>(particles::unit_variance_uniform(coarse_bits[c]));
                 if (fine)
                   fine_z(a, c) =
                       -prm.fine_friction * beta * (mismatch(a, 3 + c) - delta_v[c]) +
-                      sigma_f * std::sqrt(beta) *
+                      sigma_f * root_beta *
                           static_cast<double>(particles::unit_variance_uniform(fine_bits[c]));
               }
           }
