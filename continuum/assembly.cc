@@ -246,21 +246,29 @@ namespace cellmech::continuum
                           update_gradients | update_quadrature_points | update_normal_vectors |
                               update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
-    Vector<double>     local(n);
+    Vector<double>     local(n), local_bulk(node_weight ? n : 0);
+    // The bulk's part of a cell: into `local` itself, unless it is weighted node by node once
+    // assembled (nodal_force), which needs it apart.
+    Vector<double>                      &bulk = node_weight ? local_bulk : local;
+    std::unique_ptr<MPIVector>           bulk_force;
     std::vector<types::global_dof_index> dofs(n);
     std::vector<Tensor<2, dim>>          grad(quadrature.size());
     std::vector<double>                  div(vol_quadrature.size());
     std::vector<Tensor<1, dim>>          u_face(face_quadrature.size());
     std::vector<Tensor<2, dim>>          grad_face(face_quadrature.size());
     std::vector<SymTensor>               qk(n_branches);
+    if (node_weight)
+      bulk_force = std::make_unique<MPIVector>(owned, comm);
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           local = 0;
+          if (node_weight)
+            local_bulk = 0;
           fv.reinit(cell);
           fv[disp].get_function_gradients(ghost_a, grad);
           const auto   hist = history.get_data(cell);
-          const double w    = weight(cell);
+          const double w    = assembly_weight(cell);
           for (unsigned int q = 0; q < quadrature.size(); ++q)
             {
               for (unsigned int k = 0; k < n_branches; ++k)
@@ -288,11 +296,11 @@ namespace cellmech::continuum
                   // Total Lagrangian: int grad N : P, P = F S.
                   const Tensor<2, dim> P = kin.F * Tensor<2, dim>(s);
                   for (unsigned int i = 0; i < n; ++i)
-                    local(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
+                    bulk(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
                 }
               else
                 for (unsigned int i = 0; i < n; ++i)
-                  local(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
+                  bulk(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
               if (body_force && !internal_only)
                 {
                   const Tensor<1, dim> b = to_tensor(body_force(to_vec(fv.quadrature_point(q)), t));
@@ -307,7 +315,7 @@ namespace cellmech::continuum
               fvv[disp].get_function_divergences(ghost_a, div);
               for (unsigned int q = 0; q < vol_quadrature.size(); ++q)
                 for (unsigned int i = 0; i < n; ++i)
-                  local(i) += fvv[disp].divergence(i, q) * kw * div[q] * fvv.JxW(q);
+                  bulk(i) += fvv[disp].divergence(i, q) * kw * div[q] * fvv.JxW(q);
             }
           // The membrane is part of the body: its force counts in internal_only (reactions)
           // too. It stays geometrically linear under finite strain.
@@ -329,12 +337,28 @@ namespace cellmech::continuum
                 }
           cell->get_dof_indices(dofs);
           if (internal_only)
-            res.block(0).add(dofs, local);
+            {
+              res.block(0).add(dofs, local);
+              if (node_weight)
+                bulk_force->add(dofs, local_bulk);
+            }
           else
-            homogeneous.distribute_local_to_global(local, dofs, res.block(0));
+            {
+              homogeneous.distribute_local_to_global(local, dofs, res.block(0));
+              if (node_weight)
+                homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_force);
+            }
         }
     res.block(0).compress(VectorOperation::add);
     res.block(1).compress(VectorOperation::insert);
+    if (node_weight)
+      {
+        // Weighted once condensed: a hanging node's rows reach the nodes that constrain it
+        // unweighted, so an affine field stays in equilibrium wherever w varies.
+        bulk_force->compress(VectorOperation::add);
+        weigh_nodal_forces(*bulk_force);
+        res.block(0) += *bulk_force;
+      }
     if (internal_only)
       return;
     res.block(0) -= point_load;
@@ -422,7 +446,7 @@ namespace cellmech::continuum
                     km(i, j) += scalar_product(gi, dP[j]) * fv.JxW(q);
                 }
             }
-          const double w = weight(cell);
+          const double w = assembly_weight(cell);
           if (w != 1.0)
             km *= w;
           cell->get_dof_indices(dofs);
@@ -517,7 +541,12 @@ namespace cellmech::continuum
     FEValues<dim>      fv(mapping, fe, quadrature, update_gradients | update_JxW_values);
     FEValues<dim>      fvv(mapping, fe, vol_quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
-    Vector<double>     local(n);
+    // As in residual(): the bulk's part apart when it is weighted node by node once assembled.
+    Vector<double>             local(n), local_bulk(node_weight ? n : 0);
+    Vector<double>            &bulk = node_weight ? local_bulk : local;
+    std::unique_ptr<MPIVector> bulk_rhs;
+    if (node_weight)
+      bulk_rhs = std::make_unique<MPIVector>(owned, comm);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<SymTensor>               eps_d(quadrature.size());
     std::vector<Tensor<2, dim>>          grad_d(quadrature.size()), grad_lin(quadrature.size());
@@ -535,6 +564,8 @@ namespace cellmech::continuum
         if (cell->is_locally_owned())
           {
             local = 0;
+            if (node_weight)
+              local_bulk = 0;
             fv.reinit(cell);
             if (has_d)
               {
@@ -545,7 +576,7 @@ namespace cellmech::continuum
               fv[disp].get_function_gradients(u_lin, grad_lin);
             const auto   hist = n_branches > 0 ? history.get_data(cell)
                                                : std::vector<std::shared_ptr<QPointHistory>>();
-            const double w    = weight(cell);
+            const double w    = assembly_weight(cell);
             for (unsigned int q = 0; q < quadrature.size(); ++q)
               {
                 SymTensor                         s;
@@ -573,7 +604,7 @@ namespace cellmech::continuum
                     if (w != 1.0)
                       P *= w;
                     for (unsigned int i = 0; i < n; ++i)
-                      local(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
+                      bulk(i) += scalar_product(fv[disp].gradient(i, q), P) * fv.JxW(q);
                     continue;
                   }
                 if (has_d)
@@ -585,7 +616,7 @@ namespace cellmech::continuum
                 if (w != 1.0)
                   s *= w;
                 for (unsigned int i = 0; i < n; ++i)
-                  local(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
+                  bulk(i) += (fv[disp].symmetric_gradient(i, q) * s) * fv.JxW(q);
               }
             if (has_d && reduced)
               {
@@ -594,7 +625,7 @@ namespace cellmech::continuum
                 fvv[disp].get_function_divergences(ghost_b, div_d);
                 for (unsigned int q = 0; q < vol_quadrature.size(); ++q)
                   for (unsigned int i = 0; i < n; ++i)
-                    local(i) -= fvv[disp].divergence(i, q) * kw * div_d[q] * fvv.JxW(q);
+                    bulk(i) -= fvv[disp].divergence(i, q) * kw * div_d[q] * fvv.JxW(q);
               }
             // -K_surf d: K_surf itself has the constrained columns condensed away.
             if (has_d)
@@ -607,8 +638,16 @@ namespace cellmech::continuum
                   }
             cell->get_dof_indices(dofs);
             homogeneous.distribute_local_to_global(local, dofs, rhs);
+            if (node_weight)
+              homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_rhs);
           }
     rhs.compress(VectorOperation::add);
+    if (node_weight)
+      {
+        bulk_rhs->compress(VectorOperation::add);
+        weigh_nodal_forces(*bulk_rhs);
+        rhs += *bulk_rhs;
+      }
     rhs += b.block(0);
     for (const auto i : owned_constrained)
       rhs[i] = 0;

@@ -37,9 +37,11 @@ namespace cellmech::continuum
   namespace
   {
     bool
-    use_cholmod(const LinearSolverParameters &prm, const TrilinosWrappers::SparseMatrix &matrix)
+    use_cholmod(const LinearSolverParameters         &prm,
+                const TrilinosWrappers::SparseMatrix &matrix,
+                const bool                            symmetric)
     {
-      return prm.solver == "direct" && prm.direct_solver == "cholmod" &&
+      return symmetric && prm.solver == "direct" && prm.direct_solver == "cholmod" &&
              matrix.trilinos_matrix().Comm().NumProc() == 1;
     }
   } // namespace
@@ -49,7 +51,7 @@ namespace cellmech::continuum
                            const Epetra_MultiVector             &null_space)
   {
     ++n_setups;
-    if (use_cholmod(prm, matrix))
+    if (use_cholmod(prm, matrix, symmetric_matrix))
       {
         const Epetra_CrsMatrix             &A   = matrix.trilinos_matrix();
         const Epetra_Map                   &row = A.RowMap();
@@ -111,7 +113,7 @@ namespace cellmech::continuum
                       TrilinosWrappers::MPI::Vector        &x,
                       const TrilinosWrappers::MPI::Vector  &b)
   {
-    if (use_cholmod(prm, matrix))
+    if (use_cholmod(prm, matrix, symmetric_matrix))
       {
         const auto &bv = b.trilinos_vector();
         std::copy(bv[0], bv[0] + bv.MyLength(), cholesky->rhs.data());
@@ -133,7 +135,7 @@ namespace cellmech::continuum
       return 0;
     try
       {
-        if (prm.solver == "gmres-amg")
+        if (prm.solver == "gmres-amg" || !symmetric_matrix)
           {
             SolverGMRES<TrilinosWrappers::MPI::Vector> solver(control);
             solver.solve(matrix, x, b, *amg);

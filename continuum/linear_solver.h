@@ -37,6 +37,15 @@ namespace cellmech::continuum
     {
       return n_setups;
     }
+    /// Whether the matrices to come are symmetric (the default). A nonsymmetric one (the
+    /// force-based material weighting) is factorised by Amesos (KLU, or MUMPS where CHOLMOD was
+    /// asked for) and solved by GMRES where the parameters ask for CG; takes effect at the next
+    /// initialize().
+    void
+    set_symmetric(bool symmetric)
+    {
+      symmetric_matrix = symmetric;
+    }
 
   private:
     LinearSolverParameters                                     prm;
@@ -48,6 +57,7 @@ namespace cellmech::continuum
     /// header does not pull in SuiteSparse.
     struct Cholesky;
     std::unique_ptr<Cholesky> cholesky;
-    unsigned int              n_setups = 0;
+    unsigned int              n_setups         = 0;
+    bool                      symmetric_matrix = true;
   };
 } // namespace cellmech::continuum

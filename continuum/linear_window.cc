@@ -1,5 +1,5 @@
 // The backward-Euler window of a linear solid (small strain, no contact, no tractions or body
-// force, Dirichlet values constant in time) without assembly loops through FEValues.
+// force, Dirichlet values zero) without assembly loops through FEValues.
 //
 // With q_k^{n+1} = (q_k^n + (h / tau_k) dev eps(u^{n+1})) / (1 + h / tau_k) eliminated, the
 // window is one linear system for u^{n+1}:
@@ -49,7 +49,7 @@ namespace cellmech::continuum
   ViscoelasticSolid::Impl::linear_window_applies() const
   {
     return !prm.discretization.finite_strain && !has_contact() && tractions.empty() &&
-           !body_force && constant_dirichlet() && n_branches > 0;
+           !body_force && constant_dirichlet() && !inhomogeneous_dirichlet && n_branches > 0;
   }
 
   void
@@ -77,7 +77,7 @@ namespace cellmech::continuum
               cache.u_lid.push_back(ghost_map.LID(static_cast<int>(d)));
             }
           const auto   hist = history.get_data(cell);
-          const double w    = weight(cell);
+          const double w    = assembly_weight(cell);
           for (unsigned int q = 0; q < nq; ++q)
             {
               cache.q_lid.push_back(q_map.LID(static_cast<int>(hist[q]->first)));
@@ -169,7 +169,10 @@ namespace cellmech::continuum
           homogeneous.distribute_local_to_global(local[k], dofs, cache.history_load[k]);
       }
     for (auto &H : cache.history_load)
-      H.compress(VectorOperation::add);
+      {
+        H.compress(VectorOperation::add);
+        weigh_nodal_forces(H);
+      }
     if (cache.seen.n_blocks() != y.n_blocks())
       cache.seen.reinit(partitioning, comm);
     cache.seen          = y;

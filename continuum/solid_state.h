@@ -177,6 +177,10 @@ namespace cellmech::continuum
     std::vector<dealii::IndexSet>                     partitioning;
     dealii::AffineConstraints<double>                 hanging, homogeneous, constraints_t;
     double constraints_time = std::numeric_limits<double>::quiet_NaN();
+    /// Some owned dof of constraints_t has a nonzero value (on any rank). The condensed matrices
+    /// have lost the columns of the constrained dofs, so a product K u is the bulk's force only
+    /// where those values are zero: the linear window's shortcut needs them so.
+    bool                                         inhomogeneous_dirichlet = false;
     std::vector<dealii::types::global_dof_index> owned_constrained;
     std::vector<unsigned char>                   owned_component;
     dealii::TrilinosWrappers::SparseMatrix       K_vol, K_dev, system_matrix;
@@ -227,8 +231,11 @@ namespace cellmech::continuum
     VectorField                                                                       body_force;
     std::vector<std::shared_ptr<ContactBoundary>>                                     contacts;
     std::function<double(const Vec3 &)> weight_function;
+    MaterialWeighting                   weighting = MaterialWeighting::stiffness;
     std::vector<double>                 cell_weight; ///< by active cell index; empty: all 1
-    mutable PointMap                    point_map;
+    /// nodal_force weighting: w at each owned dof's support point (empty otherwise).
+    std::unique_ptr<MPIVector> node_weight;
+    mutable PointMap           point_map;
     /// Point springs (set_point_springs): F_u += sum_p kappa_p N_p^T (N_p u - anchor_p).
     std::vector<Vec3>   spring_points, spring_anchors;
     std::vector<double> spring_stiffness;
@@ -267,14 +274,49 @@ namespace cellmech::continuum
     assemble_system();
     void
     build_null_space();
+    /// f(component, dof, support point) for every dof of every locally owned cell (a dof on
+    /// several cells comes once per cell).
+    template <typename F>
+    void
+    for_each_support_point(F f) const
+    {
+      dealii::Quadrature<dim>   support(fe.get_unit_support_points());
+      dealii::FEValues<dim>     fv(mapping, fe, support, dealii::update_quadrature_points);
+      std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fv.reinit(cell);
+            cell->get_dof_indices(dofs);
+            for (unsigned int i = 0; i < dofs.size(); ++i)
+              f(fe.system_to_component_index(i).first, dofs[i], fv.quadrature_point(i));
+          }
+    }
     void
     apply_material_weight();
+    /// The cell's material weight (its centre value, also under nodal_force weighting, where
+    /// it serves the stress output only).
     template <typename CellIterator>
     double
     weight(const CellIterator &cell) const
     {
       return cell_weight.empty() ? 1.0 : cell_weight[cell->active_cell_index()];
     }
+    /// The factor of a cell's bulk stress in the assembly: its weight, or 1 where the weight
+    /// goes onto the assembled nodal forces instead (nodal_force).
+    template <typename CellIterator>
+    double
+    assembly_weight(const CellIterator &cell) const
+    {
+      return node_weight ? 1.0 : weight(cell);
+    }
+    /// Under nodal_force weighting, v_i *= w_i on the owned entries; nothing otherwise.
+    void
+    weigh_nodal_forces(MPIVector &v) const;
+    /// Under nodal_force weighting, the rows of an assembled bulk matrix times w; nothing
+    /// otherwise.
+    void
+    weigh_nodal_rows(dealii::TrilinosWrappers::SparseMatrix &matrix) const;
 
     // assembly.cc
     /// The branch strains q_k of quadrature point q in the state yy (`hist`: the cell's

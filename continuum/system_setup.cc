@@ -10,8 +10,11 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <Epetra_CrsMatrix.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace cellmech::continuum
 {
@@ -268,7 +271,11 @@ namespace cellmech::continuum
     if (constant_dirichlet() && !std::isnan(constraints_time))
       return;
     build_constraints(constraints_t, false, t);
-    constraints_time = t;
+    constraints_time   = t;
+    bool inhomogeneous = false;
+    for (const auto i : owned_constrained)
+      inhomogeneous = inhomogeneous || constraints_t.is_inhomogeneously_constrained(i);
+    inhomogeneous_dirichlet = Utilities::MPI::logical_or(inhomogeneous, comm);
   }
 
   void
@@ -376,7 +383,7 @@ namespace cellmech::continuum
           kv = 0;
           kd = 0;
           // The material weight scales both parts; 2 w and w kappa are exact for w = 1.
-          const double two_w = 2.0 * weight(cell), kw = weight(cell) * kappa;
+          const double two_w = 2.0 * assembly_weight(cell), kw = assembly_weight(cell) * kappa;
           fv.reinit(cell);
           fvv.reinit(cell);
           for (unsigned int q = 0; q < quadrature.size(); ++q)
@@ -407,6 +414,8 @@ namespace cellmech::continuum
         }
     K_vol.compress(VectorOperation::add);
     K_dev.compress(VectorOperation::add);
+    weigh_nodal_rows(K_vol);
+    weigh_nodal_rows(K_dev);
     assemble_membrane_matrix();
     ++stiffness_version;
   }
@@ -418,38 +427,45 @@ namespace cellmech::continuum
   {
     const Epetra_Map &map = K_vol.trilinos_matrix().DomainMap();
     null_space            = std::make_unique<Epetra_MultiVector>(map, 6, true);
-    Quadrature<dim>                      support(fe.get_unit_support_points());
-    FEValues<dim>                        fv(mapping, fe, support, update_quadrature_points);
-    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
-        {
-          fv.reinit(cell);
-          cell->get_dof_indices(dofs);
-          for (unsigned int i = 0; i < dofs.size(); ++i)
-            {
-              const int lid = map.LID(static_cast<int>(dofs[i]));
-              if (lid < 0)
-                continue;
-              const unsigned int c  = fe.system_to_component_index(i).first;
-              const Point<dim>  &x  = fv.quadrature_point(i);
-              (*null_space)[c][lid] = 1.0;
-              // rotation about z: (-y, x, 0); about x: (0, -z, y); about y: (z, 0, -x)
-              (*null_space)[3][lid] = (c == 0) ? -x[1] : (c == 1) ? x[0] : 0.0;
-              (*null_space)[4][lid] = (c == 1) ? -x[2] : (c == 2) ? x[1] : 0.0;
-              (*null_space)[5][lid] = (c == 2) ? -x[0] : (c == 0) ? x[2] : 0.0;
-            }
-        }
+    for_each_support_point([&](const unsigned int c, const auto dof, const Point<dim> &x) {
+      const int lid = map.LID(static_cast<int>(dof));
+      if (lid < 0)
+        return;
+      (*null_space)[c][lid] = 1.0;
+      // rotation about z: (-y, x, 0); about x: (0, -z, y); about y: (z, 0, -x)
+      (*null_space)[3][lid] = (c == 0) ? -x[1] : (c == 1) ? x[0] : 0.0;
+      (*null_space)[4][lid] = (c == 1) ? -x[2] : (c == 2) ? x[1] : 0.0;
+      (*null_space)[5][lid] = (c == 2) ? -x[0] : (c == 0) ? x[2] : 0.0;
+    });
   }
 
   // The weight is a cell property: evaluated at the cell centres, stored by active cell index.
+  // Under nodal_force weighting it is a nodal one as well: evaluated at the support point of
+  // every owned dof (the three components of a node share it).
   void
   ViscoelasticSolid::Impl::apply_material_weight()
   {
+    node_weight.reset();
+    linear_solver.set_symmetric(true);
     if (!weight_function)
       {
         cell_weight.clear();
         return;
+      }
+    if (weighting == MaterialWeighting::nodal_force)
+      {
+        node_weight = std::make_unique<MPIVector>(owned, comm);
+        for_each_support_point([&](unsigned int, const auto dof, const Point<dim> &x) {
+          if (!owned.is_element(dof))
+            return;
+          const double w = weight_function({x[0], x[1], x[2]});
+          if (!(w > 0 && w <= 1))
+            throw std::invalid_argument("continuum: material weight " + std::to_string(w) +
+                                        " at a node; it must be in (0, 1]");
+          (*node_weight)[dof] = w;
+        });
+        node_weight->compress(VectorOperation::insert);
+        linear_solver.set_symmetric(false);
       }
     cell_weight.assign(tria.n_active_cells(), 1.0);
     for (const auto &cell : tria.active_cell_iterators())
@@ -464,5 +480,27 @@ namespace cellmech::continuum
                                         " at a cell centre; it must be positive");
           cell_weight[cell->active_cell_index()] = w;
         }
+  }
+
+  void
+  ViscoelasticSolid::Impl::weigh_nodal_forces(MPIVector &v) const
+  {
+    if (node_weight)
+      v.scale(*node_weight);
+  }
+
+  void
+  ViscoelasticSolid::Impl::weigh_nodal_rows(TrilinosWrappers::SparseMatrix &matrix) const
+  {
+    if (!node_weight)
+      return;
+    // deal.II's wrapper has no row scaling; Epetra's LeftScale is it, on the owned rows, and
+    // leaves the matrix's structure (hence the wrapper's view of it) as it was.
+    auto                     &epetra = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
+    const Epetra_MultiVector &w      = node_weight->trilinos_vector();
+    if (!epetra.RowMap().SameAs(w.Map()))
+      throw std::logic_error("continuum: the nodal weights and the matrix rows differ in layout");
+    if (epetra.LeftScale(*w(0)) != 0)
+      throw std::runtime_error("continuum: Epetra could not scale the stiffness rows");
   }
 } // namespace cellmech::continuum

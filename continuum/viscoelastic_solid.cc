@@ -110,10 +110,16 @@ namespace cellmech::continuum
   }
 
   void
-  ViscoelasticSolid::set_material_weight(std::function<double(const Vec3 &)> weight)
+  ViscoelasticSolid::set_material_weight(std::function<double(const Vec3 &)> weight,
+                                         const MaterialWeighting             mode)
   {
-    auto &m           = *impl;
+    auto &m = *impl;
+    if (mode == MaterialWeighting::nodal_force && m.prm.discretization.finite_strain)
+      throw ContinuumInputError("Strain",
+                                "the force-based (nodal) material weighting is built for small "
+                                "strain only");
     m.weight_function = std::move(weight);
+    m.weighting       = mode;
     if (m.dof_handler.n_dofs() == 0)
       return; // applied by setup()
     m.apply_material_weight();

@@ -47,6 +47,22 @@ namespace cellmech::continuum
     double max_traction = 0; ///< largest penalty traction eps * depth
   };
 
+  /// Where a material weight w(x) acts (set_material_weight).
+  enum class MaterialWeighting
+  {
+    /// Each cell's stress and stiffness times w(cell centre): the energy-based blending of a
+    /// coupling. The Newton matrix stays symmetric; where w varies, an affine field is not in
+    /// equilibrium (a ghost force div(w sigma) = sigma grad w, Badia et al. 2008).
+    stiffness,
+    /// The assembled internal force of the bulk at each node times w(node), the stiffness rows
+    /// alike: the force-based blending. Exact for an affine field wherever w varies (the
+    /// unweighted internal force vanishes at every free node), at the price of a nonsymmetric
+    /// Newton matrix (solved by KLU for Solver = direct, GMRES for the iterative solvers) and
+    /// of a bulk that no energy describes. Small strain only. The surface membrane, contacts,
+    /// point springs and shared constraints are not weighted by it.
+    nodal_force
+  };
+
   struct PointValues
   {
     std::vector<Vec3> displacement, velocity;
@@ -121,12 +137,13 @@ namespace cellmech::continuum
     /// (empty: everywhere on its boundaries). Counts as a load change for advance_window.
     void
     set_contact_region(const std::string &name, std::function<bool(const Vec3 &)> region);
-    /// Per-cell material weight w (the coupling's 1 - alpha(x)): the stiffness and the stress of
-    /// each cell are scaled by w(cell centre) (branch strains evolve as before). Without it w = 1
-    /// and every result is as before. May be called before or after setup(); afterwards the
-    /// stiffness is reassembled and the next advance re-establishes equilibrium.
+    /// Material weight w (the coupling's 1 - alpha(x)), placed as `mode` says (branch strains
+    /// evolve as before either way). Without it w = 1 and every result is as before. May be
+    /// called before or after setup(); afterwards the stiffness is reassembled and the next
+    /// advance re-establishes equilibrium.
     void
-    set_material_weight(std::function<double(const Vec3 &)> weight);
+    set_material_weight(std::function<double(const Vec3 &)> weight,
+                        MaterialWeighting                   mode = MaterialWeighting::stiffness);
     /// Linear surface elasticity on `boundary_id` (docs/continuum.md, Surface membrane): surface
     /// strain eps_s = P eps P (P = I - n n, n the reference normal), surface stress
     /// sigma_s = w (2 mu_s dev_s eps_s + K_s tr(eps_s) P), purely elastic. `weight` w(X) >= 0 of

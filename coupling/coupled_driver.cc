@@ -110,6 +110,24 @@ namespace cellmech::coupling
     return ids;
   }
 
+  std::vector<std::uint32_t>
+  padding_particles(const particles::ParticleSystem              &system,
+                    const HandshakeZone                          &zone,
+                    const double                                  width,
+                    const std::function<bool(std::size_t index)> &take)
+  {
+    std::vector<std::uint32_t> ids;
+    for (std::size_t i = 0; i < system.size(); ++i)
+      {
+        const Eigen::Vector3d X(system.x[i], system.y[i], system.z[i]);
+        if ((!take || take(i)) && zone.region(X) == ZoneRegion::continuum &&
+            zone.distance(X) < zone.outer_radius() + width)
+          ids.push_back(system.id[i]);
+      }
+    std::sort(ids.begin(), ids.end());
+    return ids;
+  }
+
   namespace
   {
     std::vector<continuum::Vec3>
@@ -150,10 +168,43 @@ namespace cellmech::coupling
   }
 
   void
+  CoupledDriver::set_padding(const std::vector<std::uint32_t> &ids)
+  {
+    const auto &s = engine.system();
+    padding_ids   = ids;
+    padding_reference.clear();
+    for (const auto id : ids)
+      {
+        const std::size_t i = s.index(id);
+        padding_reference.push_back({s.x[i], s.y[i], s.z[i]});
+      }
+  }
+
+  void
+  CoupledDriver::place_padding()
+  {
+    if (padding_ids.empty())
+      return;
+    const auto values = solid.evaluate(padding_reference);
+    auto      &s      = engine.system();
+    for (std::size_t p = 0; p < padding_ids.size(); ++p)
+      {
+        const std::size_t i = s.index(padding_ids[p]);
+        s.x[i]              = padding_reference[p][0] + values.displacement[p][0];
+        s.y[i]              = padding_reference[p][1] + values.displacement[p][1];
+        s.z[i]              = padding_reference[p][2] + values.displacement[p][2];
+        s.vx[i]             = values.velocity[p][0];
+        s.vy[i]             = values.velocity[p][1];
+        s.vz[i]             = values.velocity[p][2];
+      }
+  }
+
+  void
   CoupledDriver::refresh_targets()
   {
     dealii::TimerOutput::Scope scope(timings, "transfer");
-    const auto                 values = solid.evaluate(tether.anchor_points());
+    place_padding();
+    const auto values = solid.evaluate(tether.anchor_points());
     tether.set_targets(values.displacement, values.velocity, solid.time(), extrapolate);
     if (volume)
       {

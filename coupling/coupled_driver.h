@@ -61,6 +61,15 @@ namespace cellmech::coupling
                       const HandshakeZone                          &zone,
                       const std::function<bool(std::size_t index)> &take = {});
 
+  /// The particles of `system` beyond H whose current positions lie within `width` of its outer
+  /// edge (candidates restricted by `take`): the padding of a force-blended patch
+  /// (CoupledDriver::set_padding).
+  std::vector<std::uint32_t>
+  padding_particles(const particles::ParticleSystem              &system,
+                    const HandshakeZone                          &zone,
+                    double                                        width,
+                    const std::function<bool(std::size_t index)> &take = {});
+
   class CoupledDriver
   {
   public:
@@ -82,8 +91,18 @@ namespace cellmech::coupling
     void
     couple_area(PatchArea &term);
 
-    /// Targets from the solid's current state (call once before the first window, and after
-    /// reading a checkpoint of the solid).
+    /// The padding of a force-blended patch (particles::Blending::force): particles beyond H,
+    /// of weight 0, within the interaction range of its outer edge, so that every particle of
+    /// nonzero weight keeps all its neighbours (the padding atoms of a force-based
+    /// quasicontinuum). They belong to the continuum: at every window start their positions and
+    /// velocities become the continuum's, X + u(X) and du/dt(X), X their positions now (the
+    /// reference state: call it before reading a checkpoint, as the tether is built before).
+    /// Within the window they move on with that velocity unless a force acts on them.
+    void
+    set_padding(const std::vector<std::uint32_t> &ids);
+
+    /// Targets from the solid's current state, and the padding placed on it (call once before
+    /// the first window, and after reading a checkpoint of the solid).
     void
     refresh_targets();
 
@@ -170,6 +189,11 @@ namespace cellmech::coupling
     unsigned int                  pending       = 0;
     unsigned int                  n_windows     = 0;
     double                        tether_energy = 0;
+    std::vector<std::uint32_t>    padding_ids;
+    std::vector<continuum::Vec3>  padding_reference;
     dealii::TimerOutput           timings;
+
+    void
+    place_padding();
   };
 } // namespace cellmech::coupling

@@ -31,6 +31,21 @@ namespace cellmech::particles
   /// w(x), expected in [0, 1]; an empty function means no weighting.
   using WeightField = std::function<double(const Eigen::Vector3d &)>;
 
+  /// How a weight field enters a bonded term (Badia et al. 2008 name the two blendings).
+  enum class Blending
+  {
+    /// Each tuple's forces, energy and virial times w at the tuple's centre: still a potential,
+    /// but where w varies an affine deformation leaves a ghost force (sum_j (w_ij - w_i) f_ij on
+    /// particle i, about V sigma grad w).
+    energy,
+    /// The force a tuple puts on each member times w at that member: exact for an affine
+    /// deformation wherever w varies (the unweighted forces on a particle with all its
+    /// neighbours cancel), at the price of a potential (none describes it) and of Newton's third
+    /// law inside the shell. The energy and virial tallies of a tuple then use its members' mean
+    /// weight and the weighted forces: bookkeeping, not a potential's.
+    force
+  };
+
   /// The mean position of `members` (positions in `indices`) of a tuple, each taken by the minimum
   /// image from the first member, so that a tuple wrapped around a periodic box has its true
   /// centre (which may then lie just outside the box).
@@ -90,6 +105,26 @@ namespace cellmech::particles
     return w;
   }
 
+  /// The weight of every member of every tuple of `topology` at the member's own position,
+  /// tuple after tuple (N values each), from the current positions (force blending).
+  template <std::size_t N>
+  std::vector<double>
+  member_weights(const WeightField    &field,
+                 const Topology<N>    &topology,
+                 const ParticleSystem &system,
+                 const std::string    &term)
+  {
+    std::vector<double> w(N * topology.size());
+    for (std::size_t k = 0; k < topology.size(); ++k)
+      for (std::size_t c = 0; c < N; ++c)
+        {
+          const std::uint32_t i = system.index(topology.ids(k)[c]);
+          w[N * k + c] =
+              checked_weight(field, Eigen::Vector3d(system.x[i], system.y[i], system.z[i]), term);
+        }
+    return w;
+  }
+
   /// All members of an N-tuple: {0, 1, ..., N - 1}.
   template <std::size_t N>
   constexpr std::array<std::size_t, N>
@@ -103,16 +138,18 @@ namespace cellmech::particles
 
   /// Drop the weights of the removed tuples (keep[k] false), in step with Topology::keep_if; an
   /// empty (unweighted) vector stays empty.
+  /// `stride` weights a tuple (1, or N for member weights).
   template <typename Keep>
   void
-  compact_weights(std::vector<double> &weights, Keep keep)
+  compact_weights(std::vector<double> &weights, Keep keep, std::size_t stride = 1)
   {
     if (weights.empty())
       return;
     std::size_t out = 0;
-    for (std::size_t k = 0; k < weights.size(); ++k)
+    for (std::size_t k = 0; k < weights.size() / stride; ++k)
       if (keep(k))
-        weights[out++] = weights[k];
+        for (std::size_t c = 0; c < stride; ++c)
+          weights[out++] = weights[stride * k + c];
     weights.resize(out);
   }
 
@@ -141,12 +178,15 @@ namespace cellmech::particles
   /// The weights of a checkpoint for `n_tuples` tuples; none (unweighted) where the checkpoint
   /// holds none, since it is the state of the run that wrote it.
   inline std::vector<double>
-  read_weights(const io::Hdf5File &file, const std::string &name, std::size_t n_tuples)
+  read_weights(const io::Hdf5File &file,
+               const std::string  &name,
+               std::size_t         n_tuples,
+               std::size_t         stride = 1)
   {
     if (!has_dataset(file, name))
       return {};
     auto w = file.read<double>(name);
-    if (w.size() != n_tuples)
+    if (w.size() != stride * n_tuples)
       throw std::runtime_error(file.path().string() + ": " + name + " holds " +
                                std::to_string(w.size()) + " weights for " +
                                std::to_string(n_tuples) + " tuples");

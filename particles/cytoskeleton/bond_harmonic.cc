@@ -30,11 +30,31 @@ namespace cellmech::particles::cytoskeleton
     if (weight_field)
       {
         // Without positions here: weighed at the next compute().
-        bond_weights.push_back(std::numeric_limits<double>::quiet_NaN());
+        bond_weights.resize(bond_weights.size() + stride(),
+                            std::numeric_limits<double>::quiet_NaN());
         pending_weights = true;
       }
     else if (!bond_weights.empty())
-      bond_weights.push_back(1.0); // restored weights, no field: a new bond is all particle
+      bond_weights.resize(bond_weights.size() + stride(), 1.0); // restored weights, no field:
+                                                                // a new bond is all particle
+  }
+
+  void
+  BondHarmonic::weigh_bond(const std::size_t b, const ParticleSystem &system, const Box &box)
+  {
+    const std::array<std::uint32_t, 2> idx = {
+        {system.index(topology.ids(b)[0]), system.index(topology.ids(b)[1])}};
+    if (blend == Blending::energy)
+      {
+        bond_weights[b] =
+            checked_weight(weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
+        return;
+      }
+    for (std::size_t c = 0; c < 2; ++c)
+      bond_weights[2 * b + c] =
+          checked_weight(weight_field,
+                         Eigen::Vector3d(system.x[idx[c]], system.y[idx[c]], system.z[idx[c]]),
+                         name());
   }
 
   void
@@ -46,22 +66,24 @@ namespace cellmech::particles::cytoskeleton
   {
     add_bond(id_a, id_b, rest_length);
     if (weight_field)
-      {
-        const std::array<std::uint32_t, 2> idx = {{system.index(id_a), system.index(id_b)}};
-        bond_weights.back() =
-            checked_weight(weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
-      }
+      weigh_bond(topology.size() - 1, system, box);
   }
 
   void
   BondHarmonic::set_weight_field(const WeightField    &field,
                                  const ParticleSystem &system,
-                                 const Box            &box)
+                                 const Box            &box,
+                                 const Blending        blending)
   {
     weight_field    = field;
+    blend           = blending;
     pending_weights = false;
-    bond_weights    = field ? tuple_weights(field, topology, system, box, all_members<2>(), name())
-                            : std::vector<double>{};
+    if (!field)
+      bond_weights.clear();
+    else if (blend == Blending::energy)
+      bond_weights = tuple_weights(field, topology, system, box, all_members<2>(), name());
+    else
+      bond_weights = member_weights(field, topology, system, name());
   }
 
   void
@@ -71,14 +93,9 @@ namespace cellmech::particles::cytoskeleton
     if (!weight_field)
       throw std::logic_error(name() + ": a bond waits for its weight but no weight field is set "
                                       "(set it before reading the checkpoint)");
-    for (std::size_t b = 0; b < bond_weights.size(); ++b)
-      if (std::isnan(bond_weights[b]))
-        {
-          const std::array<std::uint32_t, 2> idx = {
-              {system.index(topology.ids(b)[0]), system.index(topology.ids(b)[1])}};
-          bond_weights[b] = checked_weight(
-              weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
-        }
+    for (std::size_t b = 0; b < topology.size(); ++b)
+      if (std::isnan(bond_weights[stride() * b]))
+        weigh_bond(b, system, box);
     pending_weights = false;
   }
 
@@ -93,7 +110,8 @@ namespace cellmech::particles::cytoskeleton
       if (keep[b])
         r0[out++] = r0[b];
     r0.resize(out);
-    compact_weights(bond_weights, [&](std::size_t b) { return keep[b] != 0; });
+    compact_weights(
+        bond_weights, [&](std::size_t b) { return keep[b] != 0; }, stride());
     return topology.keep_if([&](std::size_t b) { return keep[b] != 0; });
   }
 
@@ -124,6 +142,7 @@ namespace cellmech::particles::cytoskeleton
     if (pending_weights)
       weigh_pending(context.system, context.box);
     const bool weighted = !bond_weights.empty();
+    const bool by_end   = weighted && blend == Blending::force;
     // Serial: a few thousand bonds cost microseconds, and the fixed-point sums make the result
     // independent of the order anyway.
     for (std::size_t b = 0; b < topology.size(); ++b)
@@ -142,6 +161,19 @@ namespace cellmech::particles::cytoskeleton
         // pushes along x (any direction is a valid subgradient, and the set has measure zero).
         const Eigen::Vector3d e = r > 0 ? Eigen::Vector3d(d / r) : Eigen::Vector3d::UnitX();
         Eigen::Vector3d       f = -2 * k * (r - r0[b]) * e;
+        if (by_end)
+          {
+            const double          wi = bond_weights[2 * b], wj = bond_weights[2 * b + 1];
+            const Eigen::Vector3d fi = wi * f, fj = -wj * f;
+            forces.add(i, fi[0], fi[1], fi[2]);
+            forces.add(j, fj[0], fj[1], fj[2]);
+            tally_tuple<2>(context,
+                           {{i, j}},
+                           {{Eigen::Vector3d::Zero(), -d}},
+                           {{fi, fj}},
+                           0.5 * (wi + wj) * bond_energy(k, r0[b], r));
+            continue;
+          }
         if (weighted)
           f *= bond_weights[b];
         forces.add(i, f[0], f[1], f[2]);
@@ -160,7 +192,9 @@ namespace cellmech::particles::cytoskeleton
   {
     topology.write(file, group + "bonds");
     file.write(group + "rest_lengths", r0);
-    write_weights(file, group + "bond_weights", bond_weights);
+    write_weights(file,
+                  group + (blend == Blending::force ? "bond_end_weights" : "bond_weights"),
+                  bond_weights);
   }
 
   void
@@ -171,11 +205,23 @@ namespace cellmech::particles::cytoskeleton
     if (r0.size() != topology.size())
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest lengths do not match the bonds");
-    bond_weights = read_weights(file, group + "bond_weights", topology.size());
+    // The blending is the one set before the read (set_weight_field), as the field is.
+    const bool written_by_end = has_dataset(file, group + "bond_end_weights");
+    if (written_by_end != (blend == Blending::force) &&
+        (written_by_end || has_dataset(file, group + "bond_weights")))
+      throw std::runtime_error(file.path().string() + ": " + group + " holds " +
+                               (written_by_end ? "force" : "energy") +
+                               "-blended bond weights, the term is set for " +
+                               (written_by_end ? "energy" : "force") + " blending");
+    bond_weights =
+        read_weights(file,
+                     group + (blend == Blending::force ? "bond_end_weights" : "bond_weights"),
+                     topology.size(),
+                     stride());
     // A checkpoint of an unweighted run read with a field set: its bonds stay at weight 1, the
     // bonds added from now on are weighed.
     if (bond_weights.empty() && weight_field)
-      bond_weights.assign(topology.size(), 1.0);
+      bond_weights.assign(stride() * topology.size(), 1.0);
     pending_weights = false;
     for (const double w : bond_weights)
       pending_weights = pending_weights || std::isnan(w);

@@ -10,7 +10,9 @@
 // (particles/core/weight_field.h) each bond's force, energy and virial are multiplied by the
 // field's value at its midpoint: for the bonds present, in the positions of set_weight_field(); for
 // a bond added later, in the positions when it is added (or, by the add_bond that has no
-// positions, at the next compute()). The weights go into checkpoints with the bonds.
+// positions, at the next compute()). With force blending (Blending::force) the force on each end
+// is multiplied by the field's value at that end instead. The weights go into checkpoints with
+// the bonds.
 
 #include "particles/core/topology.h"
 #include "particles/core/weight_field.h"
@@ -53,16 +55,26 @@ namespace cellmech::particles::cytoskeleton
              const ParticleSystem &system,
              const Box            &box);
 
-    /// Weigh every bond by `field` at its midpoint in the current positions, and the bonds added
-    /// from now on at theirs; an empty field makes the term unweighted again. Before a restart,
-    /// set the field first: read_state() then restores the checkpoint's weights.
+    /// Weigh every bond by `field` at its midpoint (energy blending) or at each of its ends
+    /// (force blending) in the current positions, and the bonds added from now on at theirs; an
+    /// empty field makes the term unweighted again. Before a restart, set the field first:
+    /// read_state() then restores the checkpoint's weights.
     void
-    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
-    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1).
+    set_weight_field(const WeightField    &field,
+                     const ParticleSystem &system,
+                     const Box            &box,
+                     Blending              blending = Blending::energy);
+    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1), and
+    /// under force blending two a bond (its ends in bond order).
     const std::vector<double> &
     weights() const
     {
       return bond_weights;
+    }
+    Blending
+    blending() const
+    {
+      return blend;
     }
 
     /// Remove every bond for which remove(k) is true; returns how many were removed.
@@ -113,8 +125,19 @@ namespace cellmech::particles::cytoskeleton
     Topology<2>         topology;
     std::vector<double> r0;
     WeightField         weight_field;
-    std::vector<double> bond_weights;            ///< empty: unweighted; NaN: not yet weighed
+    std::vector<double> bond_weights; ///< empty: unweighted; NaN: not yet weighed
+    Blending            blend           = Blending::energy;
     bool                pending_weights = false; ///< some bonds wait for their weight
+
+    /// Weights a bond: 1, or 2 under force blending.
+    std::size_t
+    stride() const
+    {
+      return blend == Blending::force ? 2 : 1;
+    }
+    /// The weights of bond `b` from `field` in the current positions.
+    void
+    weigh_bond(std::size_t b, const ParticleSystem &system, const Box &box);
 
     void
     weigh_pending(const ParticleSystem &system, const Box &box);

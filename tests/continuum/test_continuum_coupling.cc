@@ -525,6 +525,104 @@ TEST(ContinuumMaterial, UniformWeightScalesTheReaction)
 
 namespace
 {
+  // The locally refined viscoelastic block (hanging nodes) with an affine field u = E X held on
+  // all six faces and a material weight that varies across it; after two windows of creep the
+  // largest deviation of u from E X at interior points, relative to |E X|.
+  double
+  affine_deviation(const MaterialWeighting weighting,
+                   const std::string      &solver,
+                   const std::string      &scheme)
+  {
+    Parameters p                          = coupled_block(1);
+    p.linear_solver.solver                = solver;
+    p.linear_solver.tolerance             = 1e-13;
+    p.time_integration.window_scheme      = scheme;
+    p.time_integration.relative_tolerance = 1e-9;
+    p.time_integration.absolute_tolerance = 1e-12;
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    const auto        affine = [](const Vec3 &x, double) {
+      return Vec3{1e-2 * x[0] + 4e-3 * x[1], -3e-3 * x[1] + 2e-3 * x[2], 5e-3 * x[2] - 1e-3 * x[0]};
+    };
+    for (unsigned int face = 0; face < 6; ++face)
+      solid.add_dirichlet(face, {true, true, true}, affine, false);
+    solid.set_material_weight([](const Vec3 &x) { return 0.05 + 0.9 * x[0] * x[1]; }, weighting);
+    solid.setup();
+    for (int k = 0; k < 2; ++k)
+      solid.advance_window(0.1);
+    const auto        pts = random_points(40, 17);
+    const auto        u   = solid.evaluate(pts).displacement;
+    std::vector<Vec3> exact;
+    for (const auto &x : pts)
+      exact.push_back(affine(x, 0));
+    double norm = 0;
+    return max_abs_diff(u, exact, norm) / norm;
+  }
+} // namespace
+
+// Force-based (nodal) weighting keeps an affine field in equilibrium wherever the weight varies,
+// hanging nodes included; the energy-based (per-cell) weighting does not (its ghost force
+// sigma grad w moves the interior). IDA with CG asked for (GMRES solves, the matrix being
+// nonsymmetric) and with KLU; backward-Euler windows with KLU (the Newton path: nonzero
+// Dirichlet values keep the linear shortcut out, see linear_window.cc).
+TEST(ContinuumCoupling, NodalForceWeightingKeepsAnAffineFieldExact)
+{
+  const double cell_weighted = affine_deviation(MaterialWeighting::stiffness, "direct", "ida");
+  const double ida_iterative = affine_deviation(MaterialWeighting::nodal_force, "cg-amg", "ida");
+  const double ida_direct    = affine_deviation(MaterialWeighting::nodal_force, "direct", "ida");
+  const double euler_direct =
+      affine_deviation(MaterialWeighting::nodal_force, "direct", "backward-euler");
+  measure("affine field under a varying material weight, largest deviation / |u|: per-cell "
+          "(energy) weighting " +
+          sci(cell_weighted) + "; nodal (force) weighting: IDA + GMRES " + sci(ida_iterative) +
+          ", IDA + KLU " + sci(ida_direct) + ", backward Euler + KLU " + sci(euler_direct));
+  EXPECT_GT(cell_weighted, 1e-3);
+  EXPECT_LT(ida_iterative, 1e-9);
+  EXPECT_LT(ida_direct, 1e-10);
+  EXPECT_LT(euler_direct, 1e-10);
+}
+
+// The nonsymmetric Newton matrix of the nodal weighting is the Jacobian of its residual, with a
+// surface membrane, point springs and a shared volume constraint besides (Sherman-Morrison on a
+// nonsymmetric J).
+TEST(ContinuumCoupling, NodalForceWeightingJacobianMatchesTheResidual)
+{
+  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
+    {
+      Parameters p           = coupled_block(1);
+      p.linear_solver.solver = "direct";
+      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+      solid.add_dirichlet(4, {true, true, true}, zero, false);
+      solid.set_surface_membrane(5, 0.3, 0.8);
+      solid.set_material_weight([](const Vec3 &x) { return 0.1 + 0.8 * x[0] * x[2]; },
+                                MaterialWeighting::nodal_force);
+      solid.setup();
+      const auto springs = random_points(6, 11);
+      solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
+      solid.set_volume_coupling(
+          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
+      solid.set_volume_coupling_state(0.3, 1.0);
+      solid.interpolate_displacement([](const Vec3 &x, double) {
+        return Vec3{0.01 * std::sin(3 * x[1]), 0.02 * x[0] * x[2], -0.01 * x[1]};
+      });
+      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
+      measure("nodal (force) weighting, alpha = " + sci(a) +
+              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
+      EXPECT_LT(error, 1e-6);
+    }
+}
+
+TEST(ContinuumInput, NodalForceWeightingIsRefusedForFiniteStrain)
+{
+  Parameters p                   = coupled_block(0);
+  p.discretization.finite_strain = true;
+  ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+  EXPECT_THROW(
+      solid.set_material_weight([](const Vec3 &) { return 0.5; }, MaterialWeighting::nodal_force),
+      std::invalid_argument);
+}
+
+namespace
+{
   // An elastic block clamped at its bottom under a 70-degree cone on its top face (contact
   // "indenter"), set up; `configure` acts before setup().
   std::unique_ptr<ViscoelasticSolid>

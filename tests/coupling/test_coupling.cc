@@ -191,6 +191,7 @@ namespace
     unsigned int cells     = 4;   ///< FE cells per block edge (the block is 8 long)
     double       patch     = 1.5; ///< R_P
     double       width     = 2.0; ///< w
+    double       padding   = 0;   ///< lattice beyond the outer edge of H (weight 0 there)
   };
 
   // A spring ball with a tether in an engine (open box around the block), for the force checks.
@@ -206,7 +207,7 @@ namespace
     TetheredBall(const TetherParameters &tp, const BallSetup &b)
         : solid(block(8, b.cells, b.spring_k > 0 ? b.spring_k / b.spacing : 1.0), MPI_COMM_WORLD)
         , zone(zone_at(centre, b.patch, b.width))
-        , ball(centre, zone.outer_radius(), b.spacing)
+        , ball(centre, zone.outer_radius() + b.padding, b.spacing)
     {
       solid.setup();
       particles::Engine::Parameters p;
@@ -496,17 +497,49 @@ TEST(HandshakeAbsorption, OutgoingPulseLeavesLittleBehind)
 namespace
 {
   // The patch test of the blended lattice: an affine field u = E X imposed on the block's faces,
-  // springs weighted by alpha at their midpoints, elements by 1 - alpha, the same material on
-  // both sides (nu = 1/4, G = k / a). Returns {largest spring-force imbalance of a particle at
-  // the affine state / k a |E|, largest deviation of the relaxed particles from E X / a |E|}.
+  // the same material on both sides (nu = 1/4, G = k / a). Energy blending: springs weighted by
+  // alpha at their midpoints, elements by 1 - alpha. Force blending: the force on each end of a
+  // spring weighted by alpha there, the elements' assembled nodal forces by 1 - alpha at the
+  // node; its lattice reaches a face diagonal beyond H (weight 0 there), so that every particle
+  // of nonzero weight has all its neighbours, as the padding atoms of a force-based
+  // quasicontinuum do (the padding is held at E X, the field the block holds). Returns the
+  // largest spring-force imbalance of a particle at the affine state / k a |E| and the largest
+  // deviation of the relaxed particles from E X / a |E|.
   struct PatchTestResult
   {
-    double ghost = 0, deviation = 0, deviation_in_patch = 0;
+    double ghost = 0, ghost_double = 0, deviation = 0, deviation_in_patch = 0, fe_deviation = 0;
   };
 
-  PatchTestResult
-  patch_test(const Eigen::Matrix3d &E, double floor)
+  // The springs' weighted forces at the current positions summed in double precision (the
+  // engine's buffer sums in fixed point with a unit of 2^-32, about 5e-10 of k a |E| here, too
+  // coarse to show 1e-10): the largest |f_i|.
+  double
+  largest_spring_force(const particles::cytoskeleton::BondHarmonic &springs,
+                       const particles::ParticleSystem             &s)
   {
+    const bool                   by_end = springs.blending() == particles::Blending::force;
+    const auto                  &w      = springs.weights();
+    std::vector<Eigen::Vector3d> f(s.size(), Eigen::Vector3d::Zero());
+    for (std::size_t b = 0; b < springs.bonds().size(); ++b)
+      {
+        const std::size_t     i = s.index(springs.bonds().ids(b)[0]);
+        const std::size_t     j = s.index(springs.bonds().ids(b)[1]);
+        const Eigen::Vector3d d(s.x[i] - s.x[j], s.y[i] - s.y[j], s.z[i] - s.z[j]);
+        const Eigen::Vector3d fb =
+            -2 * springs.stiffness() * (d.norm() - springs.rest_length(b)) * d.normalized();
+        f[i] += (by_end ? w[2 * b] : w[b]) * fb;
+        f[j] -= (by_end ? w[2 * b + 1] : w[b]) * fb;
+      }
+    double largest = 0;
+    for (const auto &fi : f)
+      largest = std::max(largest, fi.norm());
+    return largest;
+  }
+
+  PatchTestResult
+  patch_test(const Eigen::Matrix3d &E, double floor, particles::Blending blending)
+  {
+    const bool       by_force = blending == particles::Blending::force;
     TetherParameters tp;
     tp.stiffness     = 200;
     tp.damping       = 20;
@@ -517,6 +550,7 @@ namespace
     b.dt       = 2e-3;
     b.spacing  = 0.5;
     b.cells    = 4;
+    b.padding  = by_force ? b.spacing * std::sqrt(2.0) + 1e-6 : 0;
     TetheredBall tb(tp, b);
     auto        *springs = dynamic_cast<particles::cytoskeleton::BondHarmonic *>(
         tb.engine->force_terms().front().get());
@@ -524,16 +558,21 @@ namespace
     const HandshakeZone zone = tb.zone;
     auto               &s    = tb.ball.system;
     springs->set_weight_field(
-        [zone](const Eigen::Vector3d &X) { return zone.alpha(X); }, s, tb.engine->box());
+        [zone](const Eigen::Vector3d &X) { return zone.alpha(X); }, s, tb.engine->box(), blending);
     auto affine = [E](const continuum::Vec3 &x, double) {
       const Eigen::Vector3d u = E * Eigen::Vector3d(x[0], x[1], x[2]);
       return continuum::Vec3{u[0], u[1], u[2]};
     };
     for (unsigned int face = 0; face < 6; ++face)
       tb.solid.add_dirichlet(face, {true, true, true}, affine);
-    tb.solid.set_material_weight(material_weight(zone, 1e-3));
+    tb.solid.set_material_weight(material_weight(zone, 1e-3),
+                                 by_force ? continuum::MaterialWeighting::nodal_force
+                                          : continuum::MaterialWeighting::stiffness);
     tb.solid.setup();
     tb.solid.interpolate_displacement(affine);
+    CoupledDriver driver(*tb.engine, tb.solid, *tb.tether, *tb.average, 10, false);
+    if (by_force)
+      driver.set_padding(padding_particles(s, zone, b.padding));
     std::vector<Eigen::Vector3d> X(s.size());
     for (std::size_t i = 0; i < s.size(); ++i)
       {
@@ -552,12 +591,24 @@ namespace
     for (std::size_t i = 0; i < s.size(); ++i)
       ghost =
           std::max(ghost, Eigen::Vector3d(s.force.x(i), s.force.y(i), s.force.z(i)).norm() / scale);
-    CoupledDriver driver(*tb.engine, tb.solid, *tb.tether, *tb.average, 10, false);
+    PatchTestResult r;
+    r.ghost        = ghost;
+    r.ghost_double = largest_spring_force(*springs, s) / scale;
     driver.refresh_targets();
     for (int w = 0; w < 600; ++w)
       driver.advance_window();
-    PatchTestResult r;
-    r.ghost = ghost;
+    // The block's field at every particle's reference point (P, H and beyond) against E X.
+    std::vector<continuum::Vec3> points;
+    for (const auto &x : X)
+      points.push_back({x[0], x[1], x[2]});
+    const auto u_fe = tb.solid.evaluate(points).displacement;
+    for (std::size_t p = 0; p < points.size(); ++p)
+      {
+        const Eigen::Vector3d u(u_fe[p][0], u_fe[p][1], u_fe[p][2]);
+        const Eigen::Vector3d exact = E * Eigen::Vector3d(points[p][0], points[p][1], points[p][2]);
+        r.fe_deviation =
+            std::max(r.fe_deviation, (u - exact).norm() / (b.spacing * E.cwiseAbs().maxCoeff()));
+      }
     for (std::size_t i = 0; i < s.size(); ++i)
       {
         const Eigen::Vector3d x = X[s.id[i]] + E * X[s.id[i]];
@@ -571,25 +622,40 @@ namespace
   }
 } // namespace
 
-// Not the 1e-10 of a force-based blending: the energy-based one (alpha on the springs, 1 - alpha
-// on the elements) has ghost forces where alpha varies (Badia et al. 2008); this measures them
-// and bounds their effect.
+// Energy blending (alpha on the springs, 1 - alpha on the elements) leaves ghost forces where
+// alpha varies (Badia et al. 2008): measured, and their effect bounded. Force blending passes the
+// patch test: no ghost force, and the relaxed coupled lattice is the affine field.
 TEST(HandshakePatch, AffineStretchAndShear)
 {
   Eigen::Matrix3d stretch = Eigen::Matrix3d::Zero();
   stretch(0, 0)           = 0.01;
   Eigen::Matrix3d shear   = Eigen::Matrix3d::Zero();
   shear(0, 1)             = 0.01;
-  for (const double floor : {0.0, 0.3})
-    for (const auto &[name, E] : {std::pair{"stretch", stretch}, std::pair{"shear", shear}})
-      {
-        const auto r = patch_test(E, floor);
-        if (rank0())
-          std::cout << "[measure] patch test (" << name << ", weight floor " << floor
-                    << "): ghost force / (k a |E|) " << r.ghost
-                    << "; relaxed deviation from the affine field / (a |E|): everywhere "
-                    << r.deviation << ", in the patch " << r.deviation_in_patch << "\n";
-        // A guard on the measured values, not the 1e-10 of an exact patch test (see above).
-        EXPECT_LT(r.deviation_in_patch, 1.0);
-      }
+  for (const auto blending : {particles::Blending::energy, particles::Blending::force})
+    for (const double floor : {0.0, 0.3})
+      for (const auto &[name, E] : {std::pair{"stretch", stretch}, std::pair{"shear", shear}})
+        {
+          const bool by_force = blending == particles::Blending::force;
+          const auto r        = patch_test(E, floor, blending);
+          if (rank0())
+            std::cout << "[measure] patch test (" << (by_force ? "force" : "energy")
+                      << " blending, " << name << ", weight floor " << floor
+                      << "): ghost force / (k a |E|) " << r.ghost << " (engine), " << r.ghost_double
+                      << " (double sum)"
+                      << "; relaxed deviation from the affine field / (a |E|): particles "
+                      << r.deviation << ", in the patch " << r.deviation_in_patch
+                      << ", finite elements " << r.fe_deviation << "\n";
+          if (by_force)
+            {
+              EXPECT_LT(r.ghost_double, 1e-10);
+              EXPECT_LT(r.deviation, 1e-10);
+              EXPECT_LT(r.fe_deviation, 1e-10);
+            }
+          else
+            {
+              // A guard on the measured values: energy blending does not pass (see above).
+              EXPECT_LT(r.deviation_in_patch, 1.0);
+              EXPECT_GT(r.ghost, 0.1);
+            }
+        }
 }

@@ -137,3 +137,63 @@ TEST(WeightedCytoskeletonTerms, NewBondsAndAnglesAreWeighedAtTheirCentre)
   fs::remove(path);
   EXPECT_TRUE(plain.weights().empty());
 }
+
+// Force blending: each end of a bond weighed at its own position, its force there times that
+// weight (no longer equal and opposite), through additions, removals and checkpoints.
+TEST(WeightedCytoskeletonTerms, ForceBlendingWeighsEachEndOfABond)
+{
+  NetworkRig<0> rig;
+  const auto    field = [](const Eigen::Vector3d &x) { return std::clamp(x[0] / 4, 0.0, 1.0); };
+  const auto    x     = [&](std::uint32_t id) { return rig.system.x[rig.system.index(id)]; };
+  BondHarmonic  plain("bonds", 100), bonds("bonds", 100);
+  for (auto *b : {&plain, &bonds})
+    {
+      b->add_bond(0, 1, 0.25);
+      b->add_bond(1, 2, 0.2);
+    }
+  bonds.set_weight_field(field, rig.system, rig.box, Blending::force);
+  EXPECT_EQ(bonds.blending(), Blending::force);
+  ASSERT_EQ(bonds.weights().size(), 4u);
+  EXPECT_EQ(bonds.weights()[0], x(0) / 4);
+  EXPECT_EQ(bonds.weights()[1], x(1) / 4);
+  EXPECT_EQ(bonds.weights()[3], x(2) / 4);
+  jiggle(rig.system, 0.02, 4);
+  const auto f0 = forces_by_id(rig.system, evaluate(plain, rig.system, rig.box));
+  const auto f1 = forces_by_id(rig.system, evaluate(bonds, rig.system, rig.box));
+  // Particle 1 ends both bonds with one weight; 0 and 2 end one each.
+  for (const std::uint32_t id : {0u, 1u, 2u})
+    for (int d = 0; d < 3; ++d)
+      EXPECT_NEAR(f1[3 * id + d],
+                  bonds.weights()[id == 2 ? 3 : id] * f0[3 * id + d],
+                  fixed_point_slack + 1e-12 * std::abs(f0[3 * id + d]));
+  EXPECT_GT(max_abs(f0), 1e-3);
+
+  // Added without positions: both ends weighed at the next compute(); removal keeps pairs.
+  bonds.add_bond(8, 6, 0.2);
+  EXPECT_TRUE(std::isnan(bonds.weights()[4]));
+  evaluate(bonds, rig.system, rig.box);
+  EXPECT_EQ(bonds.weights()[4], field({x(8), 0, 0}));
+  EXPECT_EQ(bonds.weights()[5], field({x(6), 0, 0}));
+  EXPECT_EQ(bonds.remove_bonds_if([](std::size_t b) { return b == 1; }), 1u);
+  ASSERT_EQ(bonds.weights().size(), 4u);
+  EXPECT_EQ(bonds.weights()[2], field({x(8), 0, 0}));
+
+  // Checkpoints keep the pairs; a term set for the other blending refuses them.
+  namespace fs        = std::filesystem;
+  const fs::path path = fs::temp_directory_path() / "cellmech_force_blended_bonds.h5";
+  {
+    io::Hdf5File file(path, io::Hdf5File::Mode::create);
+    bonds.write_state(file, "bonds/");
+  }
+  BondHarmonic again("bonds", 100), energy("bonds", 100);
+  again.set_weight_field(field, rig.system, rig.box, Blending::force);
+  energy.set_weight_field(field, rig.system, rig.box);
+  {
+    const io::Hdf5File file(path, io::Hdf5File::Mode::read);
+    again.read_state(file, "bonds/");
+    EXPECT_THROW(energy.read_state(file, "bonds/"), std::runtime_error);
+  }
+  fs::remove(path);
+  EXPECT_TRUE(again.weights() == bonds.weights());
+  EXPECT_TRUE(evaluate(again, rig.system, rig.box).f == evaluate(bonds, rig.system, rig.box).f);
+}
