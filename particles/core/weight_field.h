@@ -192,4 +192,42 @@ namespace cellmech::particles
                                std::to_string(n_tuples) + " tuples");
     return w;
   }
+
+  /// The checkpoint's weights of a term set for `blending`: dataset `energy_name` (one a tuple) or
+  /// `force_name` (`members` a tuple); none where it holds neither (an unweighted run). A
+  /// checkpoint written under the other blending is refused: its weights sit elsewhere.
+  inline std::vector<double>
+  read_blended_weights(const io::Hdf5File &file,
+                       const std::string  &energy_name,
+                       const std::string  &force_name,
+                       std::size_t         n_tuples,
+                       std::size_t         members,
+                       Blending            blending)
+  {
+    const bool by_member = has_dataset(file, force_name);
+    if (by_member != (blending == Blending::force) && (by_member || has_dataset(file, energy_name)))
+      throw std::runtime_error(file.path().string() + ": " +
+                               (by_member ? force_name : energy_name) + " holds " +
+                               (by_member ? "force" : "energy") +
+                               "-blended weights, the term is set for " +
+                               (by_member ? "energy" : "force") + " blending");
+    return blending == Blending::force ? read_weights(file, force_name, n_tuples, members)
+                                       : read_weights(file, energy_name, n_tuples);
+  }
+
+  /// Force blending: the forces of tuple k on its N members, each times the member's weight
+  /// (weights N a tuple); returns the members' mean weight (the factor of the tuple's tallied
+  /// energy).
+  template <std::size_t N>
+  double
+  weigh_members(std::array<Eigen::Vector3d, N> &f, const std::vector<double> &w, std::size_t k)
+  {
+    double mean = 0;
+    for (std::size_t c = 0; c < N; ++c)
+      {
+        f[c] *= w[N * k + c];
+        mean += w[N * k + c] / N;
+      }
+    return mean;
+  }
 } // namespace cellmech::particles

@@ -31,22 +31,30 @@ namespace cellmech::particles::cytoskeleton
     if (weight_field)
       {
         // Without positions here: weighed at the next compute().
-        angle_weights.push_back(std::numeric_limits<double>::quiet_NaN());
+        angle_weights.resize(angle_weights.size() + stride(),
+                             std::numeric_limits<double>::quiet_NaN());
         pending_weights = true;
       }
     else if (!angle_weights.empty())
-      angle_weights.push_back(1.0); // restored weights, no field: a new angle is all particle
+      angle_weights.resize(angle_weights.size() + stride(), 1.0); // restored weights, no field:
+                                                                  // a new angle is all particle
   }
 
   void
   AngleHarmonic::set_weight_field(const WeightField    &field,
                                   const ParticleSystem &system,
-                                  const Box            &box)
+                                  const Box            &box,
+                                  const Blending        blending)
   {
     weight_field    = field;
+    blend           = blending;
     pending_weights = false;
-    angle_weights   = field ? tuple_weights(field, topology, system, box, all_members<3>(), name())
-                            : std::vector<double>{};
+    if (!field)
+      angle_weights.clear();
+    else if (blend == Blending::energy)
+      angle_weights = tuple_weights(field, topology, system, box, all_members<3>(), name());
+    else
+      angle_weights = member_weights(field, topology, system, name());
   }
 
   void
@@ -56,14 +64,21 @@ namespace cellmech::particles::cytoskeleton
     if (!weight_field)
       throw std::logic_error(name() + ": a angle waits for its weight but no weight field is set "
                                       "(set it before reading the checkpoint)");
-    for (std::size_t t = 0; t < angle_weights.size(); ++t)
-      if (std::isnan(angle_weights[t]))
+    for (std::size_t t = 0; t < topology.size(); ++t)
+      if (std::isnan(angle_weights[stride() * t]))
         {
           std::array<std::uint32_t, 3> idx;
           for (std::size_t c = 0; c < 3; ++c)
             idx[c] = system.index(topology.ids(t)[c]);
-          angle_weights[t] = checked_weight(
-              weight_field, tuple_centre(system, box, idx, all_members<3>()), name());
+          if (blend == Blending::energy)
+            angle_weights[t] = checked_weight(
+                weight_field, tuple_centre(system, box, idx, all_members<3>()), name());
+          else
+            for (std::size_t c = 0; c < 3; ++c)
+              angle_weights[3 * t + c] = checked_weight(
+                  weight_field,
+                  Eigen::Vector3d(system.x[idx[c]], system.y[idx[c]], system.z[idx[c]]),
+                  name());
         }
     pending_weights = false;
   }
@@ -79,7 +94,7 @@ namespace cellmech::particles::cytoskeleton
       if (keep[t])
         theta0[out++] = theta0[t];
     theta0.resize(out);
-    compact_weights(angle_weights, [&](std::size_t t) { return keep[t] != 0; });
+    compact_weights(angle_weights, [&](std::size_t t) { return keep[t] != 0; }, stride());
     return topology.keep_if([&](std::size_t t) { return keep[t] != 0; });
   }
 
@@ -146,6 +161,19 @@ namespace cellmech::particles::cytoskeleton
         const Eigen::Vector3d v = separation(context, c, b);
         double                fa[3], fb[3], fc[3];
         double                e = angle_forces(k, theta0[t], u.data(), v.data(), fa, fb, fc);
+        if (weighted && blend == Blending::force)
+          {
+            std::array<Eigen::Vector3d, 3> f = {{Eigen::Vector3d(fa[0], fa[1], fa[2]),
+                                                 Eigen::Vector3d(fb[0], fb[1], fb[2]),
+                                                 Eigen::Vector3d(fc[0], fc[1], fc[2])}};
+            e *= weigh_members<3>(f, angle_weights, t);
+            forces.add(a, f[0][0], f[0][1], f[0][2]);
+            forces.add(b, f[1][0], f[1][1], f[1][2]);
+            forces.add(c, f[2][0], f[2][1], f[2][2]);
+            tally_tuple<3>(
+                context, {{b, a, c}}, {{Eigen::Vector3d::Zero(), u, v}}, {{f[1], f[0], f[2]}}, e);
+            continue;
+          }
         if (weighted)
           {
             const double w = angle_weights[t];
@@ -175,7 +203,9 @@ namespace cellmech::particles::cytoskeleton
   {
     topology.write(file, group + "angles");
     file.write(group + "rest_angles", theta0);
-    write_weights(file, group + "angle_weights", angle_weights);
+    write_weights(file,
+                  group + (blend == Blending::force ? "angle_member_weights" : "angle_weights"),
+                  angle_weights);
   }
 
   void
@@ -186,11 +216,16 @@ namespace cellmech::particles::cytoskeleton
     if (theta0.size() != topology.size())
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest angles do not match the angles");
-    angle_weights = read_weights(file, group + "angle_weights", topology.size());
+    angle_weights = read_blended_weights(file,
+                                         group + "angle_weights",
+                                         group + "angle_member_weights",
+                                         topology.size(),
+                                         3,
+                                         blend);
     // A checkpoint of an unweighted run read with a field set: its angles stay at weight 1, the
     // angles added from now on are weighed.
     if (angle_weights.empty() && weight_field)
-      angle_weights.assign(topology.size(), 1.0);
+      angle_weights.assign(stride() * topology.size(), 1.0);
     pending_weights = false;
     for (const double w : angle_weights)
       pending_weights = pending_weights || std::isnan(w);

@@ -49,12 +49,17 @@ namespace cellmech::particles::cytoskeleton
     std::size_t
     remove_angles_if(const std::function<bool(std::size_t)> &remove);
 
-    /// Weigh every angle by `field` at its centroid in the current positions, and the angles added
-    /// from now on at theirs; an empty field makes the term unweighted again. Before a restart,
-    /// set the field first: read_state() then restores the checkpoint's weights.
+    /// Weigh every angle by `field` at its centroid (energy blending) or at each of its three
+    /// particles (force blending) in the current positions, and the angles added from now on at
+    /// theirs; an empty field makes the term unweighted again. Before a restart, set the field
+    /// first: read_state() then restores the checkpoint's weights.
     void
-    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
-    /// Per-angle weights in the order of angles(); empty when unweighted (every weight 1).
+    set_weight_field(const WeightField    &field,
+                     const ParticleSystem &system,
+                     const Box            &box,
+                     Blending              blending = Blending::energy);
+    /// Per-angle weights in the order of angles(), three an angle (its ends and middle in angle
+    /// order) under force blending; empty when unweighted (every weight 1).
     const std::vector<double> &
     weights() const
     {
@@ -99,7 +104,14 @@ namespace cellmech::particles::cytoskeleton
     std::vector<double> theta0;
     WeightField         weight_field;
     std::vector<double> angle_weights;           ///< empty: unweighted; NaN: not yet weighed
+    Blending            blend           = Blending::energy;
     bool                pending_weights = false; ///< some angles wait for their weight
+
+    std::size_t
+    stride() const
+    {
+      return blend == Blending::force ? 3 : 1;
+    }
 
     void
     weigh_pending(const ParticleSystem &system, const Box &box);

@@ -206,18 +206,12 @@ namespace cellmech::particles::cytoskeleton
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest lengths do not match the bonds");
     // The blending is the one set before the read (set_weight_field), as the field is.
-    const bool written_by_end = has_dataset(file, group + "bond_end_weights");
-    if (written_by_end != (blend == Blending::force) &&
-        (written_by_end || has_dataset(file, group + "bond_weights")))
-      throw std::runtime_error(file.path().string() + ": " + group + " holds " +
-                               (written_by_end ? "force" : "energy") +
-                               "-blended bond weights, the term is set for " +
-                               (written_by_end ? "energy" : "force") + " blending");
-    bond_weights =
-        read_weights(file,
-                     group + (blend == Blending::force ? "bond_end_weights" : "bond_weights"),
-                     topology.size(),
-                     stride());
+    bond_weights = read_blended_weights(file,
+                                        group + "bond_weights",
+                                        group + "bond_end_weights",
+                                        topology.size(),
+                                        2,
+                                        blend);
     // A checkpoint of an unweighted run read with a field set: its bonds stay at weight 1, the
     // bonds added from now on are weighed.
     if (bond_weights.empty() && weight_field)

@@ -64,23 +64,34 @@ namespace cellmech::particles
   void
   MembraneArea::set_weight_field(const WeightField    &field,
                                  const ParticleSystem &system,
-                                 const Box            &box)
+                                 const Box            &box,
+                                 const Blending        blending)
   {
-    triangle_weights = field
-                           ? tuple_weights(field, triangles, system, box, all_members<3>(), name())
-                           : std::vector<double>{};
-    A0_weighted      = 0;
-    for (std::size_t k = 0; k < triangle_weights.size(); ++k)
-      A0_weighted += triangle_weights[k] * A0_local[k];
+    blend = blending;
+    if (!field)
+      triangle_weights.clear();
+    else if (blend == Blending::energy)
+      triangle_weights = tuple_weights(field, triangles, system, box, all_members<3>(), name());
+    else
+      triangle_weights = member_weights(field, triangles, system, name());
+    sum_weighted_target();
+  }
+
+  void
+  MembraneArea::sum_weighted_target()
+  {
+    A0_weighted = 0;
+    if (!triangle_weights.empty())
+      for (std::size_t k = 0; k < triangles.size(); ++k)
+        A0_weighted += area_weight(k) * A0_local[k];
   }
 
   void
   MembraneArea::read_state(const io::Hdf5File &file, const std::string &group)
   {
-    triangle_weights = read_weights(file, group + "weights", triangles.size());
-    A0_weighted      = 0;
-    for (std::size_t k = 0; k < triangle_weights.size(); ++k)
-      A0_weighted += triangle_weights[k] * A0_local[k];
+    triangle_weights = read_blended_weights(
+        file, group + "weights", group + "corner_weights", triangles.size(), 3, blend);
+    sum_weighted_target();
   }
 
   void
@@ -93,7 +104,7 @@ namespace cellmech::particles
       {
         a[k] =
             membrane::triangle_area(relative_positions<3>(context, triangles.indices(k)), nullptr);
-        A_w += triangle_weights[k] * a[k];
+        A_w += area_weight(k) * a[k];
       }
     // dU_global/dx = k_a (A_w - A0_w) / A0_w sum_j w_j dA_j/dx.
     const double global = A0_weighted > 0 ? prm.ka * (A_w - A0_weighted) / A0_weighted : 0.0;
@@ -106,10 +117,13 @@ namespace cellmech::particles
         const auto  &idx = triangles.indices(k);
         const auto   r   = relative_positions<3>(context, idx);
         const double ak  = membrane::triangle_area(r, &grad);
-        const double wk  = triangle_weights[k];
-        const double c   = wk * (global + prm.kd * (ak - A0_local[k]) / A0_local[k]);
+        const double wk  = area_weight(k);
+        const bool   corners = blend == Blending::force;
+        const double c = (corners ? 1.0 : wk) * (global + prm.kd * (ak - A0_local[k]) / A0_local[k]);
         for (int j = 0; j < 3; ++j)
           f[j] = -c * grad[j];
+        if (corners)
+          weigh_members<3>(f, triangle_weights, k);
         membrane::add_forces<3>(forces, idx, f);
         if (context.tallies)
           {

@@ -76,11 +76,17 @@ namespace cellmech::particles
     double
     area(const ParticleSystem &system, const Box &box) const;
 
-    /// Weigh every triangle by `field` at its centroid in the current positions; the weights go
-    /// into checkpoints (the only state of this term).
+    /// Weigh every triangle by `field` at its centroid (energy blending) or at each of its
+    /// corners (force blending: each corner's force times its weight; the weighted total area
+    /// takes the corners' mean) in the current positions; the weights go into checkpoints (the
+    /// only state of this term; set the blending before reading one).
     void
-    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
-    /// Per-triangle weights in mesh order; empty when unweighted (every weight 1).
+    set_weight_field(const WeightField    &field,
+                     const ParticleSystem &system,
+                     const Box            &box,
+                     Blending              blending = Blending::energy);
+    /// Per-triangle weights in mesh order, three a triangle under force blending; empty when
+    /// unweighted (every weight 1).
     const std::vector<double> &
     weights() const
     {
@@ -89,7 +95,8 @@ namespace cellmech::particles
     void
     write_state(io::Hdf5File &file, const std::string &group) const override
     {
-      write_weights(file, group + "weights", triangle_weights);
+      write_weights(
+          file, group + (blend == Blending::force ? "corner_weights" : "weights"), triangle_weights);
     }
     void
     read_state(const io::Hdf5File &file, const std::string &group) override;
@@ -100,7 +107,20 @@ namespace cellmech::particles
     std::vector<double> A0_local;
     double              A0 = 0;
     std::vector<double> triangle_weights; ///< empty: unweighted
+    Blending            blend = Blending::energy;
     double              A0_weighted = 0;  ///< sum_j w_j A0_j (weighted only)
+
+    /// w_j of the total area: the triangle's weight, or its corners' mean.
+    double
+    area_weight(std::size_t k) const
+    {
+      return blend == Blending::force ? (triangle_weights[3 * k] + triangle_weights[3 * k + 1] +
+                                         triangle_weights[3 * k + 2]) /
+                                            3
+                                      : triangle_weights[k];
+    }
+    void
+    sum_weighted_target();
 
     void
     compute_weighted(const ForceContext &context, ForceBuffer &forces) const;

@@ -49,16 +49,20 @@ namespace cellmech::particles
         const auto   r        = relative_positions<4>(context, idx);
         const double theta    = membrane::dihedral_angle(r, &grad);
         const bool   weighted = !quad_weights.empty();
+        const bool   corners  = weighted && blend == Blending::force;
         double       dU       = prm.kb * std::sin(theta - theta0[k]);
-        if (weighted)
+        if (weighted && !corners)
           dU *= quad_weights[k];
         for (int c = 0; c < 4; ++c)
           f[c] = -dU * grad[c];
+        const double w = corners ? weigh_members<4>(f, quad_weights, k)
+                         : weighted ? quad_weights[k]
+                                    : 1.0;
         membrane::add_forces<4>(forces, idx, f);
         if (context.tallies)
           {
             const double energy = prm.kb * (1 - std::cos(theta - theta0[k]));
-            tally_tuple<4>(context, idx, r, f, weighted ? quad_weights[k] * energy : energy);
+            tally_tuple<4>(context, idx, r, f, weighted ? w * energy : energy);
           }
       }
   }

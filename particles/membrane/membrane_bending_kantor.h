@@ -71,16 +71,27 @@ namespace cellmech::particles
       quads.refresh(system);
     }
 
-    /// Weigh every dihedral by `field` at the midpoint of its shared edge (b, c of (a, b, c, d)) in
-    /// the current positions; the weights go into checkpoints (the only state of this term).
+    /// Weigh every dihedral by `field` at the midpoint of its shared edge (b, c of (a, b, c, d);
+    /// energy blending) or at each of its four corners (force blending) in the current
+    /// positions; the weights go into checkpoints (the only state of this term; set the blending
+    /// before reading one).
     void
-    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box)
+    set_weight_field(const WeightField    &field,
+                     const ParticleSystem &system,
+                     const Box            &box,
+                     Blending              blending = Blending::energy)
     {
       const std::array<std::size_t, 2> shared_edge = {{1, 2}};
-      quad_weights = field ? tuple_weights(field, quads, system, box, shared_edge, name())
-                           : std::vector<double>{};
+      blend                                        = blending;
+      if (!field)
+        quad_weights.clear();
+      else if (blend == Blending::energy)
+        quad_weights = tuple_weights(field, quads, system, box, shared_edge, name());
+      else
+        quad_weights = member_weights(field, quads, system, name());
     }
-    /// Per-dihedral weights in mesh order; empty when unweighted (every weight 1).
+    /// Per-dihedral weights in mesh order, four a dihedral under force blending; empty when
+    /// unweighted (every weight 1).
     const std::vector<double> &
     weights() const
     {
@@ -89,12 +100,14 @@ namespace cellmech::particles
     void
     write_state(io::Hdf5File &file, const std::string &group) const override
     {
-      write_weights(file, group + "weights", quad_weights);
+      write_weights(
+          file, group + (blend == Blending::force ? "corner_weights" : "weights"), quad_weights);
     }
     void
     read_state(const io::Hdf5File &file, const std::string &group) override
     {
-      quad_weights = read_weights(file, group + "weights", quads.size());
+      quad_weights = read_blended_weights(
+          file, group + "weights", group + "corner_weights", quads.size(), 4, blend);
     }
 
   private:
@@ -102,5 +115,6 @@ namespace cellmech::particles
     Topology<4>         quads;
     std::vector<double> theta0;
     std::vector<double> quad_weights; ///< empty: unweighted
+    Blending            blend = Blending::energy;
   };
 } // namespace cellmech::particles

@@ -116,6 +116,20 @@ namespace cellmech::particles
         // unweighted, the very expressions of before.
         const bool      weighted = !bond_weights.empty();
         Eigen::Vector3d fi       = -t / l * d;
+        if (weighted && blend == Blending::force)
+          {
+            std::array<Eigen::Vector3d, 2> f = {{fi, -fi}};
+            const double                   w = weigh_members<2>(f, bond_weights, k);
+            forces.add(idx[0], f[0][0], f[0][1], f[0][2]);
+            forces.add(idx[1], f[1][0], f[1][1], f[1][2]);
+            if (context.tallies)
+              tally_tuple<2>(context,
+                             idx,
+                             {{d, Eigen::Vector3d::Zero()}},
+                             f,
+                             w * bond_energy(b, prm.kBT, prm.m, l));
+            continue;
+          }
         if (weighted)
           fi *= bond_weights[k];
         forces.add(idx[0], fi[0], fi[1], fi[2]);
@@ -144,16 +158,24 @@ namespace cellmech::particles
   void
   MembraneWlcPow::set_weight_field(const WeightField    &field,
                                    const ParticleSystem &system,
-                                   const Box            &box)
+                                   const Box            &box,
+                                   const Blending        blending)
   {
-    bond_weights = field ? tuple_weights(field, bond_list, system, box, all_members<2>(), name())
-                         : std::vector<double>{};
+    blend = blending;
+    if (!field)
+      bond_weights.clear();
+    else if (blend == Blending::energy)
+      bond_weights = tuple_weights(field, bond_list, system, box, all_members<2>(), name());
+    else
+      bond_weights = member_weights(field, bond_list, system, name());
   }
 
   void
   MembraneWlcPow::write_state(io::Hdf5File &file, const std::string &group) const
   {
-    write_weights(file, group + "bond_weights", bond_weights);
+    write_weights(file,
+                  group + (blend == Blending::force ? "bond_end_weights" : "bond_weights"),
+                  bond_weights);
     bond_list.write(file, group + "bonds");
     std::vector<double> c;
     for (const auto &b : bond_constants)
@@ -172,6 +194,7 @@ namespace cellmech::particles
     bond_constants.resize(bond_list.size());
     for (std::size_t k = 0; k < bond_list.size(); ++k)
       bond_constants[k] = {c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]};
-    bond_weights = read_weights(file, group + "bond_weights", bond_list.size());
+    bond_weights = read_blended_weights(
+        file, group + "bond_weights", group + "bond_end_weights", bond_list.size(), 2, blend);
   }
 } // namespace cellmech::particles

@@ -92,13 +92,17 @@ namespace cellmech::particles
       bond_list.refresh(system);
     }
 
-    /// Weigh every bond by `field` at its midpoint in the current positions (see
-    /// particles/core/weight_field.h); the weights go into checkpoints, and read_state() restores
-    /// them.
+    /// Weigh every bond by `field` at its midpoint (energy blending) or at each of its ends
+    /// (force blending) in the current positions (see particles/core/weight_field.h); the weights
+    /// go into checkpoints, and read_state() restores them (set the blending first).
     void
-    set_weight_field(const WeightField &field, const ParticleSystem &system, const Box &box);
+    set_weight_field(const WeightField    &field,
+                     const ParticleSystem &system,
+                     const Box            &box,
+                     Blending              blending = Blending::energy);
 
-    /// Per-bond weights in the order of bonds(); empty when unweighted (every weight 1).
+    /// Per-bond weights in the order of bonds(), two a bond under force blending; empty when
+    /// unweighted (every weight 1).
     const std::vector<double> &
     weights() const
     {
@@ -145,5 +149,6 @@ namespace cellmech::particles
     Topology<2>                bond_list;
     std::vector<BondConstants> bond_constants;
     std::vector<double>        bond_weights; ///< empty: unweighted
+    Blending                   blend = Blending::energy;
   };
 } // namespace cellmech::particles

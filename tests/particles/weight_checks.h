@@ -114,6 +114,35 @@ namespace cellmech::particles::testing
     };
   }
 
+  /// (e) Force blending (Blending::force): each member of a tuple feels the tuple's force times
+  /// w at its own reference position, so each particle's total force is the unweighted one times
+  /// its weight, with a field that varies across the particles. `Rig::weigh_members(term, w)`
+  /// sets the field with force blending.
+  template <typename Rig>
+  void
+  check_force_blending(const std::string &name)
+  {
+    Rig                 rig;
+    auto                plain   = rig.make();
+    auto                blended = rig.make();
+    const WeightField   field   = linear_in_x(rig.system);
+    std::vector<double> w(rig.system.size());
+    for (std::size_t i = 0; i < rig.system.size(); ++i)
+      w[rig.system.id[i]] =
+          field(Eigen::Vector3d(rig.system.x[i], rig.system.y[i], rig.system.z[i]));
+    rig.weigh_members(*blended, field);
+    rig.deform();
+    const auto f0 = forces_by_id(rig.system, evaluate(*plain, rig.system, rig.box));
+    const auto f1 = forces_by_id(rig.system, evaluate(*blended, rig.system, rig.box));
+    double     worst = 0;
+    for (std::size_t k = 0; k < f0.size(); ++k)
+      worst = std::max(worst, std::abs(f1[k] - w[k / 3] * f0[k]) - 1e-12 * std::abs(f0[k]));
+    std::cout << name << " (force blending, linear in x): largest |f_i - w_i f_i^unweighted| "
+              << worst << " beyond the 1e-12 relative allowance\n";
+    EXPECT_GT(max_abs(f0), 1e-6) << name;
+    EXPECT_LE(worst, fixed_point_slack) << name;
+  }
+
   /// (b) F = -grad U by central differences with a non-uniform field set on the reference state.
   template <typename Rig>
   void

@@ -48,6 +48,14 @@ namespace
         dynamic_cast<AngleHarmonic &>(t).set_weight_field(w, system, box);
     }
     void
+    weigh_members(ForceTerm &t, const WeightField &w)
+    {
+      if constexpr (which < 2)
+        dynamic_cast<BondHarmonic &>(t).set_weight_field(w, system, box, Blending::force);
+      else
+        dynamic_cast<AngleHarmonic &>(t).set_weight_field(w, system, box, Blending::force);
+    }
+    void
     deform()
     {
       jiggle(system, 0.02, 4);
@@ -74,6 +82,14 @@ TEST(WeightedCytoskeletonTerms, UniformScalingGradientIdentityAndReorder)
   all_checks<1>();
   all_checks<2>();
   all_checks<3>();
+}
+
+TEST(WeightedCytoskeletonTerms, ForceBlendingWeighsEachMemberOfEveryBondAndAngle)
+{
+  check_force_blending<NetworkRig<0>>(names[0]);
+  check_force_blending<NetworkRig<1>>(names[1]);
+  check_force_blending<NetworkRig<2>>(names[2]);
+  check_force_blending<NetworkRig<3>>(names[3]);
 }
 
 TEST(WeightedCytoskeletonTerms, NewBondsAndAnglesAreWeighedAtTheirCentre)

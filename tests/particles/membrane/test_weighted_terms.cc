@@ -69,6 +69,11 @@ namespace
     {
       Weigh<Term>{}(t, system, box, w);
     }
+    void
+    weigh_members(ForceTerm &t, const WeightField &w)
+    {
+      dynamic_cast<Term &>(t).set_weight_field(w, system, box, Blending::force);
+    }
   };
 
   struct MakeWlc
@@ -124,6 +129,19 @@ namespace
       return std::make_unique<MembraneArea>(m.mesh, m.system, m.box, MembraneArea::Parameters{});
     }
   };
+  /// The local part alone (k_a = 0): force blending weighs it member by member, while the
+  /// global part's factor takes the weighted total area (not a member's property).
+  struct MakeAreaLocal
+  {
+    std::unique_ptr<ForceTerm>
+    operator()(const MembraneRig &m) const
+    {
+      MembraneArea::Parameters p;
+      p.ka = 0;
+      p.kd = 300;
+      return std::make_unique<MembraneArea>(m.mesh, m.system, m.box, p);
+    }
+  };
   struct MakeAreaTarget
   {
     std::unique_ptr<ForceTerm>
@@ -154,6 +172,7 @@ namespace
   using KantorStressFreeRig = TermRig<MembraneBendingKantor, MakeKantorStressFree>;
   using AreaRig             = TermRig<MembraneArea, MakeArea>;
   using AreaTargetRig       = TermRig<MembraneArea, MakeAreaTarget>;
+  using AreaLocalRig        = TermRig<MembraneArea, MakeAreaLocal>;
 
   /// The viscous bonds with moving particles (kBT 0: dissipative force only) or at rest.
   template <int kBT, bool moving>
@@ -188,6 +207,15 @@ TEST(WeightedMembraneTerms, UniformWeightScalesForcesEnergyVirial)
       check_uniform_weight<ViscousRig<0, true>>("viscous_dissipative", c, c, 0, false);
       check_uniform_weight<ViscousRig<1, false>>("viscous_random", c, 0, std::sqrt(c), false);
     }
+}
+
+TEST(WeightedMembraneTerms, ForceBlendingWeighsEachMember)
+{
+  check_force_blending<WlcRig>("wlc_stress_free");
+  check_force_blending<WlcUniformM1Rig>("wlc_uniform_m1");
+  check_force_blending<KantorRig>("kantor_theta0");
+  check_force_blending<KantorStressFreeRig>("kantor_stress_free");
+  check_force_blending<AreaLocalRig>("area_local");
 }
 
 TEST(WeightedMembraneTerms, NonUniformWeightForceIsMinusGradientOfEnergy)
