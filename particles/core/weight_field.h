@@ -125,6 +125,25 @@ namespace cellmech::particles
     return w;
   }
 
+  /// A term's weights under `blending`: tuple_weights at the centre of `members` (energy) or
+  /// member_weights (force); none for an empty field.
+  template <std::size_t N, std::size_t M>
+  std::vector<double>
+  blended_weights(const WeightField                &field,
+                  const Topology<N>                &topology,
+                  const ParticleSystem             &system,
+                  const Box                        &box,
+                  const std::array<std::size_t, M> &members,
+                  const std::string                &term,
+                  Blending                          blending)
+  {
+    if (!field)
+      return {};
+    return blending == Blending::energy
+               ? tuple_weights(field, topology, system, box, members, term)
+               : member_weights(field, topology, system, term);
+  }
+
   /// All members of an N-tuple: {0, 1, ..., N - 1}.
   template <std::size_t N>
   constexpr std::array<std::size_t, N>

@@ -49,12 +49,7 @@ namespace cellmech::particles::cytoskeleton
     weight_field    = field;
     blend           = blending;
     pending_weights = false;
-    if (!field)
-      angle_weights.clear();
-    else if (blend == Blending::energy)
-      angle_weights = tuple_weights(field, topology, system, box, all_members<3>(), name());
-    else
-      angle_weights = member_weights(field, topology, system, name());
+    angle_weights = blended_weights(field, topology, system, box, all_members<3>(), name(), blend);
   }
 
   void

@@ -78,12 +78,7 @@ namespace cellmech::particles::cytoskeleton
     weight_field    = field;
     blend           = blending;
     pending_weights = false;
-    if (!field)
-      bond_weights.clear();
-    else if (blend == Blending::energy)
-      bond_weights = tuple_weights(field, topology, system, box, all_members<2>(), name());
-    else
-      bond_weights = member_weights(field, topology, system, name());
+    bond_weights = blended_weights(field, topology, system, box, all_members<2>(), name(), blend);
   }
 
   void

@@ -68,12 +68,7 @@ namespace cellmech::particles
                                  const Blending        blending)
   {
     blend = blending;
-    if (!field)
-      triangle_weights.clear();
-    else if (blend == Blending::energy)
-      triangle_weights = tuple_weights(field, triangles, system, box, all_members<3>(), name());
-    else
-      triangle_weights = member_weights(field, triangles, system, name());
+    triangle_weights = blended_weights(field, triangles, system, box, all_members<3>(), name(), blend);
     sum_weighted_target();
   }
 

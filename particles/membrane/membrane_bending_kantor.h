@@ -83,12 +83,7 @@ namespace cellmech::particles
     {
       const std::array<std::size_t, 2> shared_edge = {{1, 2}};
       blend                                        = blending;
-      if (!field)
-        quad_weights.clear();
-      else if (blend == Blending::energy)
-        quad_weights = tuple_weights(field, quads, system, box, shared_edge, name());
-      else
-        quad_weights = member_weights(field, quads, system, name());
+      quad_weights = blended_weights(field, quads, system, box, shared_edge, name(), blend);
     }
     /// Per-dihedral weights in mesh order, four a dihedral under force blending; empty when
     /// unweighted (every weight 1).

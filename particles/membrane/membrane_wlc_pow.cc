@@ -162,12 +162,7 @@ namespace cellmech::particles
                                    const Blending        blending)
   {
     blend = blending;
-    if (!field)
-      bond_weights.clear();
-    else if (blend == Blending::energy)
-      bond_weights = tuple_weights(field, bond_list, system, box, all_members<2>(), name());
-    else
-      bond_weights = member_weights(field, bond_list, system, name());
+    bond_weights = blended_weights(field, bond_list, system, box, all_members<2>(), name(), blend);
   }
 
   void
