@@ -87,7 +87,12 @@ namespace cellmech::continuum
         direct = std::make_unique<TrilinosWrappers::SolverDirect>(
             direct_control,
             TrilinosWrappers::SolverDirect::AdditionalData(
-                false, prm.direct_solver == "klu" ? "Amesos_Klu" : "Amesos_Mumps"));
+                false,
+                // CHOLMOD's place: MUMPS on several ranks (symmetric), KLU for a nonsymmetric
+                // matrix (always built into Amesos).
+                prm.direct_solver == "klu" || (!symmetric_matrix && prm.direct_solver == "cholmod")
+                    ? "Amesos_Klu"
+                    : "Amesos_Mumps"));
         direct->initialize(matrix);
         return;
       }

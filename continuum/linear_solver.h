@@ -38,9 +38,9 @@ namespace cellmech::continuum
       return n_setups;
     }
     /// Whether the matrices to come are symmetric (the default). A nonsymmetric one (the
-    /// force-based material weighting) is factorised by Amesos (KLU, or MUMPS where CHOLMOD was
-    /// asked for) and solved by GMRES where the parameters ask for CG; takes effect at the next
-    /// initialize().
+    /// force-based material weighting) is factorised by Amesos KLU where CHOLMOD was asked for
+    /// (MUMPS where MUMPS was) and solved by GMRES where the parameters ask for CG; takes effect
+    /// at the next initialize().
     void
     set_symmetric(bool symmetric)
     {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace cellmech::coupling
 {
@@ -54,6 +55,26 @@ namespace cellmech::coupling
                       "cap has no area term and the ball's surface membrane holds 2 mu0 + k_a + "
                       "k_d locally.");
     prm.declare_entry(
+        "Blending",
+        "energy",
+        dealii::Patterns::Selection("energy|force"),
+        "[-] How the weights enter (docs/coupling.md, Energy and force blending). energy: each "
+        "interaction times alpha at its centre, each element's stress times 1 - alpha at its "
+        "centre; a potential, with ghost forces where alpha varies. force: each particle's "
+        "force from a bonded term times alpha at the particle, the elements' assembled nodal "
+        "forces times 1 - alpha at the node (a nonsymmetric continuum matrix, solved by "
+        "Amesos or GMRES); no ghost force in an affine state, no potential. The DPD pairs and "
+        "the membrane's viscous bonds keep pairwise weights under both (fluctuation-"
+        "dissipation pair by pair).");
+    prm.declare_entry("Padding width",
+                      "1",
+                      Double(0),
+                      "[length] Force blending only: the patch's particles reach this far "
+                      "beyond the handshake shell with weight 0, their positions set from the "
+                      "finite elements at every window, so that every particle of nonzero "
+                      "weight keeps all its bonds, angles and dihedrals (two membrane edges and "
+                      "two network bonds at least).");
+    prm.declare_entry(
         "Patch friction",
         "0",
         Double(0),
@@ -80,6 +101,8 @@ namespace cellmech::coupling
     volume_constraint = prm.get_bool("Volume constraint");
     area_constraint   = prm.get_bool("Area constraint");
     patch_friction    = prm.get_double("Patch friction");
+    blending = prm.get("Blending") == "force" ? particles::Blending::force : particles::Blending::energy;
+    padding_width = prm.get_double("Padding width");
     prm.leave_subsection();
     if (!(material_floor > 0))
       throw particles::ParameterError("Coupling/Material weight floor",
@@ -168,8 +191,11 @@ namespace cellmech::coupling
   }
 
   void
-  CoupledDriver::set_padding(const std::vector<std::uint32_t> &ids)
+  CoupledDriver::set_padding(const std::vector<std::uint32_t>   &ids,
+                             const std::vector<continuum::Vec3> &points)
   {
+    if (!points.empty() && points.size() != ids.size())
+      throw std::invalid_argument("CoupledDriver::set_padding: one point per padding particle");
     const auto &s = engine.system();
     padding_ids   = ids;
     padding_reference.clear();
@@ -178,6 +204,7 @@ namespace cellmech::coupling
         const std::size_t i = s.index(id);
         padding_reference.push_back({s.x[i], s.y[i], s.z[i]});
       }
+    padding_points = points.empty() ? padding_reference : points;
   }
 
   void
@@ -185,7 +212,7 @@ namespace cellmech::coupling
   {
     if (padding_ids.empty())
       return;
-    const auto values = solid.evaluate(padding_reference);
+    const auto values = solid.evaluate(padding_points);
     auto      &s      = engine.system();
     for (std::size_t p = 0; p < padding_ids.size(); ++p)
       {

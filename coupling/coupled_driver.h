@@ -13,6 +13,7 @@
 #include "coupling/handshake_zone.h"
 #include "coupling/patch_area.h"
 #include "coupling/patch_volume.h"
+#include "particles/core/weight_field.h"
 #include "particles/engine.h"
 
 #include <deal.II/base/timer.h>
@@ -42,6 +43,8 @@ namespace cellmech::coupling
     bool             volume_constraint = false; ///< the cell's volume over both halves
     bool             area_constraint   = false; ///< the membrane's area over both halves
     double           patch_friction    = 0;     ///< Langevin zeta on the patch after relaxation
+    particles::Blending blending = particles::Blending::energy; ///< how the weights enter
+    double padding_width = 1; ///< force blending: particles of weight 0 beyond H [length]
 
     /// Declares the subsection `Coupling`.
     static void
@@ -98,8 +101,11 @@ namespace cellmech::coupling
     /// velocities become the continuum's, X + u(X) and du/dt(X), X their positions now (the
     /// reference state: call it before reading a checkpoint, as the tether is built before).
     /// Within the window they move on with that velocity unless a force acts on them.
+    /// `points`: where the continuum is evaluated for each (empty: X itself; a membrane vertex
+    /// on the sphere may lie just outside the mesh, as the tether's anchors do).
     void
-    set_padding(const std::vector<std::uint32_t> &ids);
+    set_padding(const std::vector<std::uint32_t>   &ids,
+                const std::vector<continuum::Vec3> &points = {});
 
     /// Targets from the solid's current state, and the padding placed on it (call once before
     /// the first window, and after reading a checkpoint of the solid).
@@ -190,7 +196,7 @@ namespace cellmech::coupling
     unsigned int                  n_windows     = 0;
     double                        tether_energy = 0;
     std::vector<std::uint32_t>    padding_ids;
-    std::vector<continuum::Vec3>  padding_reference;
+    std::vector<continuum::Vec3>  padding_reference, padding_points;
     dealii::TimerOutput           timings;
 
     void

@@ -240,22 +240,25 @@ namespace cellmech
 
     // Every piece of the cell once: the patch's terms scaled by alpha (bonded ones at their
     // centres as built, pairs by the mean of their particles' weights)...
+    // Under force blending the bonded terms weigh each member instead (docs/coupling.md, Energy
+    // and force blending); the viscous bonds and the pairs stay pairwise.
     const auto        zone  = handshake;
     const WeightField alpha = [zone](const Eigen::Vector3d &X) { return zone.alpha(X); };
     const auto       &terms = run.cell_terms();
     const Box        &box   = engine.box();
+    const Blending    blend = scene.coupling.blending;
     if (terms.wlc)
-      terms.wlc->set_weight_field(alpha, system, box);
+      terms.wlc->set_weight_field(alpha, system, box, blend);
     if (terms.bending)
-      terms.bending->set_weight_field(alpha, system, box);
+      terms.bending->set_weight_field(alpha, system, box, blend);
     if (terms.viscous)
       terms.viscous->set_weight_field(alpha, system, box);
     for (auto *bonds : {terms.filament_bonds, terms.acp_bonds, terms.link_bonds})
       if (bonds)
-        bonds->set_weight_field(alpha, system, box);
+        bonds->set_weight_field(alpha, system, box, blend);
     for (auto *angles : {terms.filament_angles, terms.acp_angles})
       if (angles)
-        angles->set_weight_field(alpha, system, box);
+        angles->set_weight_field(alpha, system, box, blend);
     if (scene.coupling.area_constraint)
       {
         // The cap's triangles keep their own areas with k_d; its total area is the whole
@@ -263,7 +266,7 @@ namespace cellmech
         MembraneArea::Parameters local = cell.area;
         local.ka                       = 0;
         auto cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, local);
-        cap_area->set_weight_field(alpha, system, box);
+        cap_area->set_weight_field(alpha, system, box, blend);
         engine.add_force_term(std::move(cap_area));
       }
     const auto          cell_species = whole_cell_mask(system.species_table());
@@ -277,7 +280,7 @@ namespace cellmech
     // ... the ball's material by 1 - alpha, its surface membrane (the particle membrane's
     // continuum moduli) by 1 - alpha as well.
     const continuum::Parameters p =
-        continuum_cell_parameters(scene, cell, patch->centre, handshake.outer_radius() + 1.0);
+        continuum_cell_parameters(scene, cell, patch->centre, patch->particle_radius() + 1.0);
     continuum::ensure_mpi_initialized();
     // The particles are replicated on every rank and fail together: rank 0 writes their last
     // good state (MPI is up only now, so the run set the path on every rank).
@@ -294,7 +297,10 @@ namespace cellmech
       throw std::logic_error("CoupledCell: a ball without a dish needs contacts to hold it");
     for (const auto &contact : supports)
       ball->add_contact(contact);
-    ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor));
+    ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor),
+                              blend == Blending::force
+                                  ? continuum::MaterialWeighting::nodal_force
+                                  : continuum::MaterialWeighting::stiffness);
     const double mu0          = cell.wlc.mu0;
     const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
     ball->set_surface_membrane(0, mu0, area_modulus, ball_weight(handshake));
@@ -309,33 +315,36 @@ namespace cellmech
     if (ids.empty())
       throw InputError("Coupling/Handshake width: no particle of the cell lies in the handshake "
                        "shell");
-    const double                             h     = p.geometry.finest_cell_size();
-    double                                   inset = h * h / (8 * cell.radius) + 1e-6;
-    std::vector<continuum::Vec3>             anchors;
-    std::vector<continuum::InterpolationRow> rows;
-    for (int attempt = 0;; ++attempt, inset *= 2)
-      {
-        anchors.clear();
-        for (const auto id : ids)
-          {
-            const std::size_t     i = system.index(id);
-            Eigen::Vector3d       X(system.x[i], system.y[i], system.z[i]);
-            const Eigen::Vector3d r = X - cell.centre;
-            if (r.norm() > cell.radius - inset)
-              X = cell.centre + (cell.radius - inset) * r.normalized();
-            anchors.push_back({X.x(), X.y(), X.z()});
-          }
-        try
-          {
-            rows = ball->interpolation_rows(anchors);
-            break;
-          }
-        catch (const std::invalid_argument &)
-          {
-            if (attempt == 8)
-              throw;
-          }
-      }
+    const double h             = p.geometry.finest_cell_size();
+    const auto   points_inside = [&](const std::vector<std::uint32_t> &of) {
+      double                                   inset = h * h / (8 * cell.radius) + 1e-6;
+      std::vector<continuum::Vec3>             points;
+      std::vector<continuum::InterpolationRow> found;
+      for (int attempt = 0;; ++attempt, inset *= 2)
+        {
+          points.clear();
+          for (const auto id : of)
+            {
+              const std::size_t     i = system.index(id);
+              Eigen::Vector3d       X(system.x[i], system.y[i], system.z[i]);
+              const Eigen::Vector3d r = X - cell.centre;
+              if (r.norm() > cell.radius - inset)
+                X = cell.centre + (cell.radius - inset) * r.normalized();
+              points.push_back({X.x(), X.y(), X.z()});
+            }
+          try
+            {
+              found = ball->interpolation_rows(points);
+              return std::pair{points, found};
+            }
+          catch (const std::invalid_argument &)
+            {
+              if (attempt == 8)
+                throw;
+            }
+        }
+    };
+    auto [anchors, rows] = points_inside(ids);
     {
       std::set<std::vector<std::uint64_t>> cells;
       for (const auto &row : rows)
@@ -355,6 +364,15 @@ namespace cellmech
     average       = engine.attach(std::make_unique<coupling::WindowLoadAverage>(*tether_term));
     window_driver = std::make_unique<coupling::CoupledDriver>(
         engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
+    if (blend == Blending::force)
+      {
+        const auto padding = coupling::padding_particles(
+            system, handshake, patch->padding, [&](std::size_t i) {
+              return cell_species[system.species[i]];
+            });
+        window_driver->set_padding(padding, points_inside(padding).first);
+        padding_count = padding.size();
+      }
     window_driver->refresh_targets();
     if (scene.coupling.volume_constraint && cell.volume.kv > 0)
       couple_volume(cell, *patch, engine);
@@ -461,6 +479,8 @@ namespace cellmech
     results.set_result("coupling_particles", static_cast<double>(tether_term->ids().size()));
     results.set_result("coupling_fe_dofs", static_cast<double>(ball->n_dofs()));
     results.set_result("handshake_particles_per_cell", particles_per_cell);
+    if (padding_count > 0)
+      results.set_result("coupling_padding_particles", static_cast<double>(padding_count));
     results.set_result("tether_energy_fraction",
                        window_driver->last_tether_energy() /
                            std::max(std::abs(particle_potential_energy), 1e-300));

@@ -159,5 +159,6 @@ namespace cellmech
     coupling::PatchArea                          *area_term   = nullptr;
     std::unique_ptr<coupling::CoupledDriver>      window_driver;
     double                                        particles_per_cell = 0;
+    std::size_t                                   padding_count      = 0; ///< force blending
   };
 } // namespace cellmech

@@ -24,6 +24,14 @@ cellmech_add_regression(indentation_coupled_small_unconstrained
   REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_unconstrained_reference.json
   ARGS --threads 1 --set "Coupling/Volume constraint=false" --set "Coupling/Area constraint=false"
   TIMEOUT 600)
+# Force blending (docs/coupling.md, Energy and force blending): each bonded term's force on a
+# particle times alpha there, the ball's nodal forces times 1 - alpha at the node (KLU), a padding
+# ring of weight 0 beyond the shell that follows the ball; under a minute.
+cellmech_add_regression(indentation_coupled_small_force_blending
+  SCENE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+  REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small_force_blending_reference.json
+  ARGS --threads 1 --set "Coupling/Blending=force"
+  TIMEOUT 600)
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES
   FIXTURES_SETUP indentation_coupled_small_serial)

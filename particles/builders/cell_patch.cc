@@ -35,6 +35,7 @@ namespace cellmech::particles
     prm.enter_subsection("Coupling");
     patch_radius = prm.get_double("Patch radius");
     shell_width  = prm.get_double("Handshake width");
+    padding      = prm.get("Blending") == "force" ? prm.get_double("Padding width") : 0.0;
     edge_length  = prm.get_double("Patch edge length");
     prm.leave_subsection();
   }
@@ -49,9 +50,9 @@ namespace cellmech::particles
     if (!(edge_length > 0))
       throw ParameterError("Coupling/Patch edge length", "must be positive");
     // A region reaching the far side would hold the whole cell: no cap, no continuum part.
-    if (!(patch_radius + shell_width < 2 * radius))
+    if (!(patch_radius + shell_width + padding < 2 * radius))
       throw ParameterError("Coupling/Patch radius",
-                           "R_patch + handshake width must be below the cell's diameter " +
+                           "R_patch + handshake width (+ padding) must be below the cell's diameter " +
                                std::to_string(2 * radius));
     // A cap only a few edges across has no interior vertices to speak of.
     if (!(patch_radius + shell_width > 3 * edge_length))
@@ -180,7 +181,8 @@ namespace cellmech::particles
     patch.centre       = p.centre + p.radius * pp.centre_direction.normalized();
     patch.patch_radius = pp.patch_radius;
     patch.shell_width  = pp.shell_width;
-    const double outer = pp.patch_radius + pp.shell_width;
+    patch.padding      = pp.padding;
+    const double outer = pp.patch_radius + pp.shell_width + pp.padding;
     const auto   keep  = [&](const Vec &x) { return (x - patch.centre).norm() < outer; };
 
     // The fine sphere is built whole and cut: its relaxed triangles are as even at the cap as

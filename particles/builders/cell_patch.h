@@ -1,6 +1,6 @@
 #pragma once
 // The particle patch of a whole cell for coupled runs: DPD particles only in the region
-// d(X) = |X - c| < R_patch + w around the tool (c: the point of the cell surface on the tool axis,
+// d(X) = |X - c| < R_patch + w (+ the padding of force blending) around the tool (c: the point of the cell surface on the tool axis,
 // R_patch the patch radius, w the handshake shell width); the rest of the cell is finite elements.
 // The patch holds a fine spherical cap of the membrane (an open mesh cut from a sphere of the
 // patch's edge length: the tip needs a finer membrane than the whole-cell particle model) and the
@@ -33,9 +33,12 @@ namespace cellmech::particles
     double          patch_radius     = 3.0;  ///< [length] R_patch
     double          shell_width      = 1.0;  ///< [length] w, the handshake shell outside R_patch
     double          edge_length      = 0.35; ///< [length] target mean edge of the membrane cap
+    /// [length] particles beyond the shell (force blending's padding; 0 under energy blending)
+    double padding = 0;
 
     /// Declares "Patch edge length" in the top-level subsection Coupling; parse_parameters also
-    /// reads that section's "Patch radius" and "Handshake width", which the coupling declares.
+    /// reads that section's "Patch radius", "Handshake width" and, under "Blending = force",
+    /// "Padding width", which the coupling declares.
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     void
@@ -51,7 +54,7 @@ namespace cellmech::particles
     /// sets the term pointers. mean_edge_length is the cap's.
     WholeCell       cell;
     Eigen::Vector3d centre       = Eigen::Vector3d::Zero(); ///< c
-    double          patch_radius = 0, shell_width = 0;
+    double          patch_radius = 0, shell_width = 0, padding = 0;
 
     /// Every particle the builder created (membrane, beads, ACPs, in this order), with its
     /// position as built and d(X) = |X - c| there, for the coupling's weights.
@@ -62,11 +65,17 @@ namespace cellmech::particles
     /// What the whole-cell network had before the region was cut out of it.
     std::size_t network_beads = 0, network_acps = 0, network_filaments = 0;
 
-    /// R_patch + w: every particle lies closer than this to the centre.
+    /// R_patch + w: the outer edge of the handshake shell.
     double
     outer_radius() const
     {
       return patch_radius + shell_width;
+    }
+    /// R_patch + w + padding: every particle lies closer than this to the centre.
+    double
+    particle_radius() const
+    {
+      return outer_radius() + padding;
     }
   };
 
