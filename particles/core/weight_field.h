@@ -4,8 +4,10 @@
 // field). A bonded term evaluates w once per tuple, at the tuple's centre in the positions of the
 // moment it is given the field (the reference state), and from then on multiplies every
 // contribution of that tuple (forces, energy, virial) by the stored value: a weight that moved
-// with the particles would add a force -U grad w that no potential of the particle model has. A
-// term without a field keeps an empty weight vector and runs its unweighted code unchanged.
+// with the particles would add a force -U grad w that no potential of the particle model has.
+// Under force blending (Blending::force) it evaluates w once per member instead, at the member's
+// reference position, and multiplies the force on that member by it. A term without a field
+// keeps an empty weight vector and runs its unweighted code unchanged.
 //
 // Per-tuple weights are stored in the order of the term's Topology, whose tuples are ordered by
 // id and never move when the particles are reordered (only the index cache is refreshed), so the
