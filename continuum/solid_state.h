@@ -280,8 +280,8 @@ namespace cellmech::continuum
     void
     for_each_support_point(F f) const
     {
-      dealii::Quadrature<dim>   support(fe.get_unit_support_points());
-      dealii::FEValues<dim>     fv(mapping, fe, support, dealii::update_quadrature_points);
+      dealii::Quadrature<dim> support(fe.get_unit_support_points());
+      dealii::FEValues<dim>   fv(mapping, fe, support, dealii::update_quadrature_points);
       std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
       for (const auto &cell : dof_handler.active_cell_iterators())
         if (cell->is_locally_owned())

@@ -101,7 +101,8 @@ namespace cellmech::coupling
     volume_constraint = prm.get_bool("Volume constraint");
     area_constraint   = prm.get_bool("Area constraint");
     patch_friction    = prm.get_double("Patch friction");
-    blending = prm.get("Blending") == "force" ? particles::Blending::force : particles::Blending::energy;
+    blending =
+        prm.get("Blending") == "force" ? particles::Blending::force : particles::Blending::energy;
     padding_width = prm.get_double("Padding width");
     prm.leave_subsection();
     if (!(material_floor > 0))

@@ -35,15 +35,15 @@ namespace cellmech::coupling
   /// Every entry of the scene's `Coupling` section.
   struct CouplingParameters
   {
-    HandshakeZone    zone;
-    TetherParameters tether;
-    unsigned int     substeps          = 20;    ///< N_sub particle steps per continuum window
-    bool             extrapolate       = true;  ///< move the targets on with the FE velocity
-    double           material_floor    = 1e-3;  ///< smallest weight of the FE material (inside P)
-    bool             volume_constraint = false; ///< the cell's volume over both halves
-    bool             area_constraint   = false; ///< the membrane's area over both halves
-    double           patch_friction    = 0;     ///< Langevin zeta on the patch after relaxation
-    particles::Blending blending = particles::Blending::energy; ///< how the weights enter
+    HandshakeZone       zone;
+    TetherParameters    tether;
+    unsigned int        substeps          = 20;   ///< N_sub particle steps per continuum window
+    bool                extrapolate       = true; ///< move the targets on with the FE velocity
+    double              material_floor    = 1e-3; ///< smallest weight of the FE material (inside P)
+    bool                volume_constraint = false; ///< the cell's volume over both halves
+    bool                area_constraint   = false; ///< the membrane's area over both halves
+    double              patch_friction    = 0;     ///< Langevin zeta on the patch after relaxation
+    particles::Blending blending          = particles::Blending::energy; ///< how the weights enter
     double padding_width = 1; ///< force blending: particles of weight 0 beyond H [length]
 
     /// Declares the subsection `Coupling`.

@@ -298,9 +298,8 @@ namespace cellmech
     for (const auto &contact : supports)
       ball->add_contact(contact);
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor),
-                              blend == Blending::force
-                                  ? continuum::MaterialWeighting::nodal_force
-                                  : continuum::MaterialWeighting::stiffness);
+                              blend == Blending::force ? continuum::MaterialWeighting::nodal_force
+                                                       : continuum::MaterialWeighting::stiffness);
     const double mu0          = cell.wlc.mu0;
     const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
     ball->set_surface_membrane(0, mu0, area_modulus, ball_weight(handshake));
@@ -366,8 +365,8 @@ namespace cellmech
         engine, *ball, *tether_term, *average, scene.coupling.substeps, scene.coupling.extrapolate);
     if (blend == Blending::force)
       {
-        const auto padding = coupling::padding_particles(
-            system, handshake, patch->padding, [&](std::size_t i) {
+        const auto padding =
+            coupling::padding_particles(system, handshake, patch->padding, [&](std::size_t i) {
               return cell_species[system.species[i]];
             });
         window_driver->set_padding(padding, points_inside(padding).first);

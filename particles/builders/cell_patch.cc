@@ -51,9 +51,10 @@ namespace cellmech::particles
       throw ParameterError("Coupling/Patch edge length", "must be positive");
     // A region reaching the far side would hold the whole cell: no cap, no continuum part.
     if (!(patch_radius + shell_width + padding < 2 * radius))
-      throw ParameterError("Coupling/Patch radius",
-                           "R_patch + handshake width (+ padding) must be below the cell's diameter " +
-                               std::to_string(2 * radius));
+      throw ParameterError(
+          "Coupling/Patch radius",
+          "R_patch + handshake width (+ padding) must be below the cell's diameter " +
+              std::to_string(2 * radius));
     // A cap only a few edges across has no interior vertices to speak of.
     if (!(patch_radius + shell_width > 3 * edge_length))
       throw ParameterError("Coupling/Patch edge length",

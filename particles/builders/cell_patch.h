@@ -1,13 +1,13 @@
 #pragma once
 // The particle patch of a whole cell for coupled runs: DPD particles only in the region
-// d(X) = |X - c| < R_patch + w (+ the padding of force blending) around the tool (c: the point of the cell surface on the tool axis,
-// R_patch the patch radius, w the handshake shell width); the rest of the cell is finite elements.
-// The patch holds a fine spherical cap of the membrane (an open mesh cut from a sphere of the
-// patch's edge length: the tip needs a finer membrane than the whole-cell particle model) and the
-// cytoskeleton of the region: the network generated for the whole cell at the scene's density,
-// as build_whole_cell() does, then only its particles inside the region kept (filaments cut where
-// they leave it, bonds, angles and torsions that reach out dropped), linked to the cap as
-// build_whole_cell() links the membrane.
+// d(X) = |X - c| < R_patch + w (+ the padding of force blending) around the tool (c: the point of
+// the cell surface on the tool axis, R_patch the patch radius, w the handshake shell width); the
+// rest of the cell is finite elements. The patch holds a fine spherical cap of the membrane (an
+// open mesh cut from a sphere of the patch's edge length: the tip needs a finer membrane than the
+// whole-cell particle model) and the cytoskeleton of the region: the network generated for the
+// whole cell at the scene's density, as build_whole_cell() does, then only its particles inside the
+// region kept (filaments cut where they leave it, bonds, angles and torsions that reach out
+// dropped), linked to the cap as build_whole_cell() links the membrane.
 //
 // Scene block (declare_parameters): `Coupling` (patch radius, handshake width, patch edge length).
 

@@ -141,9 +141,8 @@ namespace cellmech::particles
   {
     if (!field)
       return {};
-    return blending == Blending::energy
-               ? tuple_weights(field, topology, system, box, members, term)
-               : member_weights(field, topology, system, term);
+    return blending == Blending::energy ? tuple_weights(field, topology, system, box, members, term)
+                                        : member_weights(field, topology, system, term);
   }
 
   /// All members of an N-tuple: {0, 1, ..., N - 1}.
@@ -227,11 +226,10 @@ namespace cellmech::particles
   {
     const bool by_member = has_dataset(file, force_name);
     if (by_member != (blending == Blending::force) && (by_member || has_dataset(file, energy_name)))
-      throw std::runtime_error(file.path().string() + ": " +
-                               (by_member ? force_name : energy_name) + " holds " +
-                               (by_member ? "force" : "energy") +
-                               "-blended weights, the term is set for " +
-                               (by_member ? "energy" : "force") + " blending");
+      throw std::runtime_error(
+          file.path().string() + ": " + (by_member ? force_name : energy_name) + " holds " +
+          (by_member ? "force" : "energy") + "-blended weights, the term is set for " +
+          (by_member ? "energy" : "force") + " blending");
     return blending == Blending::force ? read_weights(file, force_name, n_tuples, members)
                                        : read_weights(file, energy_name, n_tuples);
   }

@@ -89,7 +89,8 @@ namespace cellmech::particles::cytoskeleton
       if (keep[t])
         theta0[out++] = theta0[t];
     theta0.resize(out);
-    compact_weights(angle_weights, [&](std::size_t t) { return keep[t] != 0; }, stride());
+    compact_weights(
+        angle_weights, [&](std::size_t t) { return keep[t] != 0; }, stride());
     return topology.keep_if([&](std::size_t t) { return keep[t] != 0; });
   }
 
@@ -211,12 +212,8 @@ namespace cellmech::particles::cytoskeleton
     if (theta0.size() != topology.size())
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest angles do not match the angles");
-    angle_weights = read_blended_weights(file,
-                                         group + "angle_weights",
-                                         group + "angle_member_weights",
-                                         topology.size(),
-                                         3,
-                                         blend);
+    angle_weights = read_blended_weights(
+        file, group + "angle_weights", group + "angle_member_weights", topology.size(), 3, blend);
     // A checkpoint of an unweighted run read with a field set: its angles stay at weight 1, the
     // angles added from now on are weighed.
     if (angle_weights.empty() && weight_field)

@@ -103,7 +103,7 @@ namespace cellmech::particles::cytoskeleton
     Topology<3>         topology;
     std::vector<double> theta0;
     WeightField         weight_field;
-    std::vector<double> angle_weights;           ///< empty: unweighted; NaN: not yet weighed
+    std::vector<double> angle_weights; ///< empty: unweighted; NaN: not yet weighed
     Blending            blend           = Blending::energy;
     bool                pending_weights = false; ///< some angles wait for their weight
 

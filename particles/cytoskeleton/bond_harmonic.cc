@@ -201,12 +201,8 @@ namespace cellmech::particles::cytoskeleton
       throw std::runtime_error(file.path().string() + ": " + group +
                                " rest lengths do not match the bonds");
     // The blending is the one set before the read (set_weight_field), as the field is.
-    bond_weights = read_blended_weights(file,
-                                        group + "bond_weights",
-                                        group + "bond_end_weights",
-                                        topology.size(),
-                                        2,
-                                        blend);
+    bond_weights = read_blended_weights(
+        file, group + "bond_weights", group + "bond_end_weights", topology.size(), 2, blend);
     // A checkpoint of an unweighted run read with a field set: its bonds stay at weight 1, the
     // bonds added from now on are weighed.
     if (bond_weights.empty() && weight_field)

@@ -68,7 +68,8 @@ namespace cellmech::particles
                                  const Blending        blending)
   {
     blend = blending;
-    triangle_weights = blended_weights(field, triangles, system, box, all_members<3>(), name(), blend);
+    triangle_weights =
+        blended_weights(field, triangles, system, box, all_members<3>(), name(), blend);
     sum_weighted_target();
   }
 
@@ -109,12 +110,13 @@ namespace cellmech::particles
     std::array<Eigen::Vector3d, 3> grad, f;
     for (std::size_t k = 0; k < n; ++k)
       {
-        const auto  &idx = triangles.indices(k);
-        const auto   r   = relative_positions<3>(context, idx);
-        const double ak  = membrane::triangle_area(r, &grad);
-        const double wk  = area_weight(k);
+        const auto  &idx     = triangles.indices(k);
+        const auto   r       = relative_positions<3>(context, idx);
+        const double ak      = membrane::triangle_area(r, &grad);
+        const double wk      = area_weight(k);
         const bool   corners = blend == Blending::force;
-        const double c = (corners ? 1.0 : wk) * (global + prm.kd * (ak - A0_local[k]) / A0_local[k]);
+        const double c =
+            (corners ? 1.0 : wk) * (global + prm.kd * (ak - A0_local[k]) / A0_local[k]);
         for (int j = 0; j < 3; ++j)
           f[j] = -c * grad[j];
         if (corners)

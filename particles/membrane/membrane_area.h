@@ -95,8 +95,9 @@ namespace cellmech::particles
     void
     write_state(io::Hdf5File &file, const std::string &group) const override
     {
-      write_weights(
-          file, group + (blend == Blending::force ? "corner_weights" : "weights"), triangle_weights);
+      write_weights(file,
+                    group + (blend == Blending::force ? "corner_weights" : "weights"),
+                    triangle_weights);
     }
     void
     read_state(const io::Hdf5File &file, const std::string &group) override;
@@ -107,8 +108,8 @@ namespace cellmech::particles
     std::vector<double> A0_local;
     double              A0 = 0;
     std::vector<double> triangle_weights; ///< empty: unweighted
-    Blending            blend = Blending::energy;
-    double              A0_weighted = 0;  ///< sum_j w_j A0_j (weighted only)
+    Blending            blend       = Blending::energy;
+    double              A0_weighted = 0; ///< sum_j w_j A0_j (weighted only)
 
     /// w_j of the total area: the triangle's weight, or its corners' mean.
     double

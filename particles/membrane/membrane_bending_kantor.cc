@@ -55,7 +55,7 @@ namespace cellmech::particles
           dU *= quad_weights[k];
         for (int c = 0; c < 4; ++c)
           f[c] = -dU * grad[c];
-        const double w = corners ? weigh_members<4>(f, quad_weights, k)
+        const double w = corners    ? weigh_members<4>(f, quad_weights, k)
                          : weighted ? quad_weights[k]
                                     : 1.0;
         membrane::add_forces<4>(forces, idx, f);

@@ -161,7 +161,7 @@ namespace cellmech::particles
                                    const Box            &box,
                                    const Blending        blending)
   {
-    blend = blending;
+    blend        = blending;
     bond_weights = blended_weights(field, bond_list, system, box, all_members<2>(), name(), blend);
   }
 

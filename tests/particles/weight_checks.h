@@ -132,8 +132,8 @@ namespace cellmech::particles::testing
           field(Eigen::Vector3d(rig.system.x[i], rig.system.y[i], rig.system.z[i]));
     rig.weigh_members(*blended, field);
     rig.deform();
-    const auto f0 = forces_by_id(rig.system, evaluate(*plain, rig.system, rig.box));
-    const auto f1 = forces_by_id(rig.system, evaluate(*blended, rig.system, rig.box));
+    const auto f0    = forces_by_id(rig.system, evaluate(*plain, rig.system, rig.box));
+    const auto f1    = forces_by_id(rig.system, evaluate(*blended, rig.system, rig.box));
     double     worst = 0;
     for (std::size_t k = 0; k < f0.size(); ++k)
       worst = std::max(worst, std::abs(f1[k] - w[k / 3] * f0[k]) - 1e-12 * std::abs(f0[k]));
