@@ -595,7 +595,9 @@ namespace
     r.ghost        = ghost;
     r.ghost_double = largest_spring_force(*springs, s) / scale;
     driver.refresh_targets();
-    for (int w = 0; w < 600; ++w)
+    // Energy blending relaxes from the affine state to its own equilibrium over ~600 windows;
+    // under force blending the affine state is the equilibrium, and 200 windows show it stays.
+    for (int w = 0; w < (by_force ? 200 : 600); ++w)
       driver.advance_window();
     // The block's field at every particle's reference point (P, H and beyond) against E X.
     std::vector<continuum::Vec3> points;
