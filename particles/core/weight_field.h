@@ -85,50 +85,38 @@ namespace cellmech::particles
     return w;
   }
 
-  /// The weight of every tuple of `topology` at the centre of its `members` (all of them for a
-  /// bond, an angle or a triangle; the shared edge of a dihedral), from the current positions.
+  /// The weights of tuple k of `topology` from the current positions, into its slot of `w`:
+  /// w[k] at the centre of its `members` (energy blending: all of them for a bond, an angle or a
+  /// triangle; the shared edge of a dihedral), or w[N k + c] at member c (force blending).
   template <std::size_t N, std::size_t M>
-  std::vector<double>
-  tuple_weights(const WeightField                &field,
-                const Topology<N>                &topology,
-                const ParticleSystem             &system,
-                const Box                        &box,
-                const std::array<std::size_t, M> &members,
-                const std::string                &term)
+  void
+  weigh_tuple(const WeightField                &field,
+              const Topology<N>                &topology,
+              std::size_t                       k,
+              const ParticleSystem             &system,
+              const Box                        &box,
+              const std::array<std::size_t, M> &members,
+              const std::string                &term,
+              Blending                          blending,
+              std::vector<double>              &w)
   {
-    std::vector<double> w(topology.size());
-    for (std::size_t k = 0; k < topology.size(); ++k)
+    std::array<std::uint32_t, N> indices;
+    for (std::size_t c = 0; c < N; ++c)
+      indices[c] = system.index(topology.ids(k)[c]);
+    if (blending == Blending::energy)
       {
-        std::array<std::uint32_t, N> indices;
-        for (std::size_t c = 0; c < N; ++c)
-          indices[c] = system.index(topology.ids(k)[c]);
         w[k] = checked_weight(field, tuple_centre<N, M>(system, box, indices, members), term);
+        return;
       }
-    return w;
+    for (std::size_t c = 0; c < N; ++c)
+      w[N * k + c] = checked_weight(
+          field,
+          Eigen::Vector3d(system.x[indices[c]], system.y[indices[c]], system.z[indices[c]]),
+          term);
   }
 
-  /// The weight of every member of every tuple of `topology` at the member's own position,
-  /// tuple after tuple (N values each), from the current positions (force blending).
-  template <std::size_t N>
-  std::vector<double>
-  member_weights(const WeightField    &field,
-                 const Topology<N>    &topology,
-                 const ParticleSystem &system,
-                 const std::string    &term)
-  {
-    std::vector<double> w(N * topology.size());
-    for (std::size_t k = 0; k < topology.size(); ++k)
-      for (std::size_t c = 0; c < N; ++c)
-        {
-          const std::uint32_t i = system.index(topology.ids(k)[c]);
-          w[N * k + c] =
-              checked_weight(field, Eigen::Vector3d(system.x[i], system.y[i], system.z[i]), term);
-        }
-    return w;
-  }
-
-  /// A term's weights under `blending`: tuple_weights at the centre of `members` (energy) or
-  /// member_weights (force); none for an empty field.
+  /// A term's weights under `blending` (weigh_tuple for every tuple: one a tuple, or N); none
+  /// for an empty field.
   template <std::size_t N, std::size_t M>
   std::vector<double>
   blended_weights(const WeightField                &field,
@@ -141,8 +129,23 @@ namespace cellmech::particles
   {
     if (!field)
       return {};
-    return blending == Blending::energy ? tuple_weights(field, topology, system, box, members, term)
-                                        : member_weights(field, topology, system, term);
+    std::vector<double> w((blending == Blending::force ? N : 1) * topology.size());
+    for (std::size_t k = 0; k < topology.size(); ++k)
+      weigh_tuple(field, topology, k, system, box, members, term, blending, w);
+    return w;
+  }
+
+  /// The weight of every tuple of `topology` at the centre of its `members` (energy blending).
+  template <std::size_t N, std::size_t M>
+  std::vector<double>
+  tuple_weights(const WeightField                &field,
+                const Topology<N>                &topology,
+                const ParticleSystem             &system,
+                const Box                        &box,
+                const std::array<std::size_t, M> &members,
+                const std::string                &term)
+  {
+    return blended_weights(field, topology, system, box, members, term, Blending::energy);
   }
 
   /// All members of an N-tuple: {0, 1, ..., N - 1}.

@@ -61,20 +61,8 @@ namespace cellmech::particles::cytoskeleton
                                       "(set it before reading the checkpoint)");
     for (std::size_t t = 0; t < topology.size(); ++t)
       if (std::isnan(angle_weights[stride() * t]))
-        {
-          std::array<std::uint32_t, 3> idx;
-          for (std::size_t c = 0; c < 3; ++c)
-            idx[c] = system.index(topology.ids(t)[c]);
-          if (blend == Blending::energy)
-            angle_weights[t] = checked_weight(
-                weight_field, tuple_centre(system, box, idx, all_members<3>()), name());
-          else
-            for (std::size_t c = 0; c < 3; ++c)
-              angle_weights[3 * t + c] = checked_weight(
-                  weight_field,
-                  Eigen::Vector3d(system.x[idx[c]], system.y[idx[c]], system.z[idx[c]]),
-                  name());
-        }
+        weigh_tuple(
+            weight_field, topology, t, system, box, all_members<3>(), name(), blend, angle_weights);
     pending_weights = false;
   }
 

@@ -42,20 +42,10 @@ namespace cellmech::particles::cytoskeleton
   void
   BondHarmonic::weigh_bond(const std::size_t b, const ParticleSystem &system, const Box &box)
   {
-    const std::array<std::uint32_t, 2> idx = {
-        {system.index(topology.ids(b)[0]), system.index(topology.ids(b)[1])}};
-    if (blend == Blending::energy)
-      {
-        bond_weights[b] =
-            checked_weight(weight_field, tuple_centre(system, box, idx, all_members<2>()), name());
-        return;
-      }
-    for (std::size_t c = 0; c < 2; ++c)
-      bond_weights[2 * b + c] =
-          checked_weight(weight_field,
-                         Eigen::Vector3d(system.x[idx[c]], system.y[idx[c]], system.z[idx[c]]),
-                         name());
+    weigh_tuple(
+        weight_field, topology, b, system, box, all_members<2>(), name(), blend, bond_weights);
   }
+
 
   void
   BondHarmonic::add_bond(std::uint32_t         id_a,

@@ -56,6 +56,40 @@ namespace
     return pts;
   }
 
+  // The solver's J^-1 inverts the finite-difference Jacobian of the residual, at alpha = inf and
+  // 20, on the locally refined block clamped at the bottom with a surface membrane on top:
+  // `before` configures the solid before setup(), `after` after it; `what` names the figures.
+  void
+  expect_newton_matrix_is_the_jacobian(const std::string                              &what,
+                                       const std::function<void(ViscoelasticSolid &)> &before,
+                                       const std::function<void(ViscoelasticSolid &)> &after)
+  {
+    for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
+      {
+        Parameters p           = coupled_block(1);
+        p.linear_solver.solver = "direct";
+        ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+        solid.add_dirichlet(4, {true, true, true}, zero, false);
+        solid.set_surface_membrane(5, 0.3, 0.8);
+        before(solid);
+        solid.setup();
+        after(solid);
+        const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
+        measure(what + ", alpha = " + sci(a) +
+                ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
+        EXPECT_LT(error, 1e-6);
+      }
+  }
+
+  /// A volume shared with another body, its stiffness large against the material's.
+  void
+  share_a_volume(ViscoelasticSolid &solid)
+  {
+    solid.set_volume_coupling(
+        [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
+    solid.set_volume_coupling_state(0.3, 1.0);
+  }
+
   double
   max_abs_diff(const std::vector<Vec3> &a, const std::vector<Vec3> &b, double &norm)
   {
@@ -341,24 +375,9 @@ TEST(ContinuumCoupling, VolumeCouplingIsExactForAffineFieldsAndInTheNewtonMatrix
     EXPECT_NEAR(rotation, 0.0, 1e-15);
   }
   // The pressure's rank-one stiffness (k / V0) l l^T is in every Newton solve (Sherman-
-  // Morrison): the solver's J^-1 inverts the finite-difference Jacobian of the residual, with a
-  // volume stiffness large against the material's.
-  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
-    {
-      Parameters p           = coupled_block(1);
-      p.linear_solver.solver = "direct";
-      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-      solid.add_dirichlet(4, {true, true, true}, zero, false);
-      solid.set_surface_membrane(5, 0.3, 0.8);
-      solid.setup();
-      solid.set_volume_coupling(
-          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
-      solid.set_volume_coupling_state(0.3, 1.0);
-      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
-      measure("volume coupling, alpha = " + sci(a) +
-              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
-      EXPECT_LT(error, 1e-6);
-    }
+  // Morrison).
+  expect_newton_matrix_is_the_jacobian(
+      "volume coupling", [](ViscoelasticSolid &) {}, share_a_volume);
 }
 
 TEST(ContinuumCoupling, AreaCouplingIsExactForAffineFieldsAndJoinsTheVolumeInTheNewtonMatrix)
@@ -397,25 +416,15 @@ TEST(ContinuumCoupling, AreaCouplingIsExactForAffineFieldsAndJoinsTheVolumeInThe
     EXPECT_NEAR(rotation, 0.0, 1e-15);
   }
   // Both constraints' stiffness, (k_V / V0) l l^T + (k_A / A0) m m^T, is in every Newton solve
-  // (Woodbury): the solver's J^-1 inverts the finite-difference Jacobian of the residual.
-  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
-    {
-      Parameters p           = coupled_block(1);
-      p.linear_solver.solver = "direct";
-      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-      solid.add_dirichlet(4, {true, true, true}, zero, false);
-      solid.set_surface_membrane(5, 0.3, 0.8);
-      solid.setup();
-      solid.set_volume_coupling(
-          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
-      solid.set_volume_coupling_state(0.3, 1.0);
-      solid.set_area_coupling([](const Vec3 &x) { return 0.2 + 0.8 * x[1]; }, 30.0);
-      solid.set_area_coupling_state(1.5, 4.0);
-      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
-      measure("volume and area coupling, alpha = " + sci(a) +
-              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
-      EXPECT_LT(error, 1e-6);
-    }
+  // (Woodbury).
+  expect_newton_matrix_is_the_jacobian(
+      "volume and area coupling",
+      [](ViscoelasticSolid &) {},
+      [](ViscoelasticSolid &solid) {
+        share_a_volume(solid);
+        solid.set_area_coupling([](const Vec3 &x) { return 0.2 + 0.8 * x[1]; }, 30.0);
+        solid.set_area_coupling_state(1.5, 4.0);
+      });
 }
 
 TEST(ContinuumCoupling, BackwardEulerWindowsCarryTheVolumeAndAreaCouplings)
@@ -586,29 +595,20 @@ TEST(ContinuumCoupling, NodalForceWeightingKeepsAnAffineFieldExact)
 // nonsymmetric J).
 TEST(ContinuumCoupling, NodalForceWeightingJacobianMatchesTheResidual)
 {
-  for (const double a : {std::numeric_limits<double>::infinity(), 20.0})
-    {
-      Parameters p           = coupled_block(1);
-      p.linear_solver.solver = "direct";
-      ViscoelasticSolid solid(p, MPI_COMM_WORLD);
-      solid.add_dirichlet(4, {true, true, true}, zero, false);
-      solid.set_surface_membrane(5, 0.3, 0.8);
-      solid.set_material_weight([](const Vec3 &x) { return 0.1 + 0.8 * x[0] * x[2]; },
-                                MaterialWeighting::nodal_force);
-      solid.setup();
-      const auto springs = random_points(6, 11);
-      solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
-      solid.set_volume_coupling(
-          [](const Vec3 &x) { return 0.5 + 0.5 * x[0]; }, {0.5, 0.5, 0.5}, 40.0);
-      solid.set_volume_coupling_state(0.3, 1.0);
-      solid.interpolate_displacement([](const Vec3 &x, double) {
-        return Vec3{0.01 * std::sin(3 * x[1]), 0.02 * x[0] * x[2], -0.01 * x[1]};
+  expect_newton_matrix_is_the_jacobian(
+      "nodal (force) weighting",
+      [](ViscoelasticSolid &solid) {
+        solid.set_material_weight([](const Vec3 &x) { return 0.1 + 0.8 * x[0] * x[2]; },
+                                  MaterialWeighting::nodal_force);
+      },
+      [](ViscoelasticSolid &solid) {
+        const auto springs = random_points(6, 11);
+        solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
+        share_a_volume(solid);
+        solid.interpolate_displacement([](const Vec3 &x, double) {
+          return Vec3{0.01 * std::sin(3 * x[1]), 0.02 * x[0] * x[2], -0.01 * x[1]};
+        });
       });
-      const double error = solid.jacobian_consistency_error(a, 1e-6, 7);
-      measure("nodal (force) weighting, alpha = " + sci(a) +
-              ": |J^-1 (FD Jacobian v) - v| / |v| = " + sci(error));
-      EXPECT_LT(error, 1e-6);
-    }
 }
 
 TEST(ContinuumInput, NodalForceWeightingIsRefusedForFiniteStrain)
