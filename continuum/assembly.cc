@@ -64,7 +64,8 @@ namespace cellmech::continuum
     const unsigned int n = fe.n_dofs_per_cell();
     for (unsigned int q = 0; q < ffv.n_quadrature_points; ++q)
       {
-        const double w = membrane_weight(membrane, ffv.quadrature_point(q));
+        const double w =
+            membrane_node_weight ? 1.0 : membrane_weight(membrane, ffv.quadrature_point(q));
         // Skipped, not multiplied: a zero weight leaves every result bit for bit as without.
         if (w == 0)
           continue;
@@ -80,8 +81,13 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::assemble_membrane_matrix()
   {
+    membrane_node_weight.reset();
     if (!membrane.enabled)
       return;
+    // Under nodal_force weighting the membrane is weighted as the bulk is: assembled unweighted,
+    // its rows (forces) times the weight at their node.
+    if (node_weight && membrane.weight)
+      membrane_node_weight = nodal_values(membrane.weight, "surface membrane weight");
     if (K_surf.m() == 0)
       K_surf.reinit(K_vol);
     K_surf = 0;
@@ -106,7 +112,9 @@ namespace cellmech::continuum
                 used = true;
                 for (unsigned int q = 0; q < face_quadrature.size(); ++q)
                   {
-                    const double w = membrane_weight(membrane, ffv.quadrature_point(q));
+                    const double w = membrane_node_weight
+                                         ? 1.0
+                                         : membrane_weight(membrane, ffv.quadrature_point(q));
                     if (w == 0)
                       continue;
                     for (unsigned int j = 0; j < n; ++j)
@@ -128,6 +136,8 @@ namespace cellmech::continuum
             }
         }
     K_surf.compress(VectorOperation::add);
+    if (membrane_node_weight)
+      scale_rows(K_surf, *membrane_node_weight);
   }
 
   bool
@@ -249,8 +259,14 @@ namespace cellmech::continuum
     Vector<double>     local(n), local_bulk(node_weight ? n : 0);
     // The bulk's part of a cell: into `local` itself, unless it is weighted node by node once
     // assembled (nodal_force), which needs it apart.
-    Vector<double>                      &bulk = node_weight ? local_bulk : local;
-    std::unique_ptr<MPIVector>           bulk_force;
+    Vector<double>            &bulk = node_weight ? local_bulk : local;
+    std::unique_ptr<MPIVector> bulk_force;
+    // The membrane's part apart as well when it has weights of its own at the nodes.
+    Vector<double>             local_membrane(membrane_node_weight ? n : 0);
+    Vector<double>            &membrane_part = membrane_node_weight ? local_membrane : local;
+    std::unique_ptr<MPIVector> membrane_force;
+    if (membrane_node_weight)
+      membrane_force = std::make_unique<MPIVector>(owned, comm);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<Tensor<2, dim>>          grad(quadrature.size());
     std::vector<double>                  div(vol_quadrature.size());
@@ -265,6 +281,8 @@ namespace cellmech::continuum
           local = 0;
           if (node_weight)
             local_bulk = 0;
+          if (membrane_node_weight)
+            local_membrane = 0;
           fv.reinit(cell);
           fv[disp].get_function_gradients(ghost_a, grad);
           const auto   hist = history.get_data(cell);
@@ -324,7 +342,7 @@ namespace cellmech::continuum
               {
                 fsv.reinit(cell, f);
                 fsv[disp].get_function_gradients(ghost_a, grad_face);
-                membrane_forces(fsv, grad_face, 1.0, local);
+                membrane_forces(fsv, grad_face, 1.0, membrane_part);
               }
           if (!internal_only)
             for (const unsigned int f : cell->face_indices())
@@ -341,12 +359,16 @@ namespace cellmech::continuum
               res.block(0).add(dofs, local);
               if (node_weight)
                 bulk_force->add(dofs, local_bulk);
+              if (membrane_node_weight)
+                membrane_force->add(dofs, local_membrane);
             }
           else
             {
               homogeneous.distribute_local_to_global(local, dofs, res.block(0));
               if (node_weight)
                 homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_force);
+              if (membrane_node_weight)
+                homogeneous.distribute_local_to_global(local_membrane, dofs, *membrane_force);
             }
         }
     res.block(0).compress(VectorOperation::add);
@@ -358,6 +380,12 @@ namespace cellmech::continuum
         bulk_force->compress(VectorOperation::add);
         weigh_nodal_forces(*bulk_force);
         res.block(0) += *bulk_force;
+      }
+    if (membrane_node_weight)
+      {
+        membrane_force->compress(VectorOperation::add);
+        membrane_force->scale(*membrane_node_weight);
+        res.block(0) += *membrane_force;
       }
     if (internal_only)
       return;
@@ -547,6 +575,11 @@ namespace cellmech::continuum
     std::unique_ptr<MPIVector> bulk_rhs;
     if (node_weight)
       bulk_rhs = std::make_unique<MPIVector>(owned, comm);
+    Vector<double>             local_membrane(membrane_node_weight ? n : 0);
+    Vector<double>            &membrane_part = membrane_node_weight ? local_membrane : local;
+    std::unique_ptr<MPIVector> membrane_rhs;
+    if (membrane_node_weight)
+      membrane_rhs = std::make_unique<MPIVector>(owned, comm);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<SymTensor>               eps_d(quadrature.size());
     std::vector<Tensor<2, dim>>          grad_d(quadrature.size()), grad_lin(quadrature.size());
@@ -566,6 +599,8 @@ namespace cellmech::continuum
             local = 0;
             if (node_weight)
               local_bulk = 0;
+            if (membrane_node_weight)
+              local_membrane = 0;
             fv.reinit(cell);
             if (has_d)
               {
@@ -634,12 +669,14 @@ namespace cellmech::continuum
                   {
                     fsv.reinit(cell, f);
                     fsv[disp].get_function_gradients(ghost_b, grad_face);
-                    membrane_forces(fsv, grad_face, -1.0, local);
+                    membrane_forces(fsv, grad_face, -1.0, membrane_part);
                   }
             cell->get_dof_indices(dofs);
             homogeneous.distribute_local_to_global(local, dofs, rhs);
             if (node_weight)
               homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_rhs);
+            if (membrane_node_weight)
+              homogeneous.distribute_local_to_global(local_membrane, dofs, *membrane_rhs);
           }
     rhs.compress(VectorOperation::add);
     if (node_weight)
@@ -647,6 +684,12 @@ namespace cellmech::continuum
         bulk_rhs->compress(VectorOperation::add);
         weigh_nodal_forces(*bulk_rhs);
         rhs += *bulk_rhs;
+      }
+    if (membrane_node_weight)
+      {
+        membrane_rhs->compress(VectorOperation::add);
+        membrane_rhs->scale(*membrane_node_weight);
+        rhs += *membrane_rhs;
       }
     rhs += b.block(0);
     for (const auto i : owned_constrained)

@@ -21,20 +21,28 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::build_boundary_load(SharedConstraint &c, const BoundaryIntegrand &f)
   {
-    FEFaceValues<dim>                    ffv(mapping,
+    FEFaceValues<dim>  ffv(mapping,
                           fe,
                           face_quadrature,
                           update_values | update_gradients | update_quadrature_points |
                               update_normal_vectors | update_JxW_values);
-    const unsigned int                   n = fe.n_dofs_per_cell();
-    Vector<double>                       local(n), shape_part(n);
+    const unsigned int n = fe.n_dofs_per_cell();
+    // Under nodal_force weighting the load is the unweighted first variation, weighted node by
+    // node once condensed (as the bulk's forces are); the measure keeps the weight inside the
+    // integral, so that the two halves' measures still add up to the whole surface's.
+    const bool                           by_node = node_weight && c.weight;
+    Vector<double>                       local(n), unweighted(by_node ? n : 0), shape_part(n);
     std::vector<types::global_dof_index> dofs(n);
-    c.load.reinit(owned, comm);
+    c.measure.reinit(owned, comm);
+    if (by_node)
+      c.load.reinit(owned, comm);
     double part = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          local     = 0;
+          local = 0;
+          if (by_node)
+            unweighted = 0;
           bool used = false;
           for (const unsigned int face : cell->face_indices())
             if (cell->face(face)->at_boundary())
@@ -43,10 +51,13 @@ namespace cellmech::continuum
                 for (unsigned int q = 0; q < face_quadrature.size(); ++q)
                   {
                     const double w = c.weight ? c.weight(to_vec(ffv.quadrature_point(q))) : 1.0;
-                    if (w == 0)
+                    if (w == 0 && !by_node)
                       continue;
-                    part += w * f(ffv, q, shape_part) * ffv.JxW(q);
+                    const double integrand = f(ffv, q, shape_part);
+                    part += w * integrand * ffv.JxW(q);
                     local.add(w * ffv.JxW(q), shape_part);
+                    if (by_node)
+                      unweighted.add(ffv.JxW(q), shape_part);
                     used = true;
                   }
               }
@@ -55,9 +66,18 @@ namespace cellmech::continuum
           cell->get_dof_indices(dofs);
           // Condensed as the residual is: hanging dofs pass their share to their masters, the
           // clamped rows stay zero (a clamped face does not move).
-          homogeneous.distribute_local_to_global(local, dofs, c.load);
+          homogeneous.distribute_local_to_global(local, dofs, c.measure);
+          if (by_node)
+            homogeneous.distribute_local_to_global(unweighted, dofs, c.load);
         }
-    c.load.compress(VectorOperation::add);
+    c.measure.compress(VectorOperation::add);
+    if (by_node)
+      {
+        c.load.compress(VectorOperation::add);
+        c.load.scale(*nodal_values(c.weight, "shared constraint weight"));
+      }
+    else
+      c.load = c.measure;
     c.reference_part = Utilities::MPI::sum(part, comm);
     c.response.reinit(owned, comm);
     c.built_for = 0;
@@ -133,16 +153,17 @@ namespace cellmech::continuum
           iterations += linear_solver.solve(system_matrix, active[a]->response, active[a]->load);
           active[a]->built_for = matrix_builds;
         }
-    // (J + L S L^T)^-1 b = x - Z (S^-1 + L^T Z)^-1 L^T x with x = J^-1 b, Z = J^-1 L,
-    // S = diag(k_c / M0_c): a system of one or two unknowns.
+    // (J + B S L^T)^-1 b = x - Z (S^-1 + L^T Z)^-1 L^T x with x = J^-1 b, Z = J^-1 B,
+    // S = diag(k_c / M0_c), B the loads and L the measures' variations (B = L but under
+    // nodal_force weighting): a system of one or two unknowns.
     Eigen::Matrix2d capacitance = Eigen::Matrix2d::Identity();
     Eigen::Vector2d projected   = Eigen::Vector2d::Zero();
     for (int a = 0; a < m; ++a)
       {
         capacitance(a, a) = active[a]->target / active[a]->stiffness;
         for (int c = 0; c < m; ++c)
-          capacitance(a, c) += active[a]->load * active[c]->response;
-        projected(a) = active[a]->load * x;
+          capacitance(a, c) += active[a]->measure * active[c]->response;
+        projected(a) = active[a]->measure * x;
       }
     const Eigen::Vector2d y = m == 1 ? Eigen::Vector2d(projected(0) / capacitance(0, 0), 0)
                                      : Eigen::Vector2d(capacitance.partialPivLu().solve(projected));
@@ -187,9 +208,9 @@ namespace cellmech::continuum
     std::pair<double, double>
     part_and_rate(const SharedConstraint &c, const MPIVector &u, const MPIVector &u_dot)
     {
-      if (c.load.size() == 0)
+      if (c.measure.size() == 0)
         return {0.0, 0.0};
-      return {c.reference_part + (c.load * u), c.load * u_dot};
+      return {c.reference_part + (c.measure * u), c.measure * u_dot};
     }
   } // namespace
 

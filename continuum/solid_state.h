@@ -125,9 +125,13 @@ namespace cellmech::continuum
     Vec3                                origin{0, 0, 0}; ///< the volume's; unused by the area
     double                              stiffness = 0, target = 0, other = 0; ///< k, M0, M_o
     double                              reference_part = 0;                   ///< M_s0
-    MPIVector                           load;     ///< l (rows condensed)
-    MPIVector                           response; ///< J^-1 l of the matrix build `built_for`
-    unsigned long                       built_for = 0;
+    /// l = dM_s/du, the weighted first variation (rows condensed).
+    MPIVector measure;
+    /// The direction of the load -p b: b = l, or under nodal_force weighting the unweighted
+    /// first variation weighted node by node after condensation, as the bulk's forces are.
+    MPIVector     load;
+    MPIVector     response; ///< J^-1 b of the matrix build `built_for`
+    unsigned long built_for = 0;
     bool
     active() const
     {
@@ -137,7 +141,7 @@ namespace cellmech::continuum
     double
     conjugate(const MPIVector &u) const
     {
-      return stiffness * (other + reference_part + (load * u) - target) / target;
+      return stiffness * (other + reference_part + (measure * u) - target) / target;
     }
   };
 
@@ -235,6 +239,9 @@ namespace cellmech::continuum
     std::vector<double>                 cell_weight; ///< by active cell index; empty: all 1
     /// nodal_force weighting: w at each owned dof's support point (empty otherwise).
     std::unique_ptr<MPIVector> node_weight;
+    /// nodal_force weighting with a weighted surface membrane: its weight at each owned dof's
+    /// support point (empty otherwise; then the membrane is weighted at its quadrature points).
+    std::unique_ptr<MPIVector> membrane_node_weight;
     mutable PointMap           point_map;
     /// Point springs (set_point_springs): F_u += sum_p kappa_p N_p^T (N_p u - anchor_p).
     std::vector<Vec3>   spring_points, spring_anchors;
@@ -317,6 +324,13 @@ namespace cellmech::continuum
     /// otherwise.
     void
     weigh_nodal_rows(dealii::TrilinosWrappers::SparseMatrix &matrix) const;
+    /// The rows of `matrix` times the owned entries of `w`.
+    static void
+    scale_rows(dealii::TrilinosWrappers::SparseMatrix &matrix, const MPIVector &w);
+    /// f at the support point of every owned dof (`what` names f in the error a negative or
+    /// non-finite value gives).
+    std::unique_ptr<MPIVector>
+    nodal_values(const std::function<double(const Vec3 &)> &f, const std::string &what) const;
 
     // assembly.cc
     /// The branch strains q_k of quadrature point q in the state yy (`hist`: the cell's

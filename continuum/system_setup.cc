@@ -492,15 +492,38 @@ namespace cellmech::continuum
   void
   ViscoelasticSolid::Impl::weigh_nodal_rows(TrilinosWrappers::SparseMatrix &matrix) const
   {
-    if (!node_weight)
-      return;
+    if (node_weight)
+      scale_rows(matrix, *node_weight);
+  }
+
+  void
+  ViscoelasticSolid::Impl::scale_rows(TrilinosWrappers::SparseMatrix &matrix, const MPIVector &v)
+  {
     // deal.II's wrapper has no row scaling; Epetra's LeftScale is it, on the owned rows, and
     // leaves the matrix's structure (hence the wrapper's view of it) as it was.
     auto                     &epetra = const_cast<Epetra_CrsMatrix &>(matrix.trilinos_matrix());
-    const Epetra_MultiVector &w      = node_weight->trilinos_vector();
+    const Epetra_MultiVector &w      = v.trilinos_vector();
     if (!epetra.RowMap().SameAs(w.Map()))
       throw std::logic_error("continuum: the nodal weights and the matrix rows differ in layout");
     if (epetra.LeftScale(*w(0)) != 0)
       throw std::runtime_error("continuum: Epetra could not scale the stiffness rows");
+  }
+
+  std::unique_ptr<MPIVector>
+  ViscoelasticSolid::Impl::nodal_values(const std::function<double(const Vec3 &)> &f,
+                                        const std::string                         &what) const
+  {
+    auto values = std::make_unique<MPIVector>(owned, comm);
+    for_each_support_point([&](unsigned int, const auto dof, const Point<dim> &x) {
+      if (!owned.is_element(dof))
+        return;
+      const double w = f({x[0], x[1], x[2]});
+      if (!(w >= 0) || !std::isfinite(w))
+        throw std::invalid_argument("continuum: " + what + " " + std::to_string(w) +
+                                    " at a node; it must be finite and >= 0");
+      (*values)[dof] = w;
+    });
+    values->compress(VectorOperation::insert);
+    return values;
   }
 } // namespace cellmech::continuum

@@ -124,6 +124,11 @@ namespace cellmech::continuum
       return; // applied by setup()
     m.apply_material_weight();
     m.assemble_system();
+    // The shared constraints' loads follow the weighting (nodal_force weighs them by node).
+    if (m.volume.measure.size() > 0)
+      m.build_volume_load();
+    if (m.area.measure.size() > 0)
+      m.build_area_load();
     m.loads_changed = true;
   }
 

@@ -18,17 +18,24 @@ namespace cellmech::coupling
               const particles::Box                            &box,
               const HandshakeZone                             &zone,
               const Eigen::Vector3d                           &origin,
-              double                                           ka)
-        : PatchConstraint(triangles, system, box, zone, origin, ka, "coupled_area")
+              double                                           ka,
+              particles::Blending blending = particles::Blending::energy)
+        : PatchConstraint(triangles, system, box, zone, origin, ka, "coupled_area", blending)
     {
     }
 
-    /// Each triangle's area gradient sums to zero and has no moment: the forces conserve
-    /// momentum, unlike the volume's pressure across an open cap.
     std::string
     name() const override
     {
       return "coupled area";
+    }
+    /// Each triangle's area gradient sums to zero and has no moment: the forces conserve
+    /// momentum, unlike the volume's pressure across an open cap, unless force blending weighs
+    /// the corners apart.
+    bool
+    conserves_momentum() const override
+    {
+      return blending() == particles::Blending::energy;
     }
 
   protected:

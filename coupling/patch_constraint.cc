@@ -14,7 +14,8 @@ namespace cellmech::coupling
                                    const HandshakeZone                             &zone,
                                    const Eigen::Vector3d                           &o,
                                    const double                                     stiffness,
-                                   std::string                                      state)
+                                   std::string                                      state,
+                                   const particles::Blending                        blending)
       : origin(o)
       , k(stiffness)
       , state_name(std::move(state))
@@ -28,6 +29,9 @@ namespace cellmech::coupling
       {
         const auto r = corners(system, box, t);
         weight.push_back(zone.alpha((r[0] + r[1] + r[2]) / 3 + origin));
+        if (blending == particles::Blending::force)
+          for (int a = 0; a < 3; ++a)
+            corner_weight.push_back(zone.alpha(r[a] + origin));
       }
   }
 
@@ -103,7 +107,8 @@ namespace cellmech::coupling
     for (std::size_t t = 0; t < triangles.size(); ++t)
       {
         for (int a = 0; a < 3; ++a)
-          f[a] = -pressure * weight[t] * gradients[t][a];
+          f[a] = -pressure * (corner_weight.empty() ? weight[t] : corner_weight[3 * t + a]) *
+                 gradients[t][a];
         const auto &idx = triangles.indices(t);
         particles::membrane::add_forces<3>(forces, idx, f);
         if (context.tallies)

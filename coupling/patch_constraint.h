@@ -13,9 +13,13 @@
 // dm/dx on the particles, with M_s that of the last continuum window (moved on with its rate when
 // the targets are), and -p (1 - alpha) dM_s/du on the ball, implicitly, with M_p the mean over the
 // window's particle steps (WindowLoadAverage). The triangle measure m is the derived class's.
+// Under force blending (particles::Blending::force) the force on corner a of a triangle is
+// -p alpha(x_a) dm/dx_a instead, alpha at the corner's position as built, as the membrane's own
+// terms weigh their members; M_p keeps the centroid weights (a measure, not a force).
 
 #include "coupling/handshake_zone.h"
 #include "particles/core/topology.h"
+#include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
 
 #include <Eigen/Core>
@@ -69,6 +73,11 @@ namespace cellmech::coupling
     {
       return k;
     }
+    particles::Blending
+    blending() const
+    {
+      return corner_weight.empty() ? particles::Blending::energy : particles::Blending::force;
+    }
     /// M_p and p of the last evaluation.
     double
     last_patch_part() const
@@ -90,7 +99,8 @@ namespace cellmech::coupling
                     const HandshakeZone                             &zone,
                     const Eigen::Vector3d                           &origin,
                     double                                           stiffness,
-                    std::string                                      state_name);
+                    std::string                                      state_name,
+                    particles::Blending                              blending);
 
     /// m of one triangle, positions from the origin, with its gradient if `grad`.
     virtual double
@@ -104,7 +114,8 @@ namespace cellmech::coupling
             std::size_t                      triangle) const;
 
     particles::Topology<3> triangles;
-    std::vector<double>    weight; ///< alpha_t
+    std::vector<double>    weight;        ///< alpha_t
+    std::vector<double>    corner_weight; ///< force blending: alpha at the corners, 3 a triangle
     Eigen::Vector3d        origin;
     double                 k;
     std::string            state_name;

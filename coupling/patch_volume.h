@@ -18,8 +18,9 @@ namespace cellmech::coupling
                 const particles::Box                            &box,
                 const HandshakeZone                             &zone,
                 const Eigen::Vector3d                           &origin,
-                double                                           kv)
-        : PatchConstraint(triangles, system, box, zone, origin, kv, "coupled_volume")
+                double                                           kv,
+                particles::Blending blending = particles::Blending::energy)
+        : PatchConstraint(triangles, system, box, zone, origin, kv, "coupled_volume", blending)
     {
     }
 

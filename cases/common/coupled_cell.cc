@@ -246,7 +246,7 @@ namespace cellmech
     const WeightField alpha = [zone](const Eigen::Vector3d &X) { return zone.alpha(X); };
     const auto       &terms = run.cell_terms();
     const Box        &box   = engine.box();
-    const Blending    blend = scene.coupling.blending;
+    blend                   = scene.coupling.blending;
     if (terms.wlc)
       terms.wlc->set_weight_field(alpha, system, box, blend);
     if (terms.bending)
@@ -419,7 +419,8 @@ namespace cellmech
                                                         engine.box(),
                                                         handshake,
                                                         cell.centre,
-                                                        cell.volume.kv);
+                                                        cell.volume.kv,
+                                                        blend);
     ball->set_volume_coupling(ball_weight(handshake),
                               {cell.centre.x(), cell.centre.y(), cell.centre.z()},
                               cell.volume.kv);
@@ -447,7 +448,8 @@ namespace cellmech
                                                       engine.box(),
                                                       handshake,
                                                       cell.centre,
-                                                      cell.area.ka);
+                                                      cell.area.ka,
+                                                      blend);
     ball->set_area_coupling(ball_weight(handshake), cell.area.ka);
     const double cap_part = term->patch_part(engine.system(), engine.box());
     const double A0       = cap_part + ball->coupled_area().first;

@@ -152,6 +152,7 @@ namespace cellmech
                 particles::Engine                    &engine);
 
     coupling::HandshakeZone                       handshake;
+    particles::Blending                           blend = particles::Blending::energy;
     std::unique_ptr<continuum::ViscoelasticSolid> ball;
     coupling::HandshakeTether                    *tether_term = nullptr;
     coupling::WindowLoadAverage                  *average     = nullptr;

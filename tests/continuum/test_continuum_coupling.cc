@@ -591,8 +591,8 @@ TEST(ContinuumCoupling, NodalForceWeightingKeepsAnAffineFieldExact)
 }
 
 // The nonsymmetric Newton matrix of the nodal weighting is the Jacobian of its residual, with a
-// surface membrane, point springs and a shared volume constraint besides (Sherman-Morrison on a
-// nonsymmetric J).
+// surface membrane of its own weight, point springs and shared volume and area constraints
+// besides, all weighted node by node (Woodbury on a nonsymmetric J and rank-two term).
 TEST(ContinuumCoupling, NodalForceWeightingJacobianMatchesTheResidual)
 {
   expect_newton_matrix_is_the_jacobian(
@@ -600,15 +600,45 @@ TEST(ContinuumCoupling, NodalForceWeightingJacobianMatchesTheResidual)
       [](ViscoelasticSolid &solid) {
         solid.set_material_weight([](const Vec3 &x) { return 0.1 + 0.8 * x[0] * x[2]; },
                                   MaterialWeighting::nodal_force);
+        solid.set_surface_membrane(5, 0.3, 0.8, [](const Vec3 &x) { return 0.9 - 0.8 * x[1]; });
       },
       [](ViscoelasticSolid &solid) {
         const auto springs = random_points(6, 11);
         solid.set_point_springs(springs, std::vector<double>(springs.size(), 2.0));
         share_a_volume(solid);
+        solid.set_area_coupling([](const Vec3 &x) { return 0.2 + 0.8 * x[1]; }, 30.0);
+        solid.set_area_coupling_state(1.5, 4.0);
         solid.interpolate_displacement([](const Vec3 &x, double) {
           return Vec3{0.01 * std::sin(3 * x[1]), 0.02 * x[0] * x[2], -0.01 * x[1]};
         });
       });
+}
+
+// Nodal weighting moves the shared constraints' and the membrane's weights from the integrals
+// onto the nodal forces, not onto the measures: V_s and A_s of a displaced solid are those of
+// the per-cell weighting, before and after the weighting is switched.
+TEST(ContinuumCoupling, NodalForceWeightingKeepsTheSharedMeasures)
+{
+  const auto parts = [](const MaterialWeighting mode) {
+    Parameters p = coupled_block(1);
+    p.material.branches.clear();
+    ViscoelasticSolid solid(p, MPI_COMM_WORLD);
+    solid.set_material_weight([](const Vec3 &x) { return 0.1 + 0.8 * x[0] * x[2]; }, mode);
+    solid.setup();
+    share_a_volume(solid);
+    solid.set_area_coupling([](const Vec3 &x) { return 0.2 + 0.8 * x[1]; }, 30.0);
+    solid.interpolate_displacement([](const Vec3 &x, double) {
+      return Vec3{0.01 * std::sin(3 * x[1]), 0.02 * x[0] * x[2], -0.01 * x[1]};
+    });
+    return std::array<double, 2>{solid.coupled_volume().first, solid.coupled_area().first};
+  };
+  const auto per_cell = parts(MaterialWeighting::stiffness);
+  const auto nodal    = parts(MaterialWeighting::nodal_force);
+  measure("shared measures under nodal against per-cell weighting: V_s " + sci(nodal[0]) +
+          " against " + sci(per_cell[0]) + ", A_s " + sci(nodal[1]) + " against " +
+          sci(per_cell[1]));
+  EXPECT_NEAR(nodal[0], per_cell[0], 1e-14 * std::abs(per_cell[0]));
+  EXPECT_NEAR(nodal[1], per_cell[1], 1e-14 * std::abs(per_cell[1]));
 }
 
 TEST(ContinuumInput, NodalForceWeightingIsRefusedForFiniteStrain)

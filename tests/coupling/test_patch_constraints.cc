@@ -181,3 +181,83 @@ TEST(CoupledArea, ForceOnAWeightedCapIsMinusTheEnergyGradientAndBalances)
   EXPECT_LT(check.error, 1e-6);
   EXPECT_LT(std::hypot(net[0], net[1], net[2]), 1e-10 * norm);
 }
+
+namespace
+{
+  /// Force blending weighs the force on each corner by alpha at its position as built: on a
+  /// weighted cap each particle's force is alpha(X_i) times that of the cap of weight one under
+  /// the same conjugate (pressure, tension). Energy blending (alpha at the centroids) is not.
+  template <typename Term>
+  void
+  expect_corner_weighted(const char *what, const double k, const double other_part, double target)
+  {
+    Sphere                m;
+    const auto            zone      = zone_around_pole(0.9, 0.8, 0.3);
+    const auto            whole     = zone_around_pole(10, 1, 0);
+    const auto            triangles = cap_triangles(m, zone);
+    const Eigen::Vector3d o(10, 10, 10);
+    Term                  force(triangles, m.system, m.box, zone, o, k, Blending::force);
+    Term                  energy(triangles, m.system, m.box, zone, o, k, Blending::energy);
+    Term                  unweighted(triangles, m.system, m.box, whole, o, k);
+    std::vector<double>   alpha(m.system.size());
+    for (std::size_t i = 0; i < m.system.size(); ++i)
+      alpha[i] = zone.alpha(Eigen::Vector3d(m.system.x[i], m.system.y[i], m.system.z[i]));
+    jiggle(m.system, 0.08, 5);
+    for (Term *t : {&force, &energy})
+      {
+        t->set_target(target);
+        t->set_continuum_part(other_part, 0, 0, false);
+      }
+    // The same conjugate for the cap of weight one: its continuum part makes up the difference
+    // of the measures.
+    unweighted.set_target(target);
+    unweighted.set_continuum_part(other_part + force.patch_part(m.system, m.box) -
+                                      unweighted.patch_part(m.system, m.box),
+                                  0,
+                                  0,
+                                  false);
+    const auto f = evaluate(force, m.system, m.box), e = evaluate(energy, m.system, m.box),
+               u      = evaluate(unweighted, m.system, m.box);
+    double force_diff = 0, energy_diff = 0, norm = 0;
+    for (std::size_t k3 = 0; k3 < f.f.size(); ++k3)
+      {
+        const double expected = alpha[k3 / 3] * u.f[k3];
+        force_diff            = std::max(force_diff, std::abs(f.f[k3] - expected));
+        energy_diff           = std::max(energy_diff, std::abs(e.f[k3] - expected));
+        norm                  = std::max(norm, std::abs(expected));
+      }
+    std::cout << what << ", force blending: conjugate " << force.last_pressure() << " against "
+              << unweighted.last_pressure()
+              << ", max |F - alpha(X_i) F_1| / max |F| = " << force_diff / norm
+              << " (energy blending " << energy_diff / norm << ")\n";
+    EXPECT_EQ(force.blending(), Blending::force);
+    EXPECT_NEAR(force.last_pressure(),
+                unweighted.last_pressure(),
+                1e-12 * std::abs(unweighted.last_pressure()));
+    EXPECT_NEAR(force.last_patch_part(), energy.last_patch_part(), 0.0);
+    EXPECT_GT(norm, 1e-3);
+    // The forces are summed in the engine's fixed point (unit 2^-32): a few units apart.
+    EXPECT_LT(force_diff, 8 * std::ldexp(1.0, -32) + 1e-12 * norm);
+    EXPECT_GT(energy_diff, 1e-3 * norm);
+  }
+} // namespace
+
+TEST(CoupledVolume, ForceBlendingWeighsEachCorner)
+{
+  expect_corner_weighted<coupling::PatchVolume>("volume", 7500, 3.2, 4);
+}
+
+TEST(CoupledArea, ForceBlendingWeighsEachCornerAndNoLongerBalances)
+{
+  expect_corner_weighted<coupling::PatchArea>("area", 7500, 20, 24);
+  Sphere                    m;
+  const auto                zone = zone_around_pole(0.9, 0.8, 0.3);
+  const coupling::PatchArea force(cap_triangles(m, zone),
+                                  m.system,
+                                  m.box,
+                                  zone,
+                                  Eigen::Vector3d(10, 10, 10),
+                                  7500,
+                                  Blending::force);
+  EXPECT_FALSE(force.conserves_momentum());
+}
