@@ -275,7 +275,7 @@ namespace cellmech
       if (cell_species[system.species[i]])
         pair_weight[system.id[i]] =
             handshake.alpha(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]));
-    run.pair_term()->set_particle_weights(pair_weight);
+    run.pair_term()->set_particle_weights(pair_weight, blend);
 
     // ... the ball's material by 1 - alpha, its surface membrane (the particle membrane's
     // continuum moduli) by 1 - alpha as well.

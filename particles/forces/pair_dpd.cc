@@ -145,7 +145,7 @@ namespace cellmech::particles
   }
 
   void
-  PairDpd::set_particle_weights(std::vector<double> weight_by_particle_id)
+  PairDpd::set_particle_weights(std::vector<double> weight_by_particle_id, const Blending blending)
   {
     for (std::size_t id = 0; id < weight_by_particle_id.size(); ++id)
       if (!(weight_by_particle_id[id] >= 0 && weight_by_particle_id[id] <= 1))
@@ -153,6 +153,7 @@ namespace cellmech::particles
                                     " is " + std::to_string(weight_by_particle_id[id]) +
                                     ", outside [0, 1]");
     weight_by_id = std::move(weight_by_particle_id);
+    blend        = blending;
   }
 
   void
@@ -165,7 +166,9 @@ namespace cellmech::particles
   PairDpd::read_state(const io::Hdf5File &file, const std::string &group)
   {
     const std::string name = group + "particle_weights";
-    set_particle_weights(has_dataset(file, name) ? file.read<double>(name) : std::vector<double>{});
+    // The blending is the run's setting, not state: it stays what the run set.
+    set_particle_weights(has_dataset(file, name) ? file.read<double>(name) : std::vector<double>{},
+                         blend);
   }
 
   void
@@ -302,7 +305,8 @@ namespace cellmech::particles
             weight_by_index[i] =
                 id < weight_by_id.size() ? static_cast<float>(weight_by_id[id]) : 1.0f;
           }
-        in.weights = weight_by_index.data();
+        in.weights                = weight_by_index.data();
+        in.conservative_by_member = blend == Blending::force;
       }
 
     const std::size_t     n_bins   = context.tallies ? context.tallies->size() : 0;

@@ -7,8 +7,10 @@
 //
 // Particle weights (set_particle_weights; the weight field of particles/core/weight_field.h
 // sampled per particle) scale each pair by w_ij = (w_i + w_j) / 2: a and gamma times w_ij, sigma
-// times sqrt(w_ij), so that sigma^2 = 2 (w_ij gamma) kBT still holds pair by pair. The weights are
-// kept by particle id and follow the particles through every reorder.
+// times sqrt(w_ij), so that sigma^2 = 2 (w_ij gamma) kBT still holds pair by pair. Under force
+// blending the conservative part on particle i is a w_i instead (the list holds every pair twice,
+// once from each side), as the bonded terms weigh their members. The weights are kept by particle
+// id and follow the particles through every reorder.
 
 #include "particles/core/weight_field.h"
 #include "particles/forces/force_term.h"
@@ -73,12 +75,22 @@ namespace cellmech::particles
     /// Weigh the pairs by the particles' weights, indexed by global particle id (ids past the end
     /// weigh 1); each in [0, 1]. An empty vector makes the term unweighted again (the kernel of
     /// before, bit for bit).
+    /// Under Blending::force the conservative part on each particle is weighed by that
+    /// particle's weight alone (the dissipative and random parts stay by pair, so that
+    /// fluctuation-dissipation holds pair by pair); Newton's third law then no longer holds where
+    /// the weights differ.
     void
-    set_particle_weights(std::vector<double> weight_by_particle_id);
+    set_particle_weights(std::vector<double> weight_by_particle_id,
+                         Blending            blending = Blending::energy);
     const std::vector<double> &
     particle_weights() const
     {
       return weight_by_id;
+    }
+    Blending
+    blending() const
+    {
+      return blend;
     }
 
     /// The particle weights, the term's only state (nothing is written when unweighted; a
@@ -124,7 +136,8 @@ namespace cellmech::particles
     /// Share of the particle blocks each thread takes, adapted to the threads' measured speed
     /// (see compute()); empty until the first call with more than one thread.
     std::vector<double> thread_share;
-    std::vector<double> weight_by_id;    ///< empty: unweighted
+    std::vector<double> weight_by_id; ///< empty: unweighted
+    Blending            blend = Blending::energy;
     std::vector<float>  weight_by_index; ///< the kernel's copy, by particle index
   };
 } // namespace cellmech::particles

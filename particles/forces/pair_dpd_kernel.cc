@@ -313,12 +313,17 @@ namespace cellmech::particles::dpd_kernel
           // Only exactly rounded operations: the same bits on every target. w_ij = 0 zeroes all
           // three coefficients, so such a pair's force is exactly zero.
           const VF w_j  = hn::GatherIndex(df, in.weights, hn::LoadU(di, s.j + p));
-          const VF w_ij = hn::Mul(hn::Add(hn::LoadU(df, s.weight_i + p), w_j), hn::Set(df, 0.5f));
-          a             = hn::Mul(a, w_ij);
-          gamma         = hn::Mul(gamma, w_ij);
-          sigma         = hn::Mul(sigma, hn::Sqrt(w_ij));
+          const VF w_i  = hn::LoadU(df, s.weight_i + p);
+          const VF w_ij = hn::Mul(hn::Add(w_i, w_j), hn::Set(df, 0.5f));
+          // Under force blending the conservative force on i is weighed by i alone, as the
+          // bonded terms weigh their members: a pre-stressed membrane then stays balanced where
+          // the weight varies (docs/coupling.md, Force blending on the cell).
+          const VF w_a = in.conservative_by_member ? w_i : w_ij;
+          a            = hn::Mul(a, w_a);
+          gamma        = hn::Mul(gamma, w_ij);
+          sigma        = hn::Mul(sigma, hn::Sqrt(w_ij));
           if constexpr (observe)
-            half_a_rc = hn::Mul(half_a_rc, w_ij);
+            half_a_rc = hn::Mul(half_a_rc, w_a);
         }
 
       VF uj, vj, wj, id_j;

@@ -32,7 +32,11 @@ namespace cellmech::particles::dpd_kernel
     /// Weight of each particle by index, or null (unweighted: the kernel of before). A pair of
     /// weight w_ij = (w_i + w_j) / 2 has a and gamma times w_ij and sigma times sqrt(w_ij).
     const float *weights;
-    std::size_t  max_row; ///< longest neighbour row (scratch size)
+    /// With weights: the conservative part on particle i times w_i instead of w_ij (force
+    /// blending; the list holds every pair twice, so each side gets its own weight), gamma and
+    /// sigma still by pair.
+    bool        conservative_by_member = false;
+    std::size_t max_row; ///< longest neighbour row (scratch size)
   };
 
   /// Forces on the particles [begin, end); with tallies non-null also energy and virial

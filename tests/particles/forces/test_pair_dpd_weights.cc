@@ -3,7 +3,8 @@
 // scalar one included; CELLMECH_SIMD_TARGET=scalar runs the whole binary there too): a uniform
 // weight equals the coefficient table scaled by it, bit for bit; weight 1 is bit-identical to no
 // weights; pairs of weight 0 exert exactly no force; the conservative force against a
-// double-precision sum; every target bit-identical to the scalar one.
+// double-precision sum; every target bit-identical to the scalar one. Under force blending the
+// conservative part on each particle is weighed by its own weight instead.
 
 #include "../fluid_fixture.h"
 
@@ -44,8 +45,9 @@ namespace
           bool               two_species,
           double             table_scale,
           const WeightOf    &weight_of,
-          double             kBT   = 1.0,
-          double             gamma = 4.5)
+          double             kBT      = 1.0,
+          double             gamma    = 4.5,
+          Blending           blending = Blending::energy)
   {
     const ScopedSimdTarget on(target);
     SpeciesTable           species;
@@ -76,7 +78,7 @@ namespace
         std::vector<double> w(system.size());
         for (std::size_t i = 0; i < system.size(); ++i)
           w[system.id[i]] = weight_of({system.x[i], system.y[i], system.z[i]});
-        term->set_particle_weights(w);
+        term->set_particle_weights(w, blending);
       }
     engine.add_force_term(std::move(term));
     engine.setup(); // reorders the particles by cell: the weights must follow their ids
@@ -190,44 +192,93 @@ TEST(PairDpdWeights, PairsOfWeightZeroExertExactlyNoForceOnEveryTarget)
     }
 }
 
+namespace
+{
+  /// gamma = 0, kBT = 0: F_i = sum_j w a (1 - r/rc) r^ with w = w_ij (energy blending) or w_i
+  /// (force blending), non-uniform weights, summed in double over all pairs by the minimum image
+  /// (one species: a = 25, rc = 1); the relative error of the kernel's forces.
+  double
+  conservative_force_error(const Blending blending)
+  {
+    const auto weight = [](const Eigen::Vector3d &x) {
+      return 0.5 + 0.5 * std::sin(x[0] + 2 * x[2]);
+    };
+    const Result        r = compute(simd_target(), false, 1.0, weight, 0.0, 0.0, blending);
+    const std::size_t   n = r.x.size() / 3;
+    std::vector<double> w(n);
+    for (std::size_t i = 0; i < n; ++i)
+      w[i] = weight({r.x[3 * i], r.x[3 * i + 1], r.x[3 * i + 2]});
+    const Box box({{6, 6, 6}}, {{true, true, true}});
+    double    diff = 0, norm = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        double f[3] = {0, 0, 0};
+        for (std::size_t j = 0; j < n; ++j)
+          {
+            if (j == i)
+              continue;
+            double dx = r.x[3 * i] - r.x[3 * j], dy = r.x[3 * i + 1] - r.x[3 * j + 1],
+                   dz = r.x[3 * i + 2] - r.x[3 * j + 2], dv = 0;
+            box.minimum_image(dx, dy, dz, dv, 0);
+            const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+            if (!(d < 1.0) || d == 0)
+              continue;
+            const double w_pair = blending == Blending::force ? w[i] : 0.5 * (w[i] + w[j]);
+            const double mag    = w_pair * 25.0 * (1 - d) / d;
+            f[0] += mag * dx, f[1] += mag * dy, f[2] += mag * dz;
+          }
+        for (int d = 0; d < 3; ++d)
+          {
+            const double got = static_cast<double>(r.f[d * n + i]) * force_fixed_point_inv_scale;
+            diff += (got - f[d]) * (got - f[d]);
+            norm += f[d] * f[d];
+          }
+      }
+    return std::sqrt(diff / norm);
+  }
+} // namespace
+
+// Force blending (PairDpd::set_particle_weights(w, Blending::force)): the conservative force on
+// each particle weighed by its own weight, against the double-precision sum.
+TEST(PairDpdWeights, ForceBlendingWeighsTheConservativeForceByMember)
+{
+  const double error = conservative_force_error(Blending::force);
+  std::cout << "force-blended conservative force: relative error against double " << error
+            << " (SIMD target " << simd_target() << ")\n";
+  EXPECT_LE(error, 1e-5);
+}
+
+// With the noise and the friction on: every target gives the scalar target's bits, and a uniform
+// weight gives the energy blending's bits (w_i = w_ij), so the dissipative and random parts are
+// the pair's as before.
+TEST(PairDpdWeights, ForceBlendingIsBitIdenticalOnEveryTargetAndPairwiseInTheThermostat)
+{
+  const auto weight = [](const Eigen::Vector3d &x) {
+    return 0.5 + 0.5 * std::sin(x[0] + 2 * x[2]);
+  };
+  for (const bool two_species : {false, true})
+    {
+      const Result reference =
+          compute("scalar", two_species, 1.0, weight, 1.0, 4.5, Blending::force);
+      const Result energy = compute("scalar", two_species, 1.0, weight, 1.0, 4.5);
+      EXPECT_FALSE(reference == energy) << "two species " << two_species;
+      for (const auto &target : available_simd_targets())
+        {
+          EXPECT_TRUE(compute(target, two_species, 1.0, weight, 1.0, 4.5, Blending::force) ==
+                      reference)
+              << target << ", two species " << two_species;
+          EXPECT_TRUE(compute(target, two_species, 1.0, uniform(0.25), 1.0, 4.5, Blending::force) ==
+                      compute(target, two_species, 1.0, uniform(0.25), 1.0, 4.5))
+              << target << ", two species " << two_species;
+        }
+    }
+}
+
 TEST(PairDpdWeights, WeightedConservativeForceMatchesDoublePrecisionSum)
 {
   // gamma = 0, kBT = 0: F_i = sum_j w_ij a (1 - r/rc) r^, with non-uniform weights, summed here
   // in double over all pairs by the minimum image (one species: a = 25, rc = 1).
-  const auto weight = [](const Eigen::Vector3d &x) {
-    return 0.5 + 0.5 * std::sin(x[0] + 2 * x[2]);
-  };
-  const Result        r = compute(simd_target(), false, 1.0, weight, 0.0, 0.0);
-  const std::size_t   n = r.x.size() / 3;
-  std::vector<double> w(n);
-  for (std::size_t i = 0; i < n; ++i)
-    w[i] = weight({r.x[3 * i], r.x[3 * i + 1], r.x[3 * i + 2]});
-  const Box box({{6, 6, 6}}, {{true, true, true}});
-  double    diff = 0, norm = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    {
-      double f[3] = {0, 0, 0};
-      for (std::size_t j = 0; j < n; ++j)
-        {
-          if (j == i)
-            continue;
-          double dx = r.x[3 * i] - r.x[3 * j], dy = r.x[3 * i + 1] - r.x[3 * j + 1],
-                 dz = r.x[3 * i + 2] - r.x[3 * j + 2], dv = 0;
-          box.minimum_image(dx, dy, dz, dv, 0);
-          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-          if (!(d < 1.0) || d == 0)
-            continue;
-          const double mag = 0.5 * (w[i] + w[j]) * 25.0 * (1 - d) / d;
-          f[0] += mag * dx, f[1] += mag * dy, f[2] += mag * dz;
-        }
-      for (int d = 0; d < 3; ++d)
-        {
-          const double got = static_cast<double>(r.f[d * n + i]) * force_fixed_point_inv_scale;
-          diff += (got - f[d]) * (got - f[d]);
-          norm += f[d] * f[d];
-        }
-    }
-  const double error = std::sqrt(diff / norm);
+  const double error = conservative_force_error(Blending::energy);
   std::cout << "weighted conservative force: relative error against double " << error
             << " (SIMD target " << simd_target() << ")\n";
   EXPECT_LE(error, 1e-5);
