@@ -238,16 +238,6 @@ namespace
   }
 } // namespace
 
-// Force blending (PairDpd::set_particle_weights(w, Blending::force)): the conservative force on
-// each particle weighed by its own weight, against the double-precision sum.
-TEST(PairDpdWeights, ForceBlendingWeighsTheConservativeForceByMember)
-{
-  const double error = conservative_force_error(Blending::force);
-  std::cout << "force-blended conservative force: relative error against double " << error
-            << " (SIMD target " << simd_target() << ")\n";
-  EXPECT_LE(error, 1e-5);
-}
-
 // With the noise and the friction on: every target gives the scalar target's bits, and a uniform
 // weight gives the energy blending's bits (w_i = w_ij), so the dissipative and random parts are
 // the pair's as before.
@@ -274,14 +264,19 @@ TEST(PairDpdWeights, ForceBlendingIsBitIdenticalOnEveryTargetAndPairwiseInTheThe
     }
 }
 
+// gamma = 0, kBT = 0, non-uniform weights: the conservative force by pair (energy blending) and
+// by member (force blending, PairDpd::set_particle_weights(w, Blending::force)) against the
+// double-precision sum.
 TEST(PairDpdWeights, WeightedConservativeForceMatchesDoublePrecisionSum)
 {
-  // gamma = 0, kBT = 0: F_i = sum_j w_ij a (1 - r/rc) r^, with non-uniform weights, summed here
-  // in double over all pairs by the minimum image (one species: a = 25, rc = 1).
-  const double error = conservative_force_error(Blending::energy);
-  std::cout << "weighted conservative force: relative error against double " << error
-            << " (SIMD target " << simd_target() << ")\n";
-  EXPECT_LE(error, 1e-5);
+  for (const Blending blending : {Blending::energy, Blending::force})
+    {
+      const double error = conservative_force_error(blending);
+      std::cout << (blending == Blending::force ? "force" : "energy")
+                << " blending, weighted conservative force: relative error against double " << error
+                << " (SIMD target " << simd_target() << ")\n";
+      EXPECT_LE(error, 1e-5);
+    }
 }
 
 TEST(PairDpdWeights, WeightsOutsideZeroOneAreRefused)
