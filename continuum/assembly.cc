@@ -26,6 +26,68 @@ namespace cellmech::continuum
 
   namespace
   {
+    /// Cell contributions to forces that are weighted node by node once assembled and condensed
+    /// (nodal_force: the bulk's by the material weight, the surface membrane's by its own), so
+    /// that a hanging node's rows reach the nodes that constrain it unweighted and an affine
+    /// field stays in equilibrium wherever the weight varies. Kept apart from the cell's other
+    /// contributions while the cells are assembled; without a weight they go into the shared cell
+    /// vector and nothing is kept apart.
+    class NodallyWeightedPart
+    {
+    public:
+      NodallyWeightedPart(const MPIVector *w,
+                          Vector<double>  &shared,
+                          const IndexSet  &owned,
+                          const MPI_Comm   comm)
+          : weight(w)
+          , own(w ? shared.size() : 0)
+          , cell_vector(w ? own : shared)
+      {
+        if (weight)
+          assembled = std::make_unique<MPIVector>(owned, comm);
+      }
+      /// Where a cell's contributions go.
+      Vector<double> &
+      local()
+      {
+        return cell_vector;
+      }
+      void
+      start_cell()
+      {
+        if (weight)
+          own = 0;
+      }
+      /// The cell's contributions, condensed by `constraints` (or added as they are).
+      void
+      finish_cell(const AffineConstraints<double>            *constraints,
+                  const std::vector<types::global_dof_index> &dofs)
+      {
+        if (!weight)
+          return;
+        if (constraints)
+          constraints->distribute_local_to_global(own, dofs, *assembled);
+        else
+          assembled->add(dofs, own);
+      }
+      /// target += w (.) the assembled part.
+      void
+      add_weighted_to(MPIVector &target)
+      {
+        if (!weight)
+          return;
+        assembled->compress(VectorOperation::add);
+        assembled->scale(*weight);
+        target += *assembled;
+      }
+
+    private:
+      const MPIVector           *weight;
+      Vector<double>             own;
+      Vector<double>            &cell_vector;
+      std::unique_ptr<MPIVector> assembled;
+    };
+
     // The linear surface stress of the membrane for the displacement gradient g at a point with
     // reference normal n: eps_s = P sym(g) P, sigma_s = 2 mu_s dev_s eps_s + K_s tr(eps_s) P with
     // the 2D deviator dev_s e = e - tr(e) P / 2. It is tangential (sigma_s n = 0), so
@@ -235,54 +297,43 @@ namespace cellmech::continuum
                                     std::vector<ContactTally> *tallies)
   {
     ++stats.residuals;
-    res                        = 0;
-    ghost_a                    = yy.block(0);
-    const bool         finite  = prm.discretization.finite_strain;
-    const bool         reduced = prm.discretization.reduced_volumetric;
-    FEValues<dim>      fv(mapping,
+    res                         = 0;
+    ghost_a                     = yy.block(0);
+    const bool          finite  = prm.discretization.finite_strain;
+    const bool          reduced = prm.discretization.reduced_volumetric;
+    FEValues<dim>       fv(mapping,
                      fe,
                      quadrature,
                      update_values | update_gradients | update_quadrature_points |
                          update_JxW_values);
-    FEValues<dim>      fvv(mapping, fe, vol_quadrature, update_gradients | update_JxW_values);
-    FEFaceValues<dim>  ffv(mapping,
+    FEValues<dim>       fvv(mapping, fe, vol_quadrature, update_gradients | update_JxW_values);
+    FEFaceValues<dim>   ffv(mapping,
                           fe,
                           face_quadrature,
                           update_values | update_quadrature_points | update_normal_vectors |
                               update_JxW_values);
-    FEFaceValues<dim>  fsv(mapping,
+    FEFaceValues<dim>   fsv(mapping,
                           fe,
                           face_quadrature,
                           update_gradients | update_quadrature_points | update_normal_vectors |
                               update_JxW_values);
-    const unsigned int n = fe.n_dofs_per_cell();
-    Vector<double>     local(n), local_bulk(node_weight ? n : 0);
-    // The bulk's part of a cell: into `local` itself, unless it is weighted node by node once
-    // assembled (nodal_force), which needs it apart.
-    Vector<double>            &bulk = node_weight ? local_bulk : local;
-    std::unique_ptr<MPIVector> bulk_force;
-    // The membrane's part apart as well when it has weights of its own at the nodes.
-    Vector<double>             local_membrane(membrane_node_weight ? n : 0);
-    Vector<double>            &membrane_part = membrane_node_weight ? local_membrane : local;
-    std::unique_ptr<MPIVector> membrane_force;
-    if (membrane_node_weight)
-      membrane_force = std::make_unique<MPIVector>(owned, comm);
+    const unsigned int  n = fe.n_dofs_per_cell();
+    Vector<double>      local(n);
+    NodallyWeightedPart bulk_part(node_weight.get(), local, owned, comm);
+    NodallyWeightedPart membrane_part(membrane_node_weight.get(), local, owned, comm);
+    Vector<double>     &bulk = bulk_part.local();
     std::vector<types::global_dof_index> dofs(n);
     std::vector<Tensor<2, dim>>          grad(quadrature.size());
     std::vector<double>                  div(vol_quadrature.size());
     std::vector<Tensor<1, dim>>          u_face(face_quadrature.size());
     std::vector<Tensor<2, dim>>          grad_face(face_quadrature.size());
     std::vector<SymTensor>               qk(n_branches);
-    if (node_weight)
-      bulk_force = std::make_unique<MPIVector>(owned, comm);
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           local = 0;
-          if (node_weight)
-            local_bulk = 0;
-          if (membrane_node_weight)
-            local_membrane = 0;
+          bulk_part.start_cell();
+          membrane_part.start_cell();
           fv.reinit(cell);
           fv[disp].get_function_gradients(ghost_a, grad);
           const auto   hist = history.get_data(cell);
@@ -342,7 +393,7 @@ namespace cellmech::continuum
               {
                 fsv.reinit(cell, f);
                 fsv[disp].get_function_gradients(ghost_a, grad_face);
-                membrane_forces(fsv, grad_face, 1.0, membrane_part);
+                membrane_forces(fsv, grad_face, 1.0, membrane_part.local());
               }
           if (!internal_only)
             for (const unsigned int f : cell->face_indices())
@@ -355,38 +406,17 @@ namespace cellmech::continuum
                 }
           cell->get_dof_indices(dofs);
           if (internal_only)
-            {
-              res.block(0).add(dofs, local);
-              if (node_weight)
-                bulk_force->add(dofs, local_bulk);
-              if (membrane_node_weight)
-                membrane_force->add(dofs, local_membrane);
-            }
+            res.block(0).add(dofs, local);
           else
-            {
-              homogeneous.distribute_local_to_global(local, dofs, res.block(0));
-              if (node_weight)
-                homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_force);
-              if (membrane_node_weight)
-                homogeneous.distribute_local_to_global(local_membrane, dofs, *membrane_force);
-            }
+            homogeneous.distribute_local_to_global(local, dofs, res.block(0));
+          const AffineConstraints<double> *condense = internal_only ? nullptr : &homogeneous;
+          bulk_part.finish_cell(condense, dofs);
+          membrane_part.finish_cell(condense, dofs);
         }
     res.block(0).compress(VectorOperation::add);
     res.block(1).compress(VectorOperation::insert);
-    if (node_weight)
-      {
-        // Weighted once condensed: a hanging node's rows reach the nodes that constrain it
-        // unweighted, so an affine field stays in equilibrium wherever w varies.
-        bulk_force->compress(VectorOperation::add);
-        weigh_nodal_forces(*bulk_force);
-        res.block(0) += *bulk_force;
-      }
-    if (membrane_node_weight)
-      {
-        membrane_force->compress(VectorOperation::add);
-        membrane_force->scale(*membrane_node_weight);
-        res.block(0) += *membrane_force;
-      }
+    bulk_part.add_weighted_to(res.block(0));
+    membrane_part.add_weighted_to(res.block(0));
     if (internal_only)
       return;
     res.block(0) -= point_load;
@@ -569,17 +599,11 @@ namespace cellmech::continuum
     FEValues<dim>      fv(mapping, fe, quadrature, update_gradients | update_JxW_values);
     FEValues<dim>      fvv(mapping, fe, vol_quadrature, update_gradients | update_JxW_values);
     const unsigned int n = fe.n_dofs_per_cell();
-    // As in residual(): the bulk's part apart when it is weighted node by node once assembled.
-    Vector<double>             local(n), local_bulk(node_weight ? n : 0);
-    Vector<double>            &bulk = node_weight ? local_bulk : local;
-    std::unique_ptr<MPIVector> bulk_rhs;
-    if (node_weight)
-      bulk_rhs = std::make_unique<MPIVector>(owned, comm);
-    Vector<double>             local_membrane(membrane_node_weight ? n : 0);
-    Vector<double>            &membrane_part = membrane_node_weight ? local_membrane : local;
-    std::unique_ptr<MPIVector> membrane_rhs;
-    if (membrane_node_weight)
-      membrane_rhs = std::make_unique<MPIVector>(owned, comm);
+    // As in residual(): the bulk's and the membrane's parts apart when weighted node by node.
+    Vector<double>      local(n);
+    NodallyWeightedPart bulk_part(node_weight.get(), local, owned, comm);
+    NodallyWeightedPart membrane_part(membrane_node_weight.get(), local, owned, comm);
+    Vector<double>     &bulk = bulk_part.local();
     std::vector<types::global_dof_index> dofs(n);
     std::vector<SymTensor>               eps_d(quadrature.size());
     std::vector<Tensor<2, dim>>          grad_d(quadrature.size()), grad_lin(quadrature.size());
@@ -597,10 +621,8 @@ namespace cellmech::continuum
         if (cell->is_locally_owned())
           {
             local = 0;
-            if (node_weight)
-              local_bulk = 0;
-            if (membrane_node_weight)
-              local_membrane = 0;
+            bulk_part.start_cell();
+            membrane_part.start_cell();
             fv.reinit(cell);
             if (has_d)
               {
@@ -669,28 +691,16 @@ namespace cellmech::continuum
                   {
                     fsv.reinit(cell, f);
                     fsv[disp].get_function_gradients(ghost_b, grad_face);
-                    membrane_forces(fsv, grad_face, -1.0, membrane_part);
+                    membrane_forces(fsv, grad_face, -1.0, membrane_part.local());
                   }
             cell->get_dof_indices(dofs);
             homogeneous.distribute_local_to_global(local, dofs, rhs);
-            if (node_weight)
-              homogeneous.distribute_local_to_global(local_bulk, dofs, *bulk_rhs);
-            if (membrane_node_weight)
-              homogeneous.distribute_local_to_global(local_membrane, dofs, *membrane_rhs);
+            bulk_part.finish_cell(&homogeneous, dofs);
+            membrane_part.finish_cell(&homogeneous, dofs);
           }
     rhs.compress(VectorOperation::add);
-    if (node_weight)
-      {
-        bulk_rhs->compress(VectorOperation::add);
-        weigh_nodal_forces(*bulk_rhs);
-        rhs += *bulk_rhs;
-      }
-    if (membrane_node_weight)
-      {
-        membrane_rhs->compress(VectorOperation::add);
-        membrane_rhs->scale(*membrane_node_weight);
-        rhs += *membrane_rhs;
-      }
+    bulk_part.add_weighted_to(rhs);
+    membrane_part.add_weighted_to(rhs);
     rhs += b.block(0);
     for (const auto i : owned_constrained)
       rhs[i] = 0;

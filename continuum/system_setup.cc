@@ -454,17 +454,12 @@ namespace cellmech::continuum
       }
     if (weighting == MaterialWeighting::nodal_force)
       {
-        node_weight = std::make_unique<MPIVector>(owned, comm);
-        for_each_support_point([&](unsigned int, const auto dof, const Point<dim> &x) {
-          if (!owned.is_element(dof))
-            return;
-          const double w = weight_function({x[0], x[1], x[2]});
-          if (!(w > 0 && w <= 1))
-            throw std::invalid_argument("continuum: material weight " + std::to_string(w) +
-                                        " at a node; it must be in (0, 1]");
-          (*node_weight)[dof] = w;
-        });
-        node_weight->compress(VectorOperation::insert);
+        node_weight         = nodal_values(weight_function, "material weight");
+        const double lowest = node_weight->min(), highest = node_weight->max();
+        if (!(lowest > 0 && highest <= 1))
+          throw std::invalid_argument("continuum: material weights from " + std::to_string(lowest) +
+                                      " to " + std::to_string(highest) +
+                                      " at the nodes; they must be in (0, 1]");
         linear_solver.set_symmetric(false);
       }
     cell_weight.assign(tria.n_active_cells(), 1.0);
