@@ -2,6 +2,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <atomic>
 #include <cstdlib>
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -35,6 +36,31 @@ namespace cellmech::continuum
       if (!finalized)
         MPI_Finalize();
     });
+  }
+
+  namespace
+  {
+    std::atomic<std::size_t> mesh_count{0};
+  }
+
+  bool
+  mpi_initialized()
+  {
+    int initialized = 0;
+    MPI_Initialized(&initialized);
+    return initialized != 0;
+  }
+
+  std::size_t
+  meshes_built()
+  {
+    return mesh_count.load();
+  }
+
+  void
+  count_mesh_built()
+  {
+    ++mesh_count;
   }
 
   IgnoredByLeakCheck::IgnoredByLeakCheck()

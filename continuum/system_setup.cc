@@ -58,6 +58,7 @@ namespace cellmech::continuum
     // twice would keep the first p4est forest alive (and unbalance p4est's memory at exit).
     dof_handler.clear();
     tria.clear();
+    count_mesh_built();
     if (prm.geometry.shape == "block")
       {
         GridGenerator::subdivided_hyper_rectangle(

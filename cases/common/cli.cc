@@ -13,6 +13,7 @@
 #include "cases/common/summary.h"
 #include "cases/common/sweep.h"
 #include "cellmech/version.h"
+#include "continuum/mpi_environment.h"
 #include "continuum/solve_failure.h"
 #include "particles/core/instability_error.h"
 #include "particles/core/parameter_error.h"
@@ -329,14 +330,16 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
         }
 
       RunSummary summary;
-      summary.case_name   = case_name;
-      summary.version     = version_string;
-      summary.git_hash    = git_hash;
-      summary.scene       = parameters_to_json(prm);
-      summary.units       = units_to_json(units);
-      summary.threads     = threads;
-      summary.simd_target = particles::simd_target();
-      summary.timers      = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
+      summary.case_name             = case_name;
+      summary.version               = version_string;
+      summary.git_hash              = git_hash;
+      summary.scene                 = parameters_to_json(prm);
+      summary.units                 = units_to_json(units);
+      summary.threads               = threads;
+      summary.simd_target           = particles::simd_target();
+      summary.timers                = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
+      summary.finite_element_meshes = continuum::meshes_built();
+      summary.mpi_initialized       = continuum::mpi_initialized();
       summary.wall_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       // Under mpirun only rank 0 writes and prints (the continuum cases are MPI-parallel).

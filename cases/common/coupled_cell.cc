@@ -355,7 +355,7 @@ namespace cellmech
       particles_per_cell = static_cast<double>(ids.size()) / static_cast<double>(cells.size());
     }
     coupling::TetherParameters tp = scene.coupling.tether;
-    tp.kBT                        = cell.kBT;
+    tp.kBT                        = cell.noise_kBT;
     auto tether                   = std::make_unique<coupling::HandshakeTether>(
         system, box, handshake, ids, std::move(anchors), rows, tp);
     tether_term = tether.get();

@@ -19,6 +19,9 @@ namespace cellmech
     summary["threads"]      = JsonValue::integer(run.threads);
     summary["simd_target"]  = JsonValue::string(run.simd_target);
     summary["n_particles"]  = JsonValue::integer(static_cast<long long>(results.particle_count()));
+    summary["finite_element_meshes"] =
+        JsonValue::integer(static_cast<long long>(run.finite_element_meshes));
+    summary["mpi_initialized"] = JsonValue::boolean(run.mpi_initialized);
     summary["stop_reason"] =
         results.stop_reason().empty() ? JsonValue() : JsonValue::string(results.stop_reason());
 

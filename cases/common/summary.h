@@ -23,12 +23,15 @@ namespace cellmech
     unsigned int threads      = 1;
     std::string  simd_target;             ///< instruction set of the particle kernels
     std::map<std::string, double> timers; ///< TimerOutput section -> wall seconds
+    /// What the run built of the finite-element side: meshes (make_grid calls) and whether MPI
+    /// was started. A scene without a continuum must show 0 and false.
+    std::size_t finite_element_meshes = 0;
+    bool        mpi_initialized       = false;
   };
 
   /// {"case", "version", "git_hash", "scene", "units" (when set), "wall_seconds", "steps",
-  /// "threads",
-  ///  "simd_target", "n_particles", "timers", "results"}; steps, particle count and results come
-  ///  from the sink.
+  /// "threads", "simd_target", "n_particles", "finite_element_meshes", "mpi_initialized",
+  /// "timers", "results"}; steps, particle count and results come from the sink.
   JsonValue
   make_summary(const RunSummary &run, const ResultSink &results);
 

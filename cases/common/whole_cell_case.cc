@@ -57,7 +57,8 @@ namespace cellmech
     engine.parse_parameters(prm);
     pair.parse_parameters(prm);
     units.parse_parameters(prm);
-    cell.kBT = pair.kBT;
+    cell.kBT       = pair.kBT;
+    cell.noise_kBT = pair.noise_kBT();
   }
 
   WholeCellRun::WholeCellRun(RunContext                &context,
@@ -97,7 +98,7 @@ namespace cellmech
     terms              = patch ? install_patch(*patch, eng, scene.cell)
                                : install_cell_terms(whole_cell, eng, scene.cell, CellSurface::closed);
     relaxation_damping = add_relaxation_damping(
-        eng, species_table, std::max(assembly.friction, protocol_friction), scene.pair.kBT);
+        eng, species_table, std::max(assembly.friction, protocol_friction), scene.pair.noise_kBT());
     if (relaxation_damping)
       relaxation_damping->set_friction(assembly.friction);
     if (run_context.checkpoint)

@@ -397,7 +397,7 @@ namespace cellmech
                  Eigen::Vector3d::Zero(),
                  Eigen::Vector3d(L, L, L),
                  fluid_density,
-                 pair.kBT,
+                 pair.noise_kBT(),
                  engine.seed);
     else
       {
@@ -421,7 +421,8 @@ namespace cellmech
     if (!fluid && diffusive)
       {
         auto t = std::make_unique<LangevinThermostat>(
-            std::vector<bool>{true, true, false}, LangevinThermostat::Parameters{0.0, pair.kBT});
+            std::vector<bool>{true, true, false},
+            LangevinThermostat::Parameters{0.0, pair.noise_kBT()});
         thermostat = t.get();
         eng.add_force_term(std::move(t));
       }

@@ -276,7 +276,7 @@ namespace cellmech
                Eigen::Vector3d::Zero(),
                Eigen::Vector3d(L[0], L[1], L[2]),
                p.density,
-               p.pair.kBT,
+               p.pair.noise_kBT(),
                p.engine.seed);
     // Under Lees-Edwards shear, start from the imposed linear profile: from rest, momentum would
     // need ~L^2 / (pi^2 nu) (over 100 time units in a box of 20) to diffuse across the box.

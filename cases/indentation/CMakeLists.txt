@@ -35,6 +35,16 @@ cellmech_add_regression(indentation_coupled_small_force_blending
 # Its output is the serial run that the parallel ones below are compared with.
 set_tests_properties(regression.indentation_coupled_small PROPERTIES
   FIXTURES_SETUP indentation_coupled_small_serial)
+# A scene pays for the finite elements only when it has them: the particles-only small run built
+# no mesh and started no MPI, the coupled one did both (summary.json).
+set_tests_properties(regression.indentation_small PROPERTIES FIXTURES_SETUP indentation_small_run)
+add_test(NAME regression.indentation_finite_elements_only_when_used
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_finite_elements_only_when_used.py
+          ${CMAKE_BINARY_DIR}/regression/indentation_small/summary.json
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small/summary.json)
+set_tests_properties(regression.indentation_finite_elements_only_when_used PROPERTIES
+  LABELS regression TIMEOUT 60
+  FIXTURES_REQUIRED "indentation_small_run;indentation_coupled_small_serial")
 # Its <instant>_coupled.xdmf files show the ball's mesh and the particles of one instant together.
 add_test(NAME regression.indentation_coupled_small_xdmf
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/coupling/check_coupled_xdmf.py
@@ -123,3 +133,11 @@ add_executable(bench_whole_cell bench_whole_cell.cc)
 target_link_libraries(bench_whole_cell PRIVATE cellmech_particles cellmech_warnings)
 add_test(NAME bench_whole_cell COMMAND bench_whole_cell 500 3 1)
 set_tests_properties(bench_whole_cell PROPERTIES LABELS bench TIMEOUT 900)
+
+# A scene pays only for what it uses: the whole cell with an empty species, idle terms and idle
+# plugins against the bare cell (each within 2 % of the step), and with sparse sampling and
+# output (ctest label `bench`; docs/performance.md).
+add_executable(bench_scene_costs bench_scene_costs.cc)
+target_link_libraries(bench_scene_costs PRIVATE cellmech_particles cellmech_warnings)
+add_test(NAME bench_scene_costs COMMAND bench_scene_costs 400 7 0.02)
+set_tests_properties(bench_scene_costs PROPERTIES LABELS bench TIMEOUT 1800)

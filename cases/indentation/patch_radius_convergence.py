@@ -4,11 +4,18 @@ each radius, against a particles-only ensemble of the same scene (issue 17: the 
 should shrink as R_P grows).
 
     patch_radius_convergence.py OUT.png SWEEP_DIR --reference RUN... [--observable young_modulus_kPa]
+    patch_radius_convergence.py OUT.png SWEEP_DIR --paired REFERENCE_SWEEP_DIR [--observable ...]
 
 SWEEP_DIR: the output of `cellmech sweep cases/indentation/sweeps/patch_radius.sweep`
 (sweep_results.csv). RUN: particles-only output folders (summary.json). Prints one line per
 radius: the seeds' values, mean +- SE, and the difference to the reference in per cent and in
-combined standard errors. Runs without the observable (a failed fit) are left out and counted."""
+combined standard errors. Runs without the observable (a failed fit) are left out and counted.
+
+--paired (the noise-free sweeps, patch_radius_noise_free.sweep against particles_noise_free.sweep):
+each coupled run is compared with the particles-only run of the same seed, i.e. the same network.
+Per radius it prints, per seed, the relative error of the observable and the relative L2 error
+of the force-depth curve over depths 0 to --curve-depth (interpolated onto the particles-only
+run's depths), then the mean and standard error of both over the seeds."""
 import argparse
 import csv
 import json
@@ -37,13 +44,117 @@ def mean_se(values):
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
+def read_sweep(directory, observable):
+    """(radius or None, seed) -> (observable, run folder) of a sweep's finished runs."""
+    runs = {}
+    with open(os.path.join(directory, "sweep_results.csv")) as f:
+        for row in csv.DictReader(f):
+            radius = number(row.get("Coupling/Patch radius"))
+            seed = int(float(row["Integrator/Seed"]))
+            runs[(radius, seed)] = (number(row.get(observable)),
+                                    os.path.join(directory, row["run"]))
+    return runs
+
+
+def force_depth(run):
+    depth, force = [], []
+    with open(os.path.join(run, "force_indentation.csv")) as f:
+        for row in csv.DictReader(f):
+            depth.append(float(row["depth_um"]))
+            force.append(float(row["force_nN"]))
+    return depth, force
+
+
+def interpolate(x, xs, ys):
+    """Linear interpolation of (xs, ys), xs increasing, at x inside [xs[0], xs[-1]]."""
+    lo, hi = 0, len(xs) - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    t = (x - xs[lo]) / (xs[hi] - xs[lo]) if xs[hi] > xs[lo] else 0.0
+    return ys[lo] + t * (ys[hi] - ys[lo])
+
+
+def curve_error(run, reference_run, max_depth):
+    """Relative L2 difference of two force-depth curves on the reference's depths in
+    [0, max_depth]; None where either curve does not reach max_depth."""
+    depth, force = force_depth(run)
+    ref_depth, ref_force = force_depth(reference_run)
+    if not depth or not ref_depth or depth[-1] < max_depth or ref_depth[-1] < max_depth:
+        return None
+    difference = norm = 0.0
+    for d, f in zip(ref_depth, ref_force):
+        if d > max_depth:
+            break
+        difference += (interpolate(d, depth, force) - f) ** 2
+        norm += f * f
+    return math.sqrt(difference / norm)
+
+
+def paired(args):
+    coupled = read_sweep(args.sweep, args.observable)
+    reference = {seed: value for (_, seed), value in
+                 read_sweep(args.paired, args.observable).items()}
+    radii, means, errors, curve_means, curve_errors = [], [], [], [], []
+    for radius in sorted({r for r, _ in coupled}):
+        relative, curves, lines = [], [], []
+        for (r, seed), (value, run) in sorted(coupled.items()):
+            if r != radius or seed not in reference or value is None or reference[seed][0] is None:
+                continue
+            ref_value, ref_run = reference[seed]
+            relative.append((value - ref_value) / ref_value)
+            curve = curve_error(run, ref_run, args.curve_depth)
+            if curve is not None:
+                curves.append(curve)
+            lines.append("seed %d: %.3f against %.3f (%+.1f %%), curve %s" %
+                         (seed, value, ref_value, 100 * relative[-1],
+                          "%.3f" % curve if curve is not None else "-"))
+        if not relative:
+            continue
+        m, se = mean_se(relative)
+        mc, sec = mean_se(curves) if curves else (float("nan"), float("nan"))
+        mean_abs = sum(abs(v) for v in relative) / len(relative)
+        print("R_P = %g: %s" % (radius, "; ".join(lines)))
+        print("  %s error %+.1f +- %.1f %% (mean |error| %.1f %%), force-depth L2 error "
+              "(0-%.2f um) %.3f +- %.3f, %d seeds" %
+              (args.observable, 100 * m, 100 * se, 100 * mean_abs, args.curve_depth, mc, sec,
+               len(relative)))
+        radii.append(radius)
+        means.append(100 * m)
+        errors.append(100 * se)
+        curve_means.append(100 * mc)
+        curve_errors.append(100 * sec)
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.axhline(0, color="0.4", lw=1)
+    ax.errorbar(radii, means, yerr=errors, fmt="o-", capsize=4,
+                label="%s: coupled - particles (mean +- SE)" % args.observable)
+    ax.errorbar(radii, curve_means, yerr=curve_errors, fmt="s--", capsize=4,
+                label="force-depth curve, relative L2 (0-%.2g um)" % args.curve_depth)
+    ax.set_xlabel("patch radius R_P")
+    ax.set_ylabel("error against particles-only, same network (%)")
+    ax.set_title("no thermal noise, %d networks" % len(set(s for _, s in coupled)), fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(args.output, dpi=150)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("output")
     parser.add_argument("sweep")
-    parser.add_argument("--reference", nargs="+", required=True)
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--reference", nargs="+")
+    group.add_argument("--paired")
     parser.add_argument("--observable", default="young_modulus_kPa")
+    parser.add_argument("--curve-depth", type=float, default=0.8)
     args = parser.parse_args()
+    if args.paired:
+        paired(args)
+        return
 
     reference = []
     for run in args.reference:

@@ -311,7 +311,7 @@ namespace cellmech
     // Initial velocities at kBT (Maxwell-Boltzmann, zero total momentum), from the engine seed.
     {
       std::mt19937_64                  rng(p.engine.seed);
-      std::normal_distribution<double> normal(0.0, std::sqrt(p.pair.kBT / p.mass));
+      std::normal_distribution<double> normal(0.0, std::sqrt(p.pair.noise_kBT() / p.mass));
       Eigen::Vector3d                  total = Eigen::Vector3d::Zero();
       for (std::size_t i = 0; i < system.size(); ++i)
         {
@@ -336,7 +336,7 @@ namespace cellmech
     auto &wlc                     = *wlc_term;
     engine.add_force_term(std::move(wlc_term));
     MembraneViscousBonds::Parameters vp = p.viscous;
-    vp.kBT                              = p.pair.kBT;
+    vp.kBT                              = p.pair.noise_kBT();
     auto  viscous_t                     = std::make_unique<MembraneViscousBonds>(mesh, system, vp);
     auto *viscous                       = viscous_t.get();
     engine.add_force_term(std::move(viscous_t));

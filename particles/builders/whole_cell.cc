@@ -279,7 +279,7 @@ namespace cellmech::particles
     if (p.viscous.eta_m > 0)
       {
         MembraneViscousBonds::Parameters vb = p.viscous;
-        vb.kBT                              = p.kBT;
+        vb.kBT                              = p.noise_kBT;
         made.viscous                        = cell.viscous =
             add(std::make_unique<MembraneViscousBonds>(cell.mesh, system, vb));
       }

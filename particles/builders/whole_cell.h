@@ -45,6 +45,9 @@ namespace cellmech::particles
     unsigned int    vertices = 1500;
     Eigen::Vector3d centre   = Eigen::Vector3d::Zero(); ///< set by the case, not a scene entry
     double          kBT      = 1.0;                     ///< set by the case from Pair DPD/kBT
+    /// The viscous bonds' noise temperature: kBT, or 0 without thermal noise (set by the case
+    /// from PairDpd::Parameters::noise_kBT).
+    double noise_kBT = 1.0;
 
     // Membrane (eq 6, 8; Table 1): each term's own parameters, declared by the term.
     MembraneWlcPow::Parameters        wlc{1.0, 100, 0.45, 2};

@@ -166,6 +166,17 @@ namespace cellmech::particles::cytoskeleton
               break; // one receptor per ligand species is enough: species are few
             }
       }
+    // The bond term is the kinetics' own: a bond it holds between other particles would be
+    // counted outside the occupancy tables.
+    for (std::size_t b = 0; b < bonds.bonds().size(); ++b)
+      {
+        const auto [ligand, receptor] = bonds.bonds().ids(b);
+        if (ligand >= role.size() || receptor >= role.size() || role[ligand] != 1 ||
+            role[receptor] != 2)
+          throw std::invalid_argument(hook_name + ": bond " + std::to_string(ligand) + "-" +
+                                      std::to_string(receptor) + " of its bond term '" +
+                                      bonds.name() + "' is not between a ligand and a receptor");
+      }
     count_occupancy();
   }
 

@@ -49,6 +49,15 @@ namespace cellmech::particles
                       "1.0",
                       dealii::Patterns::Double(0.0),
                       "[energy] Thermal energy of the DPD thermostat; sigma^2 = 2 gamma kBT.");
+    prm.declare_entry(
+        "Thermal noise",
+        "true",
+        dealii::Patterns::Bool(),
+        "false: the random forces of every thermostat of the scene (DPD pairs, membrane viscous "
+        "bonds, Langevin friction, the handshake's friction) are off and their frictions stay; kBT "
+        "keeps its place in the WLC springs and the binding kinetics. The noise-free limit, for "
+        "deterministic convergence studies: with the binding kinetics off too, Integrator/Seed "
+        "changes nothing and a run is one sample of its network (docs/model.md).");
     prm.declare_entry("Interactions",
                       "",
                       dealii::Patterns::Anything(),
@@ -69,13 +78,14 @@ namespace cellmech::particles
   {
     prm.enter_subsection("Pair DPD");
     kBT                 = prm.get_double("kBT");
+    thermal_noise       = prm.get_bool("Thermal noise");
     interactions        = prm.get("Interactions");
     default_interaction = dealii::Utilities::trim(prm.get("Default interaction"));
     prm.leave_subsection();
   }
 
   PairDpd::PairDpd(const Parameters &parameters, const SpeciesTable &species)
-      : kBT(parameters.kBT)
+      : kBT(parameters.noise_kBT())
       , n_species(species.size())
       , table(species.size() * species.size())
   {

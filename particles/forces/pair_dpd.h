@@ -37,7 +37,10 @@ namespace cellmech::particles
   public:
     struct Parameters
     {
-      double      kBT = 1.0;
+      double kBT = 1.0;
+      /// false: every random force of the scene is off (its friction stays) while kBT keeps its
+      /// place in the constitutive laws; see noise_kBT().
+      bool        thermal_noise = true;
       std::string interactions; ///< "A-B: a/gamma/rc; C-D: none; ..."
       std::string
           default_interaction; ///< applied to unlisted pairs; "required" makes them an error
@@ -46,6 +49,15 @@ namespace cellmech::particles
       declare_parameters(dealii::ParameterHandler &prm);
       void
       parse_parameters(dealii::ParameterHandler &prm);
+
+      /// The temperature of the fluctuations: kBT, or 0 without thermal noise. Every thermostat
+      /// of a scene (DPD pairs, viscous bonds, Langevin friction, the handshake's friction) takes
+      /// this one, the WLC springs and the binding kinetics take kBT.
+      double
+      noise_kBT() const
+      {
+        return thermal_noise ? kBT : 0.0;
+      }
     };
 
     /// Build the coefficient table; throws ParameterError naming "Pair DPD/Interactions".

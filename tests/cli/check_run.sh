@@ -39,7 +39,9 @@ case $scenario in
     # The result-file contract: every key of summary.json, the CSV with its header, no temporaries,
     # and the end-of-run report on stdout.
     "$driver" run "$scenes/good.prm" --output out >stdout.txt 2>stderr.txt || fail "exit code $?"
-    json_check out/summary.json 'list(s) == ["case", "version", "git_hash", "scene", "units", "wall_seconds", "steps", "threads", "simd_target", "n_particles", "stop_reason", "timers", "results"] and s["stop_reason"] is None and s["simd_target"] != ""'
+    json_check out/summary.json 'list(s) == ["case", "version", "git_hash", "scene", "units", "wall_seconds", "steps", "threads", "simd_target", "n_particles", "finite_element_meshes", "mpi_initialized", "stop_reason", "timers", "results"] and s["stop_reason"] is None and s["simd_target"] != ""'
+    # A scene without a continuum builds no mesh and starts no MPI.
+    json_check out/summary.json 's["finite_element_meshes"] == 0 and s["mpi_initialized"] is False'
     json_check out/summary.json 's["steps"] == 20 and s["n_particles"] == 1 and s["wall_seconds"] > 0'
     json_check out/summary.json '"probe loop" in s["timers"] and s["results"]["mode"] == "ramp"'
     json_check out/summary.json 'abs(s["results"]["peak_force_nN"] - 1.5) < 1e-12'

@@ -112,6 +112,8 @@ namespace
     EXPECT_EQ(summary.get<unsigned int>("threads"), 2u);
     EXPECT_EQ(summary.get<std::string>("simd_target"), "avx2");
     EXPECT_EQ(summary.get<unsigned long long>("n_particles"), 4096u);
+    EXPECT_EQ(summary.get<unsigned long long>("finite_element_meshes"), 0u);
+    EXPECT_EQ(summary.get<std::string>("mpi_initialized"), "false");
     EXPECT_EQ(summary.get<std::string>("stop_reason"),
               "membrane rupture: membrane ruptured: bond 3-4");
     EXPECT_EQ(summary.get<double>("timers.forces"), 8.0);
@@ -132,6 +134,8 @@ namespace
                                                "threads",
                                                "simd_target",
                                                "n_particles",
+                                               "finite_element_meshes",
+                                               "mpi_initialized",
                                                "stop_reason",
                                                "timers",
                                                "results"};

@@ -437,3 +437,33 @@ TEST(BellDembo, BondsMadeByTheKineticsAreWeighedAtTheirMidpointAndRestartExact)
   EXPECT_TRUE(restarted.acp_angles->weights() == soup.acp_angles->weights());
   EXPECT_TRUE(by_id(restarted.system, restarted.system.x) == by_id(soup.system, soup.system.x));
 }
+
+TEST(BellDembo, ABondTermHoldingOtherParticlesIsRefusedAtSetUp)
+{
+  // The kinetics counts the occupancy of its ligands and receptors from its bond term: a bond
+  // there between particles it does not know (another term's bonds, handed over by mistake) is an
+  // error at setup, not a write beyond its tables.
+  SingleThread   one_thread;
+  ParticleSystem s(species());
+  const auto     bead  = s.add_particle(0, 1.0, 1.0, 1.0);
+  const auto     acp   = s.add_particle(1, 1.25, 1.0, 1.0);
+  const auto     other = s.add_particle(1, 2.0, 2.0, 2.0);
+  FilamentMap    filaments;
+  filaments.resize(s.size());
+  filaments.filament_of[bead] = 0;
+  Engine::Parameters ep;
+  ep.time_step = 0.01;
+  Engine engine(s, Box({{4, 4, 4}}, {{true, true, true}}), ep);
+  engine.add_force_term(std::make_unique<ListOnly>(0.5));
+  auto  bonds_owner = std::make_unique<BondHarmonic>("acp bonds", 0.0);
+  auto &bonds       = *bonds_owner;
+  bonds.add_bond(other, bead, 0.2);
+  engine.add_force_term(std::move(bonds_owner));
+  engine.add_plugin(std::make_unique<BellDemboKinetics>("acp kinetics",
+                                                        BellDemboParameters{},
+                                                        std::vector<std::uint32_t>{acp},
+                                                        std::vector<std::uint32_t>{bead},
+                                                        filaments,
+                                                        bonds));
+  EXPECT_THROW(engine.setup(), std::invalid_argument);
+}

@@ -9,12 +9,15 @@
 #include "particles/core/random.h"
 #include "particles/core/simd_target.h"
 
+#include <deal.II/base/parameter_handler.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <utility>
 
 using namespace cellmech::particles;
 using cellmech::particles::testing::by_id;
@@ -402,4 +405,56 @@ TEST(PairDpd, BatchedForcesEqualObservedForcesBitForBit)
         EXPECT_EQ(fy, s.force.fy);
         EXPECT_EQ(fz, s.force.fz);
       }
+}
+
+namespace
+{
+  /// A fluid stepped `steps` times under the scene's Pair DPD section (Thermal noise as given) and
+  /// the engine seed `seed`: forces by id and the random part of the virial.
+  std::pair<std::vector<std::int64_t>, double>
+  noise_run(bool thermal_noise, unsigned int seed, int steps)
+  {
+    dealii::ParameterHandler prm;
+    PairDpd::Parameters::declare_parameters(prm);
+    prm.enter_subsection("Pair DPD");
+    prm.set("Interactions", "a-a: 25/4.5/1");
+    prm.set("Thermal noise", thermal_noise);
+    prm.leave_subsection();
+    PairDpd::Parameters pp;
+    pp.parse_parameters(prm);
+
+    SpeciesTable species;
+    species.add("a", 1.0);
+    ParticleSystem system(species);
+    fill_block(system, 0, Eigen::Vector3d::Zero(), Eigen::Vector3d(5, 5, 5), 3.0, 1.0, 21);
+    Box                box({{5, 5, 5}}, {{true, true, true}});
+    Engine::Parameters p;
+    p.time_step = 0.01;
+    p.seed      = seed;
+    Engine engine(system, box, p);
+    engine.add_force_term(std::make_unique<PairDpd>(pp, species));
+    engine.setup();
+    for (int s = 0; s < steps; ++s)
+      engine.step();
+    Observables obs;
+    engine.observe_now(obs);
+    double random_virial = 0;
+    for (int c = 0; c < 6; ++c)
+      random_virial += std::abs(obs.total.potential.random[c]);
+    return {by_id(system, system.force.fx), random_virial};
+  }
+} // namespace
+
+TEST(PairDpd, WithoutThermalNoiseTheRunIsTheSameForEverySeed)
+{
+  const auto [forces_1, random_1] = noise_run(false, 1, 5);
+  const auto [forces_2, random_2] = noise_run(false, 2, 5);
+  EXPECT_EQ(forces_1, forces_2);
+  EXPECT_EQ(random_1, 0.0);
+  // With the noise, the seed matters and the random virial is there.
+  const auto [noisy_1, noisy_random_1] = noise_run(true, 1, 5);
+  const auto [noisy_2, noisy_random_2] = noise_run(true, 2, 5);
+  EXPECT_NE(noisy_1, noisy_2);
+  EXPECT_GT(noisy_random_1, 0.0);
+  EXPECT_GT(noisy_random_2, 0.0);
 }
