@@ -12,7 +12,8 @@ radius: the seeds' values, mean +- SE, and the difference to the reference in pe
 combined standard errors. Runs without the observable (a failed fit) are left out and counted.
 
 --paired (the noise-free sweeps, patch_radius_noise_free.sweep against particles_noise_free.sweep):
-each coupled run is compared with the particles-only run of the same seed, i.e. the same network.
+each coupled run is compared with the particles-only run of the same network (--pair-by, default
+Cytoskeleton/Seed).
 Per radius it prints, per seed, the relative error of the observable and the relative L2 error
 of the force-depth curve over depths 0 to --curve-depth (interpolated onto the particles-only
 run's depths), then the mean and standard error of both over the seeds."""
@@ -44,13 +45,13 @@ def mean_se(values):
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
-def read_sweep(directory, observable):
+def read_sweep(directory, observable, pair_by):
     """(radius or None, seed) -> (observable, run folder) of a sweep's finished runs."""
     runs = {}
     with open(os.path.join(directory, "sweep_results.csv")) as f:
         for row in csv.DictReader(f):
             radius = number(row.get("Coupling/Patch radius"))
-            seed = int(float(row["Integrator/Seed"]))
+            seed = int(float(row[pair_by]))
             runs[(radius, seed)] = (number(row.get(observable)),
                                     os.path.join(directory, row["run"]))
     return runs
@@ -95,9 +96,9 @@ def curve_error(run, reference_run, max_depth):
 
 
 def paired(args):
-    coupled = read_sweep(args.sweep, args.observable)
+    coupled = read_sweep(args.sweep, args.observable, args.pair_by)
     reference = {seed: value for (_, seed), value in
-                 read_sweep(args.paired, args.observable).items()}
+                 read_sweep(args.paired, args.observable, args.pair_by).items()}
     radii, means, errors, curve_means, curve_errors = [], [], [], [], []
     for radius in sorted({r for r, _ in coupled}):
         relative, curves, lines = [], [], []
@@ -109,8 +110,8 @@ def paired(args):
             curve = curve_error(run, ref_run, args.curve_depth)
             if curve is not None:
                 curves.append(curve)
-            lines.append("seed %d: %.3f against %.3f (%+.1f %%), curve %s" %
-                         (seed, value, ref_value, 100 * relative[-1],
+            lines.append("%s %d: %.3f against %.3f (%+.1f %%), curve %s" %
+                         (args.pair_by, seed, value, ref_value, 100 * relative[-1],
                           "%.3f" % curve if curve is not None else "-"))
         if not relative:
             continue
@@ -136,7 +137,8 @@ def paired(args):
                 label="force-depth curve, relative L2 (0-%.2g um)" % args.curve_depth)
     ax.set_xlabel("patch radius R_P")
     ax.set_ylabel("error against particles-only, same network (%)")
-    ax.set_title("no thermal noise, %d networks" % len(set(s for _, s in coupled)), fontsize=9)
+    ax.set_title("no thermal noise, %d networks (%s)" % (len(set(s for _, s in coupled)),
+                                                       args.pair_by), fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(args.output, dpi=150)
@@ -151,6 +153,8 @@ def main():
     group.add_argument("--paired")
     parser.add_argument("--observable", default="young_modulus_kPa")
     parser.add_argument("--curve-depth", type=float, default=0.8)
+    parser.add_argument("--pair-by", default="Cytoskeleton/Seed",
+                        help="--paired: the sweep column that names the network")
     args = parser.parse_args()
     if args.paired:
         paired(args)

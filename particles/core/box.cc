@@ -93,18 +93,4 @@ namespace cellmech::particles
         iz += static_cast<int>(k);
       }
   }
-
-  void
-  Box::minimum_image(double &dx, double &dy, double &dz, double &dvx, double time) const
-  {
-    const double ky = std::nearbyint(dy * inv_length[1]);
-    dy -= ky * length[1];
-    if (le_mode != LeesEdwardsMode::none)
-      {
-        dx -= ky * image_offset(time);
-        dvx -= ky * image_velocity(time);
-      }
-    dx -= std::nearbyint(dx * inv_length[0]) * length[0];
-    dz -= std::nearbyint(dz * inv_length[2]) * length[2];
-  }
 } // namespace cellmech::particles

@@ -80,9 +80,27 @@ namespace cellmech::particles
     void
     wrap(double &x, double &y, double &z, double &vx, int &ix, int &iy, int &iz, double time) const;
 
-    /// Minimum-image separation a - b (and relative x velocity shift for Lees-Edwards).
+    /// Minimum-image separation a - b (and relative x velocity shift for Lees-Edwards). Inline,
+    /// and open directions skipped: the bonded terms call it once per bond, and on the baseline
+    /// instruction set each rounding is a libm call (6 % of a closed whole cell's step).
     void
-    minimum_image(double &dx, double &dy, double &dz, double &dvx, double time) const;
+    minimum_image(double &dx, double &dy, double &dz, double &dvx, double time) const
+    {
+      if (is_periodic[1])
+        {
+          const double ky = std::nearbyint(dy * inv_length[1]);
+          dy -= ky * length[1];
+          if (le_mode != LeesEdwardsMode::none)
+            {
+              dx -= ky * image_offset(time);
+              dvx -= ky * image_velocity(time);
+            }
+        }
+      if (is_periodic[0])
+        dx -= std::nearbyint(dx * inv_length[0]) * length[0];
+      if (is_periodic[2])
+        dz -= std::nearbyint(dz * inv_length[2]) * length[2];
+    }
 
   private:
     double
