@@ -120,14 +120,14 @@ def paired(args):
         mean_abs = sum(abs(v) for v in relative) / len(relative)
         print("R_P = %g: %s" % (radius, "; ".join(lines)))
         print("  %s error %+.1f +- %.1f %% (mean |error| %.1f %%), force-depth L2 error "
-              "(0-%.2f um) %.3f +- %.3f, %d seeds" %
+              "(0-%.2f um) %.3f +- %.3f, %d networks" %
               (args.observable, 100 * m, 100 * se, 100 * mean_abs, args.curve_depth, mc, sec,
                len(relative)))
         radii.append(radius)
         means.append(100 * m)
-        errors.append(100 * se)
+        errors.append(100 * se if math.isfinite(se) else 0.0)
         curve_means.append(100 * mc)
-        curve_errors.append(100 * sec)
+        curve_errors.append(100 * sec if math.isfinite(sec) else 0.0)
 
     fig, ax = plt.subplots(figsize=(5, 3.6))
     ax.axhline(0, color="0.4", lw=1)
