@@ -16,7 +16,8 @@ each coupled run is compared with the particles-only run of the same network (--
 Cytoskeleton/Seed).
 Per radius it prints, per seed, the relative error of the observable and the relative L2 error
 of the force-depth curve over depths 0 to --curve-depth (interpolated onto the particles-only
-run's depths), then the mean and standard error of both over the seeds."""
+run's depths), then the mean and standard error of both over the seeds. A second figure,
+OUT_curves.png, shows the force-depth curves, a panel per network."""
 import argparse
 import csv
 import json
@@ -142,6 +143,25 @@ def paired(args):
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(args.output, dpi=150)
+
+    # The curves behind the numbers: one panel per network, particles-only and every radius.
+    seeds = sorted(reference)
+    fig, axes = plt.subplots(1, len(seeds), figsize=(4 * len(seeds), 3.4), squeeze=False)
+    for ax, seed in zip(axes[0], seeds):
+        depth, force = force_depth(reference[seed][1])
+        ax.plot(depth, force, color="k", lw=2, label="particles-only")
+        for (radius, s), (_, run) in sorted(coupled.items()):
+            if s == seed:
+                depth, force = force_depth(run)
+                ax.plot(depth, force, lw=1, label="coupled, R_P = %g" % radius)
+        ax.set_xlim(0, args.curve_depth)
+        ax.set_title("%s = %d" % (args.pair_by, seed), fontsize=9)
+        ax.set_xlabel("depth (um)")
+        ax.set_ylabel("force (nN)")
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    stem, extension = os.path.splitext(args.output)
+    fig.savefig(stem + "_curves" + extension, dpi=150)
 
 
 def main():
