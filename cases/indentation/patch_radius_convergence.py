@@ -25,6 +25,7 @@ import math
 import os
 
 import matplotlib
+import numpy
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -67,19 +68,6 @@ def force_depth(run):
     return depth, force
 
 
-def interpolate(x, xs, ys):
-    """Linear interpolation of (xs, ys), xs increasing, at x inside [xs[0], xs[-1]]."""
-    lo, hi = 0, len(xs) - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if xs[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    t = (x - xs[lo]) / (xs[hi] - xs[lo]) if xs[hi] > xs[lo] else 0.0
-    return ys[lo] + t * (ys[hi] - ys[lo])
-
-
 def curve_error(run, reference_run, max_depth):
     """Relative L2 difference of two force-depth curves on the reference's depths in
     [0, max_depth]; None where either curve does not reach max_depth."""
@@ -87,13 +75,10 @@ def curve_error(run, reference_run, max_depth):
     ref_depth, ref_force = force_depth(reference_run)
     if not depth or not ref_depth or depth[-1] < max_depth or ref_depth[-1] < max_depth:
         return None
-    difference = norm = 0.0
-    for d, f in zip(ref_depth, ref_force):
-        if d > max_depth:
-            break
-        difference += (interpolate(d, depth, force) - f) ** 2
-        norm += f * f
-    return math.sqrt(difference / norm)
+    ref_depth, ref_force = numpy.array(ref_depth), numpy.array(ref_force)
+    inside = ref_depth <= max_depth
+    difference = numpy.interp(ref_depth[inside], depth, force) - ref_force[inside]
+    return math.sqrt(numpy.sum(difference ** 2) / numpy.sum(ref_force[inside] ** 2))
 
 
 def paired(args):
