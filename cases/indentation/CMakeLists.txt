@@ -45,6 +45,16 @@ add_test(NAME regression.indentation_finite_elements_only_when_used
 set_tests_properties(regression.indentation_finite_elements_only_when_used PROPERTIES
   LABELS regression TIMEOUT 60
   FIXTURES_REQUIRED "indentation_small_run;indentation_coupled_small_serial")
+# The relaxation reports the drift the cell's height still has when the probe comes, and warns
+# when it is resolved and above 0.1 of the probe's speed: the noise-free small cell (still
+# settling) against the thermal regression run (slope within its noise). About 20 s.
+add_test(NAME regression.indentation_relaxation_drift
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_relaxation_drift.py $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/indentation_small.prm
+          ${CMAKE_BINARY_DIR}/regression/indentation_relaxation_drift
+          ${CMAKE_BINARY_DIR}/regression/indentation_small/summary.json)
+set_tests_properties(regression.indentation_relaxation_drift PROPERTIES
+  LABELS regression TIMEOUT 300 FIXTURES_REQUIRED indentation_small_run)
 # Its <instant>_coupled.xdmf files show the ball's mesh and the particles of one instant together.
 add_test(NAME regression.indentation_coupled_small_xdmf
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/coupling/check_coupled_xdmf.py

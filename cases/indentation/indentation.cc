@@ -37,6 +37,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -127,6 +128,45 @@ namespace cellmech
           hi             = std::max(hi, z);
         }
       return hi - bottom.value_or(lo);
+    }
+
+    /// The relaxation checks whose heights give the cell's drift at the end of the relaxation.
+    constexpr std::size_t drift_checks = 8;
+    /// A drift above this fraction of the probe's speed (and above three standard errors) is
+    /// reported in the headlines.
+    constexpr double drift_warning = 0.1;
+
+    struct HeightDrift
+    {
+      double      slope;          ///< length/time, least squares over the last drift_checks checks
+      double      standard_error; ///< of the slope, from the residuals (thermal flicker)
+      std::size_t checks;
+    };
+
+    std::optional<HeightDrift>
+    height_drift(const std::vector<double> &times, const std::vector<double> &heights)
+    {
+      const std::size_t n = std::min(times.size(), drift_checks);
+      if (n < 3)
+        return std::nullopt;
+      const std::size_t first  = times.size() - n;
+      double            t_mean = 0, h_mean = 0;
+      for (std::size_t k = first; k < times.size(); ++k)
+        t_mean += times[k] / n, h_mean += heights[k] / n;
+      double stt = 0, sth = 0;
+      for (std::size_t k = first; k < times.size(); ++k)
+        {
+          stt += (times[k] - t_mean) * (times[k] - t_mean);
+          sth += (times[k] - t_mean) * (heights[k] - h_mean);
+        }
+      const double slope     = sth / stt;
+      double       residual2 = 0;
+      for (std::size_t k = first; k < times.size(); ++k)
+        {
+          const double r = heights[k] - h_mean - slope * (times[k] - t_mean);
+          residual2 += r * r;
+        }
+      return HeightDrift{slope, std::sqrt(residual2 / static_cast<double>(n - 2) / stt), n};
     }
   } // namespace
 
@@ -558,9 +598,13 @@ namespace cellmech
     auto                 &results   = run.context().results;
     CsvTable              relax_csv = results.open_csv(
         "relaxation.csv", {"step", "time", "potential_energy", "cell_height", "acp_bonds"});
-    double                                      last_energy = 0, last_height = 0;
-    const std::array<RunCheckpoint::Tracked, 2> tracked{run.track("last_energy", last_energy),
-                                                        run.track("last_height", last_height)};
+    double last_energy = 0, last_height = 0;
+    // The heights of the checks, for the drift the cell still has when the probe comes.
+    std::vector<double>                         check_times, check_heights;
+    const std::array<RunCheckpoint::Tracked, 4> tracked{run.track("last_energy", last_energy),
+                                                        run.track("last_height", last_height),
+                                                        run.track("check_times", check_times),
+                                                        run.track("check_heights", check_heights)};
     const auto                                  start = system.step;
     wc.rupture->set_stop(true);
     auto assembly_plugin =
@@ -585,6 +629,8 @@ namespace cellmech
                          energy,
                          height,
                          wc.acp_bonds ? static_cast<double>(wc.acp_bonds->bonds().size()) : 0.0});
+      check_times.push_back(system.time);
+      check_heights.push_back(height);
       const bool ok =
           std::abs(energy - last_energy) <= energy_tolerance * std::max(1.0, std::abs(energy)) &&
           std::abs(height - last_height) <= shape_tolerance * height;
@@ -613,6 +659,17 @@ namespace cellmech
     results.set_result("relaxation_plateau", reached ? 1.0 : 0.0);
     results.set_result("membrane_links", static_cast<double>(wc.links.size()));
     set_sim_result(results, scene.units, "relaxed_cell_height", last_height, "um");
+    const std::optional<HeightDrift> drift = height_drift(check_times, check_heights);
+    if (drift)
+      {
+        set_sim_result(results, scene.units, "relaxation_height_drift", drift->slope, "um_per_s");
+        set_sim_result(results,
+                       scene.units,
+                       "relaxation_height_drift_error",
+                       drift->standard_error,
+                       "um_per_s");
+        results.set_result("relaxation_drift_over_probe_speed", drift->slope / speed);
+      }
     {
       std::ostringstream line;
       line << "relaxation: " << s << " steps, "
@@ -624,6 +681,18 @@ namespace cellmech
         line << ", made when the network had contracted (step " << assembled_step << ")";
       results.add_headline(line.str());
     }
+    if (drift && std::abs(drift->slope) > drift_warning * speed &&
+        std::abs(drift->slope) > 3 * drift->standard_error)
+      {
+        std::ostringstream line;
+        line << std::setprecision(2) << "the cell's height still changes at "
+             << drift->slope / speed << " of the probe's speed (+- "
+             << drift->standard_error / speed << ") when the probe comes (the slope over the "
+             << drift->checks << " last relaxation checks): a longer relaxation, or a lower "
+             << "Relaxation/Friction, lets it settle (docs/wholecell.md, \"Relaxation of the "
+                "whole cell\")";
+        results.add_headline(line.str());
+      }
     if (wc.rupture->count() > 0)
       {
         run.save_state("rupture_state.h5");
