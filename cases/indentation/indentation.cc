@@ -688,9 +688,9 @@ namespace cellmech
         line << std::setprecision(2) << "the cell's height still changes at "
              << drift->slope / speed << " of the probe's speed (+- "
              << drift->standard_error / speed << ") when the probe comes (the slope over the "
-             << drift->checks << " last relaxation checks): a longer relaxation, or a lower "
-             << "Relaxation/Friction, lets it settle (docs/wholecell.md, \"Relaxation of the "
-                "whole cell\")";
+             << drift->checks << " last relaxation checks): a settling cell comes to rest "
+             << "with a longer relaxation or a lower Relaxation/Friction; under thermal noise a "
+                "slow shape fluctuation reads the same (cases/indentation/README.md)";
         results.add_headline(line.str());
       }
     if (wc.rupture->count() > 0)
