@@ -74,6 +74,14 @@ namespace cellmech::coupling
                       "finite elements at every window, so that every particle of nonzero "
                       "weight keeps all its bonds, angles and dihedrals (two membrane edges and "
                       "two network bonds at least).");
+    prm.declare_entry("Far membrane factor",
+                      "1",
+                      Double(0),
+                      "[-] The shear and area moduli of the ball's surface membrane (the cell's "
+                      "membrane where no particles carry it) over those the particle membrane's "
+                      "mu0, k_a and k_d give it: 1 is the same material; other values are for "
+                      "sensitivity studies of the coupled result to the far membrane "
+                      "(docs/coupling.md, Patch radius, without noise). 0: no far membrane.");
     prm.declare_entry(
         "Patch friction",
         "0",
@@ -101,6 +109,7 @@ namespace cellmech::coupling
     volume_constraint = prm.get_bool("Volume constraint");
     area_constraint   = prm.get_bool("Area constraint");
     patch_friction    = prm.get_double("Patch friction");
+    far_membrane      = prm.get_double("Far membrane factor");
     blending =
         prm.get("Blending") == "force" ? particles::Blending::force : particles::Blending::energy;
     padding_width = prm.get_double("Padding width");

@@ -43,6 +43,7 @@ namespace cellmech::coupling
     bool                volume_constraint = false; ///< the cell's volume over both halves
     bool                area_constraint   = false; ///< the membrane's area over both halves
     double              patch_friction    = 0;     ///< Langevin zeta on the patch after relaxation
+    double              far_membrane      = 1;     ///< the ball's surface membrane moduli, relative
     particles::Blending blending          = particles::Blending::energy; ///< how the weights enter
     double padding_width = 1; ///< force blending: particles of weight 0 beyond H [length]
 

@@ -300,8 +300,10 @@ namespace cellmech
     ball->set_material_weight(coupling::material_weight(handshake, scene.coupling.material_floor),
                               blend == Blending::force ? continuum::MaterialWeighting::nodal_force
                                                        : continuum::MaterialWeighting::stiffness);
-    const double mu0          = cell.wlc.mu0;
-    const double area_modulus = surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
+    const double far = scene.coupling.far_membrane;
+    const double mu0 = far * cell.wlc.mu0;
+    const double area_modulus =
+        far * surface_membrane_area_modulus(cell, scene.coupling.area_constraint);
     ball->set_surface_membrane(0, mu0, area_modulus, ball_weight(handshake));
     set_up_cell_ball(*ball);
 
