@@ -149,24 +149,10 @@ namespace cellmech
       const std::size_t n = std::min(times.size(), drift_checks);
       if (n < 3)
         return std::nullopt;
-      const std::size_t first  = times.size() - n;
-      double            t_mean = 0, h_mean = 0;
-      for (std::size_t k = first; k < times.size(); ++k)
-        t_mean += times[k] / n, h_mean += heights[k] / n;
-      double stt = 0, sth = 0;
-      for (std::size_t k = first; k < times.size(); ++k)
-        {
-          stt += (times[k] - t_mean) * (times[k] - t_mean);
-          sth += (times[k] - t_mean) * (heights[k] - h_mean);
-        }
-      const double slope     = sth / stt;
-      double       residual2 = 0;
-      for (std::size_t k = first; k < times.size(); ++k)
-        {
-          const double r = heights[k] - h_mean - slope * (times[k] - t_mean);
-          residual2 += r * r;
-        }
-      return HeightDrift{slope, std::sqrt(residual2 / static_cast<double>(n - 2) / stt), n};
+      // The stiffness fit's least-squares line with its slope's error, over the last n checks.
+      const auto line =
+          analysis::fit_linear_stiffness(times, heights, times[times.size() - n], times.back());
+      return HeightDrift{line.stiffness, line.stiffness_stderr, line.points_used};
     }
   } // namespace
 
