@@ -4,6 +4,7 @@
 #include "continuum/material.h"
 
 #include <array>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,10 @@ namespace cellmech::continuum
     /// within its radius of its centre: a small contact inside the refined region (the cone's
     /// tip on the whole cell of `Model = continuum`). Set by the case, not a scene entry.
     std::vector<std::pair<Vec3, double>> nested_refinements;
+    /// Applied to every vertex of the finished mesh (after refinement and flattening): a body
+    /// whose reference shape is not the ball's (a coupled cell in the shape its particle model
+    /// relaxes to, Coupling/Rest shape). Set by the case, not a scene entry; empty: none.
+    std::function<Vec3(const Vec3 &)> vertex_map;
     /// Edge of the finest cells, those around the refinement centre and, with nested
     /// refinements, inside them (contact penalties scale with it).
     double

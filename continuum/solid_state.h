@@ -264,6 +264,8 @@ namespace cellmech::continuum
     make_grid();
     void
     flatten_bottom();
+    void
+    map_vertices(const std::function<Vec3(const Vec3 &)> &map);
     unsigned int
     collapsed_cells() const;
     void

@@ -102,6 +102,8 @@ namespace cellmech::continuum
       }
     if (prm.geometry.shape == "ball" && prm.geometry.flattening_fraction > 0)
       flatten_bottom();
+    if (prm.geometry.vertex_map)
+      map_vertices(prm.geometry.vertex_map);
     // A Dirichlet condition on a boundary the mesh does not have constrains nothing, and the body
     // floats, held at most by springs: a flat bottom narrower than the cells at the dish has no
     // face whose vertices all lie on it.
@@ -127,6 +129,28 @@ namespace cellmech::continuum
                                       std::to_string(bc.boundary_id) +
                                       ", which a displacement condition names");
       }
+  }
+
+  // After every refinement: the manifolds go (the vertices alone describe the mapped body), and
+  // a mapping that folds a cell over is refused, as the flattening's collapsed cells are.
+  void
+  ViscoelasticSolid::Impl::map_vertices(const std::function<Vec3(const Vec3 &)> &map)
+  {
+    std::vector<bool> done(tria.n_vertices(), false);
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const unsigned int v : cell->vertex_indices())
+        if (!done[cell->vertex_index(v)])
+          {
+            done[cell->vertex_index(v)] = true;
+            Point<dim> &x               = cell->vertex(v);
+            const Vec3  y               = map({x[0], x[1], x[2]});
+            x                           = Point<dim>(y[0], y[1], y[2]);
+          }
+    tria.reset_all_manifolds();
+    if (const unsigned int n = collapsed_cells(); n > 0)
+      throw ContinuumInputError("Geometry",
+                                "the reference shape's mapping leaves " + std::to_string(n) +
+                                    " cells of the mesh without volume");
   }
 
   // A cell resting on a dish: vertices below the contact plane are moved onto it. Done after

@@ -53,6 +53,7 @@ endforeach()
 # the particle patch of a coupled run.
 target_sources(cellmech_particles PRIVATE
   builders/cell_patch.cc
+  builders/relaxed_cell_shape.cc
   builders/cone_probe.cc
   builders/pipette.cc
   builders/substrate.cc

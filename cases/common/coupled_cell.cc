@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <set>
 
 namespace cellmech
@@ -172,10 +173,11 @@ namespace cellmech
   } // namespace
 
   continuum::Parameters
-  continuum_cell_parameters(const CoupledCellScene    &scene,
-                            const WholeCellParameters &cell,
-                            const Eigen::Vector3d     &refinement_centre,
-                            const double               refinement_radius)
+  continuum_cell_parameters(const CoupledCellScene                        &scene,
+                            const WholeCellParameters                     &cell,
+                            const Eigen::Vector3d                         &refinement_centre,
+                            const double                                   refinement_radius,
+                            const std::shared_ptr<const RelaxedCellShape> &rest_shape)
   {
     continuum::Parameters p        = scene.continuum;
     p.geometry.shape               = "ball";
@@ -194,6 +196,26 @@ namespace cellmech
         const double a = scene.flattening * cell.radius;
         const double z = cell.centre.z() - std::sqrt(cell.radius * cell.radius - a * a);
         p.geometry.extra_refinements.push_back({{cell.centre.x(), cell.centre.y(), z}, a});
+      }
+    if (rest_shape)
+      {
+        // Along each ray from the centre the ball's surface (sphere, or the dish's plane) goes
+        // to the relaxed membrane and every point in between in proportion.
+        const Eigen::Vector3d c           = cell.centre;
+        const double          R           = cell.radius;
+        const double          plane_depth = scene.dish && scene.flattening > 0
+                                                ? std::sqrt(R * R - std::pow(scene.flattening * R, 2))
+                                                : std::numeric_limits<double>::infinity();
+        p.geometry.vertex_map = [rest_shape, c, R, plane_depth](const continuum::Vec3 &x) {
+          const Eigen::Vector3d r(x[0] - c.x(), x[1] - c.y(), x[2] - c.z());
+          const double          s = r.norm();
+          if (!(s > 1e-12 * R))
+            return x;
+          const Eigen::Vector3d u       = r / s;
+          const double          surface = u.z() < 0 ? std::min(R, plane_depth / -u.z()) : R;
+          const Eigen::Vector3d y       = c + (s / surface) * rest_shape->surface_radius(u) * u;
+          return continuum::Vec3{y.x(), y.y(), y.z()};
+        };
       }
     return p;
   }
@@ -237,6 +259,21 @@ namespace cellmech
     ParticleSystem &system = run.system();
     handshake              = scene.coupling.zone;
     handshake.centre       = patch->centre;
+    const Box &box         = engine.box();
+    // The cap's triangles keep their own areas with k_d (their areas as built, as the other
+    // terms' rest values are); its total area is the whole membrane's business (couple_area
+    // below), not the cap's alone.
+    std::unique_ptr<MembraneArea> cap_area;
+    if (scene.coupling.area_constraint)
+      {
+        MembraneArea::Parameters local = cell.area;
+        local.ka                       = 0;
+        cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, local);
+      }
+    // In the particle cell's relaxed shape from here on (Coupling/Rest shape), where the
+    // weights are measured.
+    move_to_rest_shape(*patch, system);
+    rest_shape = patch->rest_shape;
 
     // Every piece of the cell once: the patch's terms scaled by alpha (bonded ones at their
     // centres as built, pairs by the mean of their particles' weights)...
@@ -245,7 +282,6 @@ namespace cellmech
     const auto        zone  = handshake;
     const WeightField alpha = [zone](const Eigen::Vector3d &X) { return zone.alpha(X); };
     const auto       &terms = run.cell_terms();
-    const Box        &box   = engine.box();
     blend                   = scene.coupling.blending;
     if (terms.wlc)
       terms.wlc->set_weight_field(alpha, system, box, blend);
@@ -259,13 +295,8 @@ namespace cellmech
     for (auto *angles : {terms.filament_angles, terms.acp_angles})
       if (angles)
         angles->set_weight_field(alpha, system, box, blend);
-    if (scene.coupling.area_constraint)
+    if (cap_area)
       {
-        // The cap's triangles keep their own areas with k_d; its total area is the whole
-        // membrane's business (couple_area below), not the cap's alone.
-        MembraneArea::Parameters local = cell.area;
-        local.ka                       = 0;
-        auto cap_area = std::make_unique<MembraneArea>(patch->cell.mesh, system, box, local);
         cap_area->set_weight_field(alpha, system, box, blend);
         engine.add_force_term(std::move(cap_area));
       }
@@ -279,8 +310,8 @@ namespace cellmech
 
     // ... the ball's material by 1 - alpha, its surface membrane (the particle membrane's
     // continuum moduli) by 1 - alpha as well.
-    const continuum::Parameters p =
-        continuum_cell_parameters(scene, cell, patch->centre, patch->particle_radius() + 1.0);
+    const continuum::Parameters p = continuum_cell_parameters(
+        scene, cell, patch->centre, patch->particle_radius() + 1.0, patch->rest_shape);
     continuum::ensure_mpi_initialized();
     // The particles are replicated on every rank and fail together: rank 0 writes their last
     // good state (MPI is up only now, so the run set the path on every rank).
@@ -308,9 +339,9 @@ namespace cellmech
     set_up_cell_ball(*ball);
 
     // The handshake particles, tied to the ball where they meet it: membrane vertices lie on
-    // the sphere, outside the mesh's faces (bilinear patches between vertices on the sphere) by
-    // up to about h^2 / (8 R); their anchors are pulled in by that, doubled until every one
-    // lies in the mesh.
+    // the sphere (or the rest shape's surface), outside the mesh's faces (bilinear patches
+    // between vertices on it) by up to about h^2 / (8 R); their anchors are pulled in by that,
+    // doubled until every one lies in the mesh.
     const auto ids = coupling::handshake_particles(
         system, handshake, [&](std::size_t i) { return cell_species[system.species[i]]; });
     if (ids.empty())
@@ -329,8 +360,9 @@ namespace cellmech
               const std::size_t     i = system.index(id);
               Eigen::Vector3d       X(system.x[i], system.y[i], system.z[i]);
               const Eigen::Vector3d r = X - cell.centre;
-              if (r.norm() > cell.radius - inset)
-                X = cell.centre + (cell.radius - inset) * r.normalized();
+              const double surface    = rest_shape ? rest_shape->surface_radius(r) : cell.radius;
+              if (r.norm() > surface - inset)
+                X = cell.centre + (surface - inset) * r.normalized();
               points.push_back({X.x(), X.y(), X.z()});
             }
           try
@@ -428,7 +460,11 @@ namespace cellmech
                               cell.volume.kv);
     const double cap_part  = term->patch_part(engine.system(), engine.box());
     const double ball_part = ball->coupled_volume().first;
-    const double V0        = cap_part + ball_part;
+    // With a rest shape too the target is the volume the cell starts with, not the relaxed
+    // particle cell's distance from its own: that cell's pressure and tension are balanced by
+    // its network pushing outwards, which the ball, stress-free in that shape, does not do
+    // (docs/coupling.md, Rest shape).
+    const double V0 = cap_part + ball_part;
     if (!(cap_part > 0 && V0 > 0))
       throw std::logic_error("CoupledCell: the cap's triangles are not oriented outwards (cap "
                              "volume " +
@@ -478,6 +514,12 @@ namespace cellmech
         const double A = ball->coupled_area().first + area_term->last_patch_part();
         results.set_result("coupled_area_target", area_term->target());
         results.set_result("coupled_area_change", (A - area_term->target()) / area_term->target());
+      }
+    if (rest_shape)
+      {
+        // What the rest shape's particle cell carries and the coupled cell starts without.
+        results.set_result("rest_shape_area_strain", rest_shape->area_strain());
+        results.set_result("rest_shape_volume_strain", rest_shape->volume_strain());
       }
     results.set_result("coupling_particles", static_cast<double>(tether_term->ids().size()));
     results.set_result("coupling_fe_dofs", static_cast<double>(ball->n_dofs()));

@@ -65,12 +65,15 @@ namespace cellmech
   /// The finite-element ball of the cell `cell` (the scene's Continuum section, shaped as the
   /// cell, flattened on the dish if the scene has one, refined within `refinement_radius` of
   /// `refinement_centre`): the continuum half of a coupled run, and the whole cell of
-  /// `Model = continuum`.
+  /// `Model = continuum`. With `rest_shape` the mesh is mapped onto that relaxed particle cell's
+  /// membrane along rays from the cell centre (Coupling/Rest shape).
   continuum::Parameters
-  continuum_cell_parameters(const CoupledCellScene               &scene,
-                            const particles::WholeCellParameters &cell,
-                            const Eigen::Vector3d                &refinement_centre,
-                            double                                refinement_radius);
+  continuum_cell_parameters(
+      const CoupledCellScene                                   &scene,
+      const particles::WholeCellParameters                     &cell,
+      const Eigen::Vector3d                                    &refinement_centre,
+      double                                                    refinement_radius,
+      const std::shared_ptr<const particles::RelaxedCellShape> &rest_shape = nullptr);
 
   /// The area modulus of the ball's surface membrane, 2 mu0 + k_d, plus k_a where the membrane's
   /// total area is not held across both halves (only locally, then).
@@ -154,12 +157,14 @@ namespace cellmech
     coupling::HandshakeZone                       handshake;
     particles::Blending                           blend = particles::Blending::energy;
     std::unique_ptr<continuum::ViscoelasticSolid> ball;
-    coupling::HandshakeTether                    *tether_term = nullptr;
-    coupling::WindowLoadAverage                  *average     = nullptr;
-    coupling::PatchVolume                        *volume_term = nullptr;
-    coupling::PatchArea                          *area_term   = nullptr;
-    std::unique_ptr<coupling::CoupledDriver>      window_driver;
-    double                                        particles_per_cell = 0;
-    std::size_t                                   padding_count      = 0; ///< force blending
+    /// The particle cell's relaxed shape the cell starts in (Coupling/Rest shape), or null.
+    std::shared_ptr<const particles::RelaxedCellShape> rest_shape;
+    coupling::HandshakeTether                         *tether_term = nullptr;
+    coupling::WindowLoadAverage                       *average     = nullptr;
+    coupling::PatchVolume                             *volume_term = nullptr;
+    coupling::PatchArea                               *area_term   = nullptr;
+    std::unique_ptr<coupling::CoupledDriver>           window_driver;
+    double                                             particles_per_cell = 0;
+    std::size_t                                        padding_count      = 0; ///< force blending
   };
 } // namespace cellmech

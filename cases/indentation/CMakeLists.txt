@@ -62,6 +62,16 @@ add_test(NAME regression.indentation_coupled_small_xdmf
 set_tests_properties(regression.indentation_coupled_small_xdmf PROPERTIES
   LABELS regression TIMEOUT 60 FIXTURES_REQUIRED indentation_coupled_small_serial)
 
+# Coupling/Rest shape: the coupled cell started in the shape its particles-only run relaxed to
+# (the ball's top where the relaxed membrane's is, 0.1 below the sphere's); about a minute.
+add_test(NAME regression.indentation_coupled_small_rest_shape
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rest_shape_small.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_rest_shape
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small)
+set_tests_properties(regression.indentation_coupled_small_rest_shape PROPERTIES
+  LABELS regression TIMEOUT 600 FIXTURES_REQUIRED indentation_coupled_small_serial)
+
 # The same coupled run on two OpenMP threads: bit-identical results and CSVs (about 2 minutes).
 add_test(NAME regression.indentation_coupled_small_threads2
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_parallel.sh threads $<TARGET_FILE:cellmech>

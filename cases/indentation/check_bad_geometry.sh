@@ -30,6 +30,9 @@ expect "Membrane/Maximum length" "$dir/indentation/indentation_small.prm" --set 
 expect "Continuum model/Contact penalty factor" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Contact penalty factor=0"
 expect "Tip refinements" "$dir/indentation/indentation_coupled_small.prm" --set Model=continuum --set "Continuum model/Tip refinements=9"
 expect "Patch friction" "$dir/indentation/indentation_coupled_small.prm" --set "Coupling/Patch friction=-1"
+expect "Coupling/Rest shape: .*: file does not exist" "$dir/indentation/indentation_coupled_small.prm" --set "Coupling/Rest shape=$out/no_such_state.h5"
+: >"$out/empty.h5"
+expect "Coupling/Rest shape: .*empty.h5" "$dir/indentation/indentation_coupled_small.prm" --set "Coupling/Rest shape=$out/empty.h5"
 expect "Model" "$dir/microinjection/microinjection_small.prm" --set Model=continuum
 expect "Holding pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Holding pipette/Gap=-2"
 expect "Injection pipette/Gap" "$dir/microinjection/microinjection_small.prm" --set "Injection pipette/Gap=-0.5"

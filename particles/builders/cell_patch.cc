@@ -1,10 +1,13 @@
 #include "particles/builders/cell_patch.h"
 
 #include "particles/core/parameter_error.h"
+#include "particles/io/hdf5_file.h"
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -26,6 +29,18 @@ namespace cellmech::particles
                       "[length] Target mean edge of the patch's membrane (at most this; the "
                       "cap is cut from a sphere that fine). The tip needs <= 0.35 on radius 8; "
                       "the whole-cell mesh of 1500 vertices has ~0.79.");
+    prm.declare_entry(
+        "Rest shape",
+        "",
+        dealii::Patterns::Anything(),
+        "[file] A state of the particles-only run of the same cell after its relaxation "
+        "(relaxed_state.h5 of `--set Model=particles`, any membrane resolution; a path "
+        "relative to the working directory). The coupled cell then starts in the shape the "
+        "particle cell relaxes to instead of the sphere it is built as: the ball's mesh mapped "
+        "along rays from the cell centre onto the relaxed membrane, the cap's vertices moved "
+        "onto it, the network's particles to their relaxed positions, the volume and area "
+        "targets as far from the relaxed values as the particle cell's are "
+        "(docs/coupling.md, Rest shape). Empty: the sphere as built.");
     prm.leave_subsection();
   }
 
@@ -33,11 +48,29 @@ namespace cellmech::particles
   CellPatchParameters::parse_parameters(dealii::ParameterHandler &prm)
   {
     prm.enter_subsection("Coupling");
-    patch_radius = prm.get_double("Patch radius");
-    shell_width  = prm.get_double("Handshake width");
-    padding      = prm.get("Blending") == "force" ? prm.get_double("Padding width") : 0.0;
-    edge_length  = prm.get_double("Patch edge length");
+    patch_radius    = prm.get_double("Patch radius");
+    shell_width     = prm.get_double("Handshake width");
+    padding         = prm.get("Blending") == "force" ? prm.get_double("Padding width") : 0.0;
+    edge_length     = prm.get_double("Patch edge length");
+    rest_shape_file = prm.get("Rest shape");
     prm.leave_subsection();
+    // A file that is not there, or not a state, is bad input before anything runs; whether it
+    // holds the scene's cell is known only once the cell is built (build_cell_patch).
+    if (!rest_shape_file.empty())
+      {
+        try
+          {
+            const io::Hdf5File h5(rest_shape_file, io::Hdf5File::Mode::read);
+            for (const char *name : {"x", "y", "z", "species"})
+              if (!h5.has(name))
+                throw std::runtime_error(rest_shape_file + ": it has no dataset '" + name +
+                                         "': not a particle state");
+          }
+        catch (const std::runtime_error &e) // io::Hdf5Error names the file itself
+          {
+            throw ParameterError("Coupling/Rest shape", e.what());
+          }
+      }
   }
 
   void
@@ -87,13 +120,17 @@ namespace cellmech::particles
     /// each filament's runs of kept beads become filaments (a lone bead, with no bond to hold it,
     /// is dropped), the kept ACPs stay, and every bond, angle and torsion whose particles all
     /// stay is kept with its rest value.
+    /// `placed` gives where a scratch particle starts (its built position, or its relaxed one
+    /// with a rest shape): `keep` selects by it; the particles are created where they were built.
     Network
-    cut_network(const Network                          &whole,
-                const ParticleSystem                   &scratch,
-                ParticleSystem                         &system,
-                const std::function<bool(const Vec &)> &keep,
-                SpeciesIndex                            actin,
-                SpeciesIndex                            acp)
+    cut_network(const Network                           &whole,
+                const ParticleSystem                    &scratch,
+                ParticleSystem                          &system,
+                const std::function<bool(const Vec &)>  &keep,
+                const std::function<Vec(std::uint32_t)> &placed,
+                SpeciesIndex                             actin,
+                SpeciesIndex                             acp,
+                std::map<std::uint32_t, Vec>            &start)
     {
       Network                    out;
       std::vector<std::uint32_t> new_id(scratch.size(), no_particle);
@@ -106,6 +143,7 @@ namespace cellmech::particles
               {
                 const Vec x = position(scratch, b);
                 new_id[b]   = system.add_particle(actin, x[0], x[1], x[2]);
+                start[new_id[b]] = placed(b);
                 ids.push_back(new_id[b]);
                 out.beads.push_back(new_id[b]);
               }
@@ -116,7 +154,7 @@ namespace cellmech::particles
       for (const auto &filament : whole.filaments)
         {
           for (const auto b : filament)
-            if (keep(position(scratch, b)))
+            if (keep(placed(b)))
               run.push_back(b);
             else
               flush();
@@ -125,9 +163,10 @@ namespace cellmech::particles
       for (const auto a : whole.acps)
         {
           const Vec x = position(scratch, a);
-          if (keep(x))
+          if (keep(placed(a)))
             {
-              new_id[a] = system.add_particle(acp, x[0], x[1], x[2]);
+              new_id[a]        = system.add_particle(acp, x[0], x[1], x[2]);
+              start[new_id[a]] = placed(a);
               out.acps.push_back(new_id[a]);
             }
         }
@@ -179,18 +218,47 @@ namespace cellmech::particles
         throw std::invalid_argument(std::string("cell patch: the species table lacks '") + name +
                                     "'");
     CellPatch patch;
-    patch.centre       = p.centre + p.radius * pp.centre_direction.normalized();
-    patch.patch_radius = pp.patch_radius;
-    patch.shell_width  = pp.shell_width;
-    patch.padding      = pp.padding;
-    const double outer = pp.patch_radius + pp.shell_width + pp.padding;
-    const auto   keep  = [&](const Vec &x) { return (x - patch.centre).norm() < outer; };
+    const Vec direction = pp.centre_direction.normalized();
+    patch.centre        = p.centre + p.radius * direction;
+    if (!pp.rest_shape_file.empty())
+      {
+        try
+          {
+            patch.rest_shape =
+                std::make_shared<const RelaxedCellShape>(pp.rest_shape_file, p, species);
+          }
+        catch (const std::runtime_error &e)
+          {
+            throw ParameterError("Coupling/Rest shape", pp.rest_shape_file + ": " + e.what());
+          }
+        patch.centre = patch.rest_shape->surface_point(direction);
+      }
+    const RelaxedCellShape *shape = patch.rest_shape.get();
+    patch.patch_radius            = pp.patch_radius;
+    patch.shell_width             = pp.shell_width;
+    patch.padding                 = pp.padding;
+    const double outer            = pp.patch_radius + pp.shell_width + pp.padding;
+    const auto   keep             = [&](const Vec &x) { return (x - patch.centre).norm() < outer; };
+    // Where a point of the built sphere starts: on the relaxed membrane along its ray.
+    const auto on_rest_membrane = [&](const Vec &x) {
+      return shape ? shape->surface_point(x - p.centre) : x;
+    };
 
     // The fine sphere is built whole and cut: its relaxed triangles are as even at the cap as
-    // anywhere, and the cut's boundary needs no stitching.
-    WholeCell &cell = patch.cell;
-    cell.mesh = sphere_mesh(p.radius, sphere_vertices_for_edge(p.radius, pp.edge_length), p.centre)
-                    .cut(keep);
+    // anywhere, and the cut's boundary needs no stitching. With a rest shape it is cut where
+    // its vertices start, and keeps its built positions until move_to_rest_shape().
+    WholeCell   &cell = patch.cell;
+    MembraneMesh sphere =
+        sphere_mesh(p.radius, sphere_vertices_for_edge(p.radius, pp.edge_length), p.centre);
+    const std::vector<Vec> built_positions = sphere.positions;
+    if (shape)
+      for (auto &x : sphere.positions)
+        x = on_rest_membrane(x);
+    std::vector<std::uint32_t> original;
+    cell.mesh                       = sphere.cut(keep, &original);
+    std::vector<Vec> membrane_start = cell.mesh.positions;
+    for (std::size_t k = 0; k < original.size(); ++k)
+      cell.mesh.positions[k] = built_positions[original[k]];
     const auto loops = cell.mesh.boundary_loops();
     if (loops.size() != 1 || cell.mesh.euler_characteristic() != 1)
       throw std::runtime_error("cell patch: the membrane cap is not a disc (" +
@@ -202,6 +270,7 @@ namespace cellmech::particles
       sum += (cell.mesh.positions[e[0]] - cell.mesh.positions[e[1]]).norm();
     cell.mean_edge_length = sum / static_cast<double>(cell.mesh.edges.size());
 
+    std::map<std::uint32_t, Vec> network_start;
     if (p.cytoskeleton)
       {
         // The whole cell's network, generated as build_whole_cell() does (same seed, density
@@ -225,15 +294,57 @@ namespace cellmech::particles
         patch.network_beads     = whole.beads.size();
         patch.network_acps      = whole.acps.size();
         patch.network_filaments = whole.filaments.size();
-        cell.network =
-            cut_network(whole, scratch, system, keep, species.index("actin"), species.index("acp"));
-        cell.links = link_to_membrane(system, *cell.network, cell.mesh.particle_id, p.link_reach);
+        // The relaxed state's network must be this one, particle for particle (scratch ids
+        // are the order build_whole_cell() creates them in).
+        if (shape)
+          {
+            bool same = shape->network_size() == scratch.size();
+            for (std::uint32_t id = 0; same && id < scratch.size(); ++id)
+              same = shape->network_species(id) == scratch.species[scratch.index(id)];
+            if (!same)
+              throw ParameterError(
+                  "Coupling/Rest shape",
+                  pp.rest_shape_file + ": its network (" + std::to_string(shape->network_size()) +
+                      " particles) is not the scene's (" + std::to_string(scratch.size()) +
+                      "): another Cytoskeleton section or seed?");
+            // Another seed gives a network of the same size and order: its particles lie
+            // about a cell radius from the scene's, a relaxed one's within a fraction of it.
+            std::vector<double> moved;
+            for (std::uint32_t id = 0; id < scratch.size(); ++id)
+              moved.push_back((shape->network_position(id) - position(scratch, id)).norm());
+            std::nth_element(moved.begin(), moved.begin() + moved.size() / 2, moved.end());
+            if (!moved.empty() && moved[moved.size() / 2] > 0.25 * p.radius)
+              throw ParameterError("Coupling/Rest shape",
+                                   pp.rest_shape_file + ": its network lies a median distance of " +
+                                       std::to_string(moved[moved.size() / 2]) +
+                                       " from the scene's as built: another Cytoskeleton seed?");
+          }
+        const auto placed = [&](const std::uint32_t id) {
+          return shape ? shape->network_position(id) : position(scratch, id);
+        };
+        cell.network = cut_network(whole,
+                                   scratch,
+                                   system,
+                                   keep,
+                                   placed,
+                                   species.index("actin"),
+                                   species.index("acp"),
+                                   network_start);
+        cell.links   = link_to_membrane(system, *cell.network, cell.mesh.particle_id, p.link_reach);
       }
 
     patch.ids = cell.all_ids();
-    for (const auto id : patch.ids)
+    if (shape)
       {
-        patch.reference_positions.push_back(position(system, id));
+        for (const auto &x : membrane_start)
+          patch.rest_positions.push_back(x);
+        for (std::size_t k = membrane_start.size(); k < patch.ids.size(); ++k)
+          patch.rest_positions.push_back(network_start.at(patch.ids[k]));
+      }
+    for (std::size_t k = 0; k < patch.ids.size(); ++k)
+      {
+        patch.reference_positions.push_back(shape ? patch.rest_positions[k]
+                                                  : position(system, patch.ids[k]));
         patch.distance.push_back((patch.reference_positions.back() - patch.centre).norm());
       }
     return patch;
@@ -243,5 +354,18 @@ namespace cellmech::particles
   install_patch(CellPatch &patch, Engine &engine, const WholeCellParameters &p)
   {
     return install_cell_terms(patch.cell, engine, p, CellSurface::open);
+  }
+
+  void
+  move_to_rest_shape(const CellPatch &patch, ParticleSystem &system)
+  {
+    for (std::size_t k = 0; k < patch.rest_positions.size(); ++k)
+      {
+        const auto i = system.index(patch.ids[k]);
+        system.x[i]  = patch.rest_positions[k].x();
+        system.y[i]  = patch.rest_positions[k].y();
+        system.z[i]  = patch.rest_positions[k].z();
+        system.vx[i] = system.vy[i] = system.vz[i] = 0;
+      }
   }
 } // namespace cellmech::particles

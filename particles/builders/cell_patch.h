@@ -11,11 +11,14 @@
 //
 // Scene block (declare_parameters): `Coupling` (patch radius, handshake width, patch edge length).
 
+#include "particles/builders/relaxed_cell_shape.h"
 #include "particles/builders/whole_cell.h"
 
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace dealii
@@ -35,6 +38,9 @@ namespace cellmech::particles
     double          edge_length      = 0.35; ///< [length] target mean edge of the membrane cap
     /// [length] particles beyond the shell (force blending's padding; 0 under energy blending)
     double padding = 0;
+    /// A relaxed particles-only state of the same cell whose shape the patch starts in
+    /// (`Coupling/Rest shape`); empty: the sphere as built.
+    std::string rest_shape_file;
 
     /// Declares "Patch edge length" in the top-level subsection Coupling; parse_parameters also
     /// reads that section's "Patch radius", "Handshake width" and, under "Blending = force",
@@ -61,6 +67,15 @@ namespace cellmech::particles
     std::vector<std::uint32_t>   ids;
     std::vector<Eigen::Vector3d> reference_positions;
     std::vector<double>          distance;
+
+    /// With a rest shape (CellPatchParameters::rest_shape_file): the relaxed particle cell, and
+    /// where each particle of `ids` starts in it. The particles are created where they were
+    /// built, so that the terms installed on them take their rest lengths, angles and areas
+    /// from the built cell as the particle cell's do; move_to_rest_shape() then places them.
+    /// c is then the point of the relaxed membrane on the tool axis, and the region is cut and
+    /// its distances d measured in the relaxed shape.
+    std::shared_ptr<const RelaxedCellShape> rest_shape;
+    std::vector<Eigen::Vector3d>            rest_positions;
 
     /// What the whole-cell network had before the region was cut out of it.
     std::size_t network_beads = 0, network_acps = 0, network_filaments = 0;
@@ -97,4 +112,9 @@ namespace cellmech::particles
   /// the cell's (the continuum holds both globally). Call before Engine::setup().
   CellTerms
   install_patch(CellPatch &patch, Engine &engine, const WholeCellParameters &cell_parameters);
+
+  /// With a rest shape: every particle of the patch to its place in it, at rest (after the
+  /// terms are installed, before the weights are set). Without one: nothing.
+  void
+  move_to_rest_shape(const CellPatch &patch, ParticleSystem &system);
 } // namespace cellmech::particles

@@ -16,6 +16,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include "small_cell.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -176,29 +178,8 @@ TEST(Substrate, SlabBelowTheTopFace)
 
 namespace
 {
-  /// A small linked cell: R 3, 200 vertices, 120 beads, 40 ACPs, centred in a 10^3 box.
-  WholeCellParameters
-  small_cell_parameters()
-  {
-    WholeCellParameters p;
-    p.radius          = 3.0;
-    p.vertices        = 200;
-    p.network.n_beads = 120;
-    p.network.n_acps  = 40;
-    p.centre          = Eigen::Vector3d(5, 5, 5);
-    p.link_reach      = 1.5;
-    return p;
-  }
-
-  SpeciesTable
-  cell_species()
-  {
-    SpeciesTable s;
-    s.add("membrane", 1.0);
-    s.add("actin", 1.0);
-    s.add("acp", 1.0);
-    return s;
-  }
+  using test_cells::cell_species;
+  using test_cells::small_cell_parameters;
 
   /// The engine of the small cell with Table 2's cell pairs.
   std::unique_ptr<Engine>

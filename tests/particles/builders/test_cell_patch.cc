@@ -10,6 +10,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include "small_cell.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,15 +28,7 @@ using namespace cellmech::particles;
 
 namespace
 {
-  SpeciesTable
-  cell_species()
-  {
-    SpeciesTable s;
-    s.add("membrane", 1.0);
-    s.add("actin", 1.0);
-    s.add("acp", 1.0);
-    return s;
-  }
+  using test_cells::cell_species;
 
   /// FNV-1a over the bits of the doubles: equal iff every value is bit-identical.
   std::uint64_t
@@ -56,16 +50,10 @@ namespace
 // steps, to compare builds bit for bit (the refactor of whole_cell.cc must not change it).
 TEST(WholeCellFingerprint, BuildInstallAndStepsArePrinted)
 {
-  ParticleSystem      system(cell_species());
-  WholeCellParameters p;
-  p.radius                = 3.0;
-  p.vertices              = 200;
-  p.network.n_beads       = 120;
-  p.network.n_acps        = 40;
-  p.centre                = Eigen::Vector3d(5, 5, 5);
-  p.link_reach            = 1.5;
-  WholeCell          cell = build_whole_cell(system, p);
-  Engine::Parameters ep;
+  ParticleSystem            system(cell_species());
+  const WholeCellParameters p    = test_cells::small_cell_parameters();
+  WholeCell                 cell = build_whole_cell(system, p);
+  Engine::Parameters        ep;
   ep.time_step = 5e-4;
   Engine                       engine(system, Box({{10, 10, 10}}, {{false, false, false}}), ep);
   std::vector<DpdCoefficients> table(9, DpdCoefficients{100, 45, 0.5});
