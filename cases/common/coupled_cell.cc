@@ -188,25 +188,26 @@ namespace cellmech
           refinement_centre.x(), refinement_centre.y(), refinement_centre.z()};
     if (!(p.geometry.refinement_radius > 0))
       p.geometry.refinement_radius = refinement_radius;
-    if (scene.dish && scene.flattening > 0)
+    // Depth of the dish's plane below the centre (a ball without a dish has none).
+    const double R    = cell.radius;
+    const double a    = scene.flattening * R;
+    const bool   flat = scene.dish && scene.flattening > 0;
+    const double plane_depth =
+        flat ? std::sqrt(R * R - a * a) : std::numeric_limits<double>::infinity();
+    if (flat)
       {
         // The flat contact is refined as the patch is: on the coarse cells of a ball of two
         // refinements a contact of 0.3 R holds no whole face, and the ball would have no
         // clamped boundary (setup refuses that).
-        const double a = scene.flattening * cell.radius;
-        const double z = cell.centre.z() - std::sqrt(cell.radius * cell.radius - a * a);
-        p.geometry.extra_refinements.push_back({{cell.centre.x(), cell.centre.y(), z}, a});
+        p.geometry.extra_refinements.push_back(
+            {{cell.centre.x(), cell.centre.y(), cell.centre.z() - plane_depth}, a});
       }
     if (rest_shape)
       {
         // Along each ray from the centre the ball's surface (sphere, or the dish's plane) goes
         // to the relaxed membrane and every point in between in proportion.
-        const Eigen::Vector3d c           = cell.centre;
-        const double          R           = cell.radius;
-        const double          plane_depth = scene.dish && scene.flattening > 0
-                                                ? std::sqrt(R * R - std::pow(scene.flattening * R, 2))
-                                                : std::numeric_limits<double>::infinity();
-        p.geometry.vertex_map = [rest_shape, c, R, plane_depth](const continuum::Vec3 &x) {
+        const Eigen::Vector3d c = cell.centre;
+        p.geometry.vertex_map   = [rest_shape, c, R, plane_depth](const continuum::Vec3 &x) {
           const Eigen::Vector3d r(x[0] - c.x(), x[1] - c.y(), x[2] - c.z());
           const double          s = r.norm();
           if (!(s > 1e-12 * R))

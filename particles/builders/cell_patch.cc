@@ -239,10 +239,6 @@ namespace cellmech::particles
     patch.padding                 = pp.padding;
     const double outer            = pp.patch_radius + pp.shell_width + pp.padding;
     const auto   keep             = [&](const Vec &x) { return (x - patch.centre).norm() < outer; };
-    // Where a point of the built sphere starts: on the relaxed membrane along its ray.
-    const auto on_rest_membrane = [&](const Vec &x) {
-      return shape ? shape->surface_point(x - p.centre) : x;
-    };
 
     // The fine sphere is built whole and cut: its relaxed triangles are as even at the cap as
     // anywhere, and the cut's boundary needs no stitching. With a rest shape it is cut where
@@ -251,9 +247,9 @@ namespace cellmech::particles
     MembraneMesh sphere =
         sphere_mesh(p.radius, sphere_vertices_for_edge(p.radius, pp.edge_length), p.centre);
     const std::vector<Vec> built_positions = sphere.positions;
-    if (shape)
+    if (shape) // each vertex starts on the relaxed membrane, along its ray
       for (auto &x : sphere.positions)
-        x = on_rest_membrane(x);
+        x = shape->surface_point(x - p.centre);
     std::vector<std::uint32_t> original;
     cell.mesh                       = sphere.cut(keep, &original);
     std::vector<Vec> membrane_start = cell.mesh.positions;
@@ -334,17 +330,12 @@ namespace cellmech::particles
       }
 
     patch.ids = cell.all_ids();
-    if (shape)
-      {
-        for (const auto &x : membrane_start)
-          patch.rest_positions.push_back(x);
-        for (std::size_t k = membrane_start.size(); k < patch.ids.size(); ++k)
-          patch.rest_positions.push_back(network_start.at(patch.ids[k]));
-      }
     for (std::size_t k = 0; k < patch.ids.size(); ++k)
       {
-        patch.reference_positions.push_back(shape ? patch.rest_positions[k]
-                                                  : position(system, patch.ids[k]));
+        patch.reference_positions.push_back(!shape ? position(system, patch.ids[k])
+                                            : k < membrane_start.size()
+                                                ? membrane_start[k]
+                                                : network_start.at(patch.ids[k]));
         patch.distance.push_back((patch.reference_positions.back() - patch.centre).norm());
       }
     return patch;
@@ -359,12 +350,14 @@ namespace cellmech::particles
   void
   move_to_rest_shape(const CellPatch &patch, ParticleSystem &system)
   {
-    for (std::size_t k = 0; k < patch.rest_positions.size(); ++k)
+    if (!patch.rest_shape)
+      return;
+    for (std::size_t k = 0; k < patch.ids.size(); ++k)
       {
         const auto i = system.index(patch.ids[k]);
-        system.x[i]  = patch.rest_positions[k].x();
-        system.y[i]  = patch.rest_positions[k].y();
-        system.z[i]  = patch.rest_positions[k].z();
+        system.x[i]  = patch.reference_positions[k].x();
+        system.y[i]  = patch.reference_positions[k].y();
+        system.z[i]  = patch.reference_positions[k].z();
         system.vx[i] = system.vy[i] = system.vz[i] = 0;
       }
   }

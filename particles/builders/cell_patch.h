@@ -62,20 +62,20 @@ namespace cellmech::particles
     Eigen::Vector3d centre       = Eigen::Vector3d::Zero(); ///< c
     double          patch_radius = 0, shell_width = 0, padding = 0;
 
-    /// Every particle the builder created (membrane, beads, ACPs, in this order), with its
-    /// position as built and d(X) = |X - c| there, for the coupling's weights.
+    /// Every particle the builder created (membrane, beads, ACPs, in this order), with the
+    /// position it starts from (as built, or in the rest shape) and d(X) = |X - c| there, for
+    /// the coupling's weights.
     std::vector<std::uint32_t>   ids;
     std::vector<Eigen::Vector3d> reference_positions;
     std::vector<double>          distance;
 
-    /// With a rest shape (CellPatchParameters::rest_shape_file): the relaxed particle cell, and
-    /// where each particle of `ids` starts in it. The particles are created where they were
-    /// built, so that the terms installed on them take their rest lengths, angles and areas
-    /// from the built cell as the particle cell's do; move_to_rest_shape() then places them.
-    /// c is then the point of the relaxed membrane on the tool axis, and the region is cut and
-    /// its distances d measured in the relaxed shape.
+    /// With a rest shape (CellPatchParameters::rest_shape_file): the relaxed particle cell.
+    /// The particles are created where they were built, so that the terms installed on them
+    /// take their rest lengths, angles and areas from the built cell as the particle cell's do;
+    /// move_to_rest_shape() then places them at their reference positions. c is then the point
+    /// of the relaxed membrane on the tool axis, and the region is cut and its distances d
+    /// measured in the relaxed shape.
     std::shared_ptr<const RelaxedCellShape> rest_shape;
-    std::vector<Eigen::Vector3d>            rest_positions;
 
     /// What the whole-cell network had before the region was cut out of it.
     std::size_t network_beads = 0, network_acps = 0, network_filaments = 0;

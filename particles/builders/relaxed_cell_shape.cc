@@ -1,6 +1,7 @@
 #include "particles/builders/relaxed_cell_shape.h"
 
 #include "particles/io/hdf5_file.h"
+#include "particles/membrane/membrane_geometry.h"
 #include "particles/membrane/membrane_mesh.h"
 
 #include <Eigen/Geometry>
@@ -31,7 +32,7 @@ namespace cellmech::particles
     {
       double a = 0;
       for (const auto &t : triangles)
-        a += 0.5 * (x[t[1]] - x[t[0]]).cross(x[t[2]] - x[t[0]]).norm();
+        a += membrane::triangle_area({x[t[0]], x[t[1]], x[t[2]]}, nullptr);
       return a;
     }
   } // namespace

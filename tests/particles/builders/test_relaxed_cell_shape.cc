@@ -138,7 +138,7 @@ TEST(RelaxedCellShape, PatchIsCutAndPlacedInTheRestShape)
   // c: the relaxed membrane on the axis (+z, where the map shrinks the cell by 0.9).
   EXPECT_NEAR((patch.centre - p.centre).z(), shape.surface_radius(Eigen::Vector3d::UnitZ()), 1e-14);
   EXPECT_LT((patch.centre - p.centre).z(), 0.91 * p.radius);
-  ASSERT_EQ(patch.rest_positions.size(), patch.ids.size());
+  ASSERT_EQ(patch.reference_positions.size(), patch.ids.size());
   const std::size_t n_membrane = patch.cell.mesh.n_vertices();
   ASSERT_TRUE(patch.cell.network.has_value());
   EXPECT_GT(patch.ids.size(), n_membrane);
@@ -146,7 +146,7 @@ TEST(RelaxedCellShape, PatchIsCutAndPlacedInTheRestShape)
     {
       const auto            i = system.index(patch.ids[k]);
       const Eigen::Vector3d built(system.x[i], system.y[i], system.z[i]);
-      const Eigen::Vector3d start = patch.rest_positions[k];
+      const Eigen::Vector3d start = patch.reference_positions[k];
       // Selected, and measured, where it starts.
       EXPECT_LT((start - patch.centre).norm(), patch.outer_radius());
       EXPECT_NEAR(patch.distance[k], (start - patch.centre).norm(), 1e-14);
@@ -165,7 +165,8 @@ TEST(RelaxedCellShape, PatchIsCutAndPlacedInTheRestShape)
   for (std::size_t k = 0; k < patch.ids.size(); ++k)
     {
       const auto i = system.index(patch.ids[k]);
-      EXPECT_EQ(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]), patch.rest_positions[k]);
+      EXPECT_EQ(Eigen::Vector3d(system.x[i], system.y[i], system.z[i]),
+                patch.reference_positions[k]);
     }
   std::filesystem::remove(path);
 }
