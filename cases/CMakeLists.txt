@@ -20,6 +20,8 @@ add_library(cellmech_cases_common
 target_include_directories(cellmech_cases_common PUBLIC
   ${PROJECT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR}/generated)
+# cli.cc and the rest-shape cache include the generated version header (cmake/CellMechVersion.cmake).
+add_dependencies(cellmech_cases_common cellmech_version)
 target_link_libraries(cellmech_cases_common
   PUBLIC cellmech_dealii Eigen3::Eigen OpenMP::OpenMP_CXX cellmech_particles
   # The continuum for `cellmech calibrate` (the Prony fit) and MPI start-up of `cellmech sweep`.
@@ -57,7 +59,8 @@ target_link_libraries(cellmech_continuum_case_setup
   PUBLIC cellmech_continuum cellmech_cases_common PRIVATE cellmech_warnings)
 
 # A whole-cell case run coupled: the particle patch, the finite-element ball, the handshake.
-add_library(cellmech_coupled_case STATIC common/coupled_cell.cc)
+add_library(cellmech_coupled_case STATIC common/coupled_cell.cc common/rest_shape_cache.cc)
+add_dependencies(cellmech_coupled_case cellmech_version)
 target_link_libraries(cellmech_coupled_case
   PUBLIC cellmech_coupling cellmech_continuum_case_setup cellmech_cases_common
   PRIVATE cellmech_warnings)

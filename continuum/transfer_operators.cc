@@ -68,7 +68,10 @@ namespace cellmech::continuum
       return false;
     for (std::size_t p = 0; p < new_points.size(); ++p)
       if (located[p].owned)
-        located[p].reference = GeometryInfo<3>::project_to_unit_cell(reference[p]);
+        {
+          located[p].reference = GeometryInfo<3>::project_to_unit_cell(reference[p]);
+          located[p].shape_values.clear();
+        }
     return true;
   }
 
@@ -146,16 +149,20 @@ namespace cellmech::continuum
     {
       const unsigned int                   n = fe.n_dofs_per_cell();
       std::vector<types::global_dof_index> dofs(n);
-      std::vector<double>                  phi(n);
       for (std::size_t p = 0; p < located.size(); ++p)
         if (located[p].owned)
           {
             const DoFHandler<3>::active_cell_iterator cell(
                 &tria, located[p].cell->level(), located[p].cell->index(), &dof_handler);
             cell->get_dof_indices(dofs);
-            for (unsigned int i = 0; i < n; ++i)
-              phi[i] = fe.shape_value(i, located[p].reference);
-            f(p, dofs, phi);
+            std::vector<double> &phi = located[p].shape_values;
+            if (phi.size() != n)
+              {
+                phi.resize(n);
+                for (unsigned int i = 0; i < n; ++i)
+                  phi[i] = fe.shape_value(i, located[p].reference);
+              }
+            f(p, dofs, static_cast<const std::vector<double> &>(phi));
           }
     }
   } // namespace

@@ -20,6 +20,9 @@ namespace cellmech::continuum
     dealii::Triangulation<3>::active_cell_iterator cell;
     dealii::Point<3>                               reference;
     bool                                           owned = false;
+    /// The element's shape values at `reference`, filled by the first transfer that needs them
+    /// (the points of a coupled run stay put for thousands of windows); empty: not yet.
+    mutable std::vector<double> shape_values;
   };
 
   class PointMap

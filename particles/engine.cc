@@ -12,6 +12,7 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace cellmech::particles
 {
@@ -412,9 +413,19 @@ namespace cellmech::particles
         else
           bin_of.clear();
       }
+    // One timer section for a run of consecutive terms of the same section (the membrane's,
+    // the network's): a section costs two clock reads of the CPU time (getrusage, a system
+    // call), about 5 % of a coupled cell's step when every term took its own.
+    std::optional<dealii::TimerOutput::Scope> scope;
+    std::string_view                          section;
     for (const auto &term : terms)
       {
-        MaybeScope scope(timer, term->timer_section());
+        if (timer && (!scope || term->timer_section() != section))
+          {
+            scope.reset();
+            section = term->timer_section();
+            scope.emplace(*timer, term->timer_section());
+          }
         if (observables)
           per_term.assign(n_bins, VirialTally{});
         const ForceContext context{particles,

@@ -293,7 +293,8 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
       dealii::TimerOutput timer(
           std::cout, dealii::TimerOutput::never, dealii::TimerOutput::wall_times);
       Progress   progress(options.quiet);
-      RunContext context{threads, options.quiet, timer, progress, results, checkpoint.get()};
+      RunContext context{
+          threads, options.quiet, timer, progress, results, checkpoint.get(), &scene};
 
       install_stop_signal_handlers();
       try
@@ -329,19 +330,7 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
           throw RunFailure(failure.what());
         }
 
-      RunSummary summary;
-      summary.case_name             = case_name;
-      summary.version               = version_string;
-      summary.git_hash              = git_hash;
-      summary.scene                 = parameters_to_json(prm);
-      summary.units                 = units_to_json(units);
-      summary.threads               = threads;
-      summary.simd_target           = particles::simd_target();
-      summary.timers                = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
-      summary.finite_element_meshes = continuum::meshes_built();
-      summary.mpi_initialized       = continuum::mpi_initialized();
-      summary.wall_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const RunSummary summary = describe_run(case_name, prm, units, threads, timer, start);
       // Under mpirun only rank 0 writes and prints (the continuum cases are MPI-parallel).
       if (!writes_output())
         return 0;

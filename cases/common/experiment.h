@@ -29,7 +29,8 @@ namespace cellmech
 
   /// What a running experiment may use from the program: output folder (already created, writable),
   /// thread count, timers, progress reporting, the result sink (summary.json, CSV, HDF5 files) and
-  /// the checkpoints a resumed run continues from (run_checkpoint.h; null: none).
+  /// the checkpoints a resumed run continues from (run_checkpoint.h; null: none) and the scene it
+  /// was read from (null: none), for a case that derives another run from it.
   struct RunContext
   {
     unsigned int         threads = 1;
@@ -38,6 +39,7 @@ namespace cellmech
     Progress            &progress;
     ResultSink          &results;
     RunCheckpoint       *checkpoint = nullptr;
+    const Scene         *scene      = nullptr;
   };
 
   class Experiment

@@ -124,6 +124,13 @@ namespace cellmech
       return scene_file;
     }
 
+    /// The --set overrides, in the order they apply.
+    const std::vector<ParameterOverride> &
+    parameter_overrides() const
+    {
+      return overrides;
+    }
+
     /// First pass: the value of the top-level `Case` parameter (after overrides), checked against
     /// the registered case names.
     std::string

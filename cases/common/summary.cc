@@ -1,9 +1,41 @@
 #include "cases/common/summary.h"
 
 #include "cases/common/result_sink.h"
+#include "cases/common/scene.h"
+#include "cases/common/scene_units.h"
+#include "cellmech/version.h"
+#include "continuum/mpi_environment.h"
+#include "particles/core/simd_target.h"
+
+#include <deal.II/base/timer.h>
 
 namespace cellmech
 {
+  RunSummary
+  describe_run(const std::string                           &case_name,
+               const dealii::ParameterHandler              &prm,
+               const particles::Units                      &units,
+               const unsigned int                           threads,
+               const dealii::TimerOutput                   &timer,
+               const std::chrono::steady_clock::time_point &start)
+  {
+    RunSummary summary;
+    summary.case_name             = case_name;
+    summary.version               = version_string;
+    summary.git_hash              = git_hash;
+    summary.scene                 = parameters_to_json(prm);
+    summary.units                 = units_to_json(units);
+    summary.threads               = threads;
+    summary.simd_target           = particles::simd_target();
+    summary.timers                = timer.get_summary_data(dealii::TimerOutput::total_wall_time);
+    summary.finite_element_meshes = continuum::meshes_built();
+    summary.mpi_initialized       = continuum::mpi_initialized();
+    summary.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
+  }
+
+
   JsonValue
   make_summary(const RunSummary &run, const ResultSink &results)
   {

@@ -4,9 +4,21 @@
 
 #include "cases/common/json.h"
 
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <string>
+
+namespace dealii
+{
+  class ParameterHandler;
+  class TimerOutput;
+} // namespace dealii
+
+namespace cellmech::particles
+{
+  class Units;
+}
 
 namespace cellmech
 {
@@ -28,6 +40,17 @@ namespace cellmech
     std::size_t finite_element_meshes = 0;
     bool        mpi_initialized       = false;
   };
+
+  /// The summary of a run of `case_name` with the resolved parameters `prm` and `units` on
+  /// `threads` threads, begun at `start` and timed by `timer`: this program's version, the
+  /// instruction set, what it built of the finite-element side, the wall time until now.
+  RunSummary
+  describe_run(const std::string                           &case_name,
+               const dealii::ParameterHandler              &prm,
+               const particles::Units                      &units,
+               unsigned int                                 threads,
+               const dealii::TimerOutput                   &timer,
+               const std::chrono::steady_clock::time_point &start);
 
   /// {"case", "version", "git_hash", "scene", "units" (when set), "wall_seconds", "steps",
   /// "threads", "simd_target", "n_particles", "finite_element_meshes", "mpi_initialized",

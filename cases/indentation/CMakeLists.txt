@@ -72,6 +72,17 @@ add_test(NAME regression.indentation_coupled_small_rest_shape
 set_tests_properties(regression.indentation_coupled_small_rest_shape PROPERTIES
   LABELS regression TIMEOUT 600 FIXTURES_REQUIRED indentation_coupled_small_serial)
 
+# Coupling/Rest shape = auto: made once by the scene's particles-only relaxation, then read from
+# the cache (same E on 2 threads), keyed by the cell, made once by runs started together; the
+# refusals around it (about a minute).
+add_test(NAME regression.indentation_coupled_small_rest_shape_auto
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rest_shape_auto.sh $<TARGET_FILE:cellmech>
+          ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
+          ${PROJECT_SOURCE_DIR}/cases/microinjection/microinjection_coupled_small.prm
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_rest_shape_auto)
+set_tests_properties(regression.indentation_coupled_small_rest_shape_auto PROPERTIES
+  LABELS regression TIMEOUT 600)
+
 # The same coupled run on two OpenMP threads: bit-identical results and CSVs (about 2 minutes).
 add_test(NAME regression.indentation_coupled_small_threads2
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_parallel.sh threads $<TARGET_FILE:cellmech>

@@ -16,6 +16,7 @@
 #include "cases/common/plateau_criterion.h"
 #include "cases/common/plotting.h"
 #include "cases/common/progress.h"
+#include "cases/common/rest_shape_cache.h"
 #include "cases/common/result_sink.h"
 #include "cases/common/scene_units.h"
 #include "cases/common/whole_cell_case.h"
@@ -228,8 +229,10 @@ namespace cellmech
     double                            substrate_side  = 13;
     double                            settling_force  = 1e-3;
     unsigned int                      sample_interval = 50;
+    RestShapeRecipe                   rest_shape_recipe;
     PlateauCriterion                  relaxation{2000, 20000, 500, 3};
     double                            energy_tolerance = 1e-3, shape_tolerance = 1e-2;
+    bool                              relaxation_only = false;
     particles::CellAssemblyParameters assembly;
     double                            adhesion_radius    = 0.3;
     double                            adhesion_stiffness = 1000;
@@ -254,6 +257,7 @@ namespace cellmech
 
     declare_cell_model(prm);
     CoupledCellScene::declare_parameters(prm);
+    RestShapeRecipe::declare_parameters(prm);
     prm.enter_subsection("Probe");
     prm.declare_entry("Half angle", "18", Double(0.0, 90.0), "[deg] Half-angle of the cone.");
     prm.declare_entry("Height",
@@ -357,6 +361,12 @@ namespace cellmech
                       "[-] ...and the cell's height by less than this fraction (the height is "
                       "the membrane's z extent; its thermal noise on the default cell is about "
                       "6e-3 of it).");
+    prm.declare_entry("Only",
+                      "false",
+                      dealii::Patterns::Bool(),
+                      "true: the run ends after the relaxation, with relaxed_state.h5 written "
+                      "(the relaxed cell, as a reference or as the rest shape of a coupled "
+                      "cell; Coupling/Rest shape = auto runs the particles-only scene so).");
     CellAssemblyParameters::declare_parameters(prm);
     prm.leave_subsection();
 
@@ -401,6 +411,7 @@ namespace cellmech
     scene.parse_parameters(prm);
     model = parse_cell_model(prm);
     coupled_scene.parse_parameters(prm);
+    rest_shape_recipe.parse_parameters(prm);
     prm.enter_subsection("Continuum model");
     continuum_model.tip_refinements       = prm.get_integer("Tip refinements");
     continuum_model.tip_refinement_radius = prm.get_double("Tip refinement radius");
@@ -439,6 +450,7 @@ namespace cellmech
     relaxation.parse_parameters(prm, "Relaxation");
     energy_tolerance = prm.get_double("Energy tolerance");
     shape_tolerance  = prm.get_double("Shape tolerance");
+    relaxation_only  = prm.get_bool("Only");
     assembly.parse_parameters(prm);
     prm.leave_subsection();
     prm.enter_subsection("Analysis");
@@ -450,6 +462,9 @@ namespace cellmech
     contact_at_first_touch = prm.get("Contact point") == "first touch";
     prm.leave_subsection();
 
+    if (model == CellModel::continuum && relaxation_only)
+      throw InputError("Relaxation/Only: Model = continuum has no relaxation (the ball starts "
+                       "stress-free)");
     if (!(window_max > window_min))
       throw InputError("Analysis/Depth max: must exceed Analysis/Depth min");
     if (max_depth < window_max)
@@ -511,7 +526,30 @@ namespace cellmech
         run_continuum(context);
         return;
       }
+    std::optional<RestShape> rest_shape;
+    if (model == CellModel::coupled && coupled_scene.patch.rest_shape_file == "auto")
+      {
+        if (!context.scene)
+          throw std::logic_error("Indentation: Coupling/Rest shape = auto needs the scene");
+        rest_shape =
+            ensure_rest_shape(*context.scene, rest_shape_recipe, context.threads, context.quiet);
+        coupled_scene.patch.rest_shape_file = rest_shape->state.string();
+      }
+    if (model == CellModel::coupled && !coupled_scene.patch.rest_shape_file.empty() &&
+        rest_shape_recipe.relaxation_steps > 0)
+      relaxation.min_steps = relaxation.max_steps = rest_shape_recipe.relaxation_steps;
     Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
+    if (rest_shape)
+      {
+        // What making the rest shape cost this run (0 when the cache had it), for the speed of
+        // a coupled run against its particles-only scene.
+        context.results.set_result("rest_shape_seconds", rest_shape->seconds);
+        context.results.add_headline(
+            "rest shape (Coupling/Rest shape = auto): " + rest_shape->state.string() +
+            (rest_shape->made ? ", made now in " + format_double(std::round(rest_shape->seconds)) +
+                                    " s by the particles-only relaxation"
+                              : ", from the cache"));
+      }
     // What the steps change beyond the engine's state: in the checkpoints.
     const std::array<RunCheckpoint::Tracked, 3> tracked{
         run.track("travel", run.travel),
@@ -520,12 +558,16 @@ namespace cellmech
     run_reporting_instability([&] {
       set_up(run);
       relax(run);
+      if (relaxation_only)
+        return;
       approach(run);
       indent(run);
       analyse(run);
     });
-    run.finish(std::filesystem::path(CELLMECH_SOURCE_DIR) /
-               "cases/indentation/plot_indentation.py");
+    // A relaxation alone has no force curve to draw.
+    run.finish(relaxation_only ? std::filesystem::path()
+                               : std::filesystem::path(CELLMECH_SOURCE_DIR) /
+                                     "cases/indentation/plot_indentation.py");
   }
 
   void

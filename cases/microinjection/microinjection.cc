@@ -361,6 +361,11 @@ namespace cellmech
                        "in a holding pipette is cases/continuum_aspiration (its own scene)");
     coupled_scene.dish = false;
     coupled_scene.parse_parameters(prm);
+    if (coupled_scene.patch.rest_shape_file == "auto")
+      throw InputError("Coupling/Rest shape: auto is made by the indentation case's relaxation; "
+                       "a microinjection run relaxes its cell held by the pipette and has no "
+                       "free relaxed state (give a relaxed_state.h5 of the indentation case of "
+                       "the same cell, or leave it empty)");
     // The patch lies under the injection pipette, which approaches along -y from the +y side.
     coupled_scene.patch.centre_direction = Eigen::Vector3d::UnitY();
     if (model == CellModel::coupled)

@@ -155,7 +155,11 @@ namespace cellmech::particles
     total_torque.setZero();
     for (std::size_t m = 0; m < member_ids.size(); ++m)
       {
-        const auto            i = system.index(member_ids[m]);
+        const auto i = system.index(member_ids[m]);
+        // Most of a tool's particles touch nothing: a zero force adds nothing to either sum
+        // (bit for bit), and skipping it spares the conversions and the cross product.
+        if ((system.force.fx[i] | system.force.fy[i] | system.force.fz[i]) == 0)
+          continue;
         const Eigen::Vector3d f(system.force.x(i), system.force.y(i), system.force.z(i));
         total_force += f;
         total_torque += (reference[m] + d - c).cross(f);

@@ -40,7 +40,10 @@ namespace cellmech::particles
         "along rays from the cell centre onto the relaxed membrane, the cap's vertices moved "
         "onto it, the network's particles to their relaxed positions, the volume and area "
         "targets as far from the relaxed values as the particle cell's are "
-        "(docs/coupling.md, Rest shape). Empty: the sphere as built.");
+        "(docs/coupling.md, Rest shape). Empty or sphere: the sphere as built. auto "
+        "(indentation): the case makes that state itself, by the scene's particles-only relaxation "
+        "without noise "
+        "(Rest shape steps, friction, vertices), once per cell, kept in Rest shape cache.");
     prm.leave_subsection();
   }
 
@@ -52,11 +55,14 @@ namespace cellmech::particles
     shell_width     = prm.get_double("Handshake width");
     padding         = prm.get("Blending") == "force" ? prm.get_double("Padding width") : 0.0;
     edge_length     = prm.get_double("Patch edge length");
-    rest_shape_file = prm.get("Rest shape");
+    rest_shape_file = dealii::Utilities::trim(prm.get("Rest shape"));
+    if (rest_shape_file == "sphere")
+      rest_shape_file.clear();
     prm.leave_subsection();
     // A file that is not there, or not a state, is bad input before anything runs; whether it
     // holds the scene's cell is known only once the cell is built (build_cell_patch).
-    if (!rest_shape_file.empty())
+    // `auto` is made by the case (cases/common/rest_shape_cache.h), which then names its file.
+    if (!rest_shape_file.empty() && rest_shape_file != "auto")
       {
         try
           {

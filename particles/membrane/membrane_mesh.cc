@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -499,20 +500,41 @@ namespace cellmech::particles
     const double                 spacing = std::sqrt(4 * M_PI / n * 2 / std::sqrt(3.0));
     const double                 range   = 2 * spacing;
     std::vector<Eigen::Vector3d> f(n);
-    UnitCubeGrid                 grid(range);
-    std::vector<std::uint32_t>   candidates;
+    // A Verlet list of the partners within range + skin, ascending, rebuilt once a point has
+    // moved skin / 2 (a step moves a point by at most 0.05 spacing times its force, a few
+    // hundredths of the skin): the same pairs in the same order as a grid search every step.
+    const double                            skin = 0.5 * spacing;
+    UnitCubeGrid                            grid(range + skin);
+    std::vector<std::uint32_t>              candidates;
+    std::vector<std::vector<std::uint32_t>> partners(n);
+    std::vector<Eigen::Vector3d>            listed_at;
+    const auto                              build_list = [&] {
+      grid.fill(p);
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          grid.candidates_after(i, candidates);
+          partners[i].clear();
+          for (const auto j : candidates)
+            if ((p[i] - p[j]).squaredNorm() < (range + skin) * (range + skin))
+              partners[i].push_back(j);
+        }
+      listed_at = p;
+    };
     for (unsigned int it = 0; it < relaxation_steps; ++it)
       {
         for (auto &x : f)
           x.setZero();
-        grid.fill(p);
+        double moved2 = listed_at.empty() ? std::numeric_limits<double>::infinity() : 0.0;
+        for (unsigned int i = 0; i < n && !listed_at.empty(); ++i)
+          moved2 = std::max(moved2, (p[i] - listed_at[i]).squaredNorm());
+        if (!(moved2 < 0.25 * skin * skin))
+          build_list();
         for (unsigned int i = 0; i < n; ++i)
           {
             // Only pairs within the range add a force; visiting the partners in ascending order,
             // as the all-pairs loop did, adds the same terms in the same order (bit-identical
             // meshes, O(N) instead of O(N^2) per step).
-            grid.candidates_after(i, candidates);
-            for (const auto j : candidates)
+            for (const auto j : partners[i])
               {
                 const Eigen::Vector3d d  = p[i] - p[j];
                 const double          r2 = d.squaredNorm();
