@@ -9,6 +9,7 @@
 #include "cases/common/summary.h"
 #include "cellmech/version.h"
 #include "continuum/mpi_environment.h"
+#include "particles/builders/cell_patch.h"
 #include "particles/core/parameter_error.h"
 #include "particles/core/units.h"
 
@@ -21,6 +22,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -210,10 +212,10 @@ namespace cellmech
         // Without noise and kinetics the seed changes nothing: one shape for every seed.
         set("Integrator/Seed", "1"),
         set("Relaxation/Friction", friction_text.str()),
-        set("Relaxation/Min steps", std::to_string(steps)),
-        set("Relaxation/Max steps", std::to_string(steps)),
         set("Relaxation/Only", "true"),
         set("Coupling/Rest shape", "sphere")};
+    for (const std::string &entry : relaxation_length_entries)
+      overrides.push_back(set(entry, std::to_string(steps)));
     if (vertices > 0)
       overrides.push_back(set("Cell/Membrane vertices", std::to_string(vertices)));
     return overrides;
@@ -221,24 +223,20 @@ namespace cellmech
 
 
   std::string
-  rest_shape_key(const dealii::ParameterHandler &relaxation_prm)
+  rest_shape_key(const dealii::ParameterHandler &relaxation_prm,
+                 const std::vector<std::string> &after_relaxation)
   {
-    static const char *const unused[] = {"Output/",
-                                         "Units/",
-                                         "Analysis/",
-                                         "Coupling/",
-                                         "Continuum/",
-                                         "Continuum model/",
-                                         "Probe/Speed =",
-                                         "Probe/Max depth =",
-                                         "Probe/Sample interval ="};
-    std::string              shaping  = std::string(version_string) + "\n" + git_hash + "\n";
-    std::istringstream       lines(physics_parameters(relaxation_prm));
-    std::string              line;
+    std::vector<std::string> unused = {
+        "Output/", "Units/", "Coupling/", "Continuum/", "Continuum model/"};
+    for (const std::string &entry : after_relaxation)
+      unused.push_back(!entry.empty() && entry.back() == '/' ? entry : entry + " =");
+    std::string        shaping = std::string(version_string) + "\n" + git_hash + "\n";
+    std::istringstream lines(physics_parameters(relaxation_prm));
+    std::string        line;
     while (std::getline(lines, line))
       {
         bool used = true;
-        for (const char *prefix : unused)
+        for (const std::string &prefix : unused)
           used = used && line.rfind(prefix, 0) != 0;
         if (used)
           shaping += line + "\n";
@@ -275,7 +273,7 @@ namespace cellmech
       }
 
     RestShape shape;
-    shape.key                          = rest_shape_key(prm);
+    shape.key                          = rest_shape_key(prm, recipe.entries_after_relaxation);
     const std::filesystem::path folder = recipe.cache / shape.key;
     shape.state                        = folder / "relaxed_state.h5";
     const bool mpi                     = launched_by_mpi();
@@ -310,5 +308,39 @@ namespace cellmech
     if (mpi)
       MPI_Barrier(MPI_COMM_WORLD);
     return shape;
+  }
+
+
+  RestShapeStart
+  start_in_rest_shape(const RunContext               &context,
+                      const RestShapeRecipe          &recipe,
+                      particles::CellPatchParameters &patch)
+  {
+    RestShapeStart start;
+    if (patch.rest_shape_file == "auto")
+      {
+        if (!context.scene)
+          throw std::logic_error("Coupling/Rest shape = auto needs the run's scene");
+        start.made_or_cached =
+            ensure_rest_shape(*context.scene, recipe, context.threads, context.quiet);
+        patch.rest_shape_file = start.made_or_cached->state.string();
+      }
+    if (!patch.rest_shape_file.empty() && recipe.relaxation_steps > 0)
+      start.relaxation_steps = recipe.relaxation_steps;
+    return start;
+  }
+
+
+  void
+  report_rest_shape(ResultSink &results, const RestShapeStart &start)
+  {
+    if (!start.made_or_cached)
+      return;
+    const RestShape &shape = *start.made_or_cached;
+    results.set_result("rest_shape_seconds", shape.seconds);
+    results.add_headline("rest shape (Coupling/Rest shape = auto): " + shape.state.string() +
+                         (shape.made ? ", made now in " + format_double(std::round(shape.seconds)) +
+                                           " s by the particles-only relaxation"
+                                     : ", from the cache"));
   }
 } // namespace cellmech

@@ -6,9 +6,10 @@
 # that the command it records makes by hand; a second run on two threads reads it from the cache
 # and gives the same E; a run with another probe speed (not part of the key) reads it too, one
 # with another network makes its own; of two runs of a new cell started together one makes it
-# and the other waits for it; Relaxation/Only ends a run after its relaxation. Bad input: auto
-# in microinjection, Relaxation/Only with Model = continuum, an empty cache name (exit 2, one
-# line each). Prints "[measure]" lines. About a minute.
+# and the other waits for it; Relaxation/Only ends a run after its relaxation; the coupled
+# microinjection makes its own from its free relaxation. Bad input: Relaxation/Only with
+# Model = continuum, an empty cache name (exit 2, one line each). Prints "[measure]" lines.
+# About a minute.
 set -euo pipefail
 cellmech=$1 scene=$2 microinjection=$3 out=$4
 rm -rf "$out"
@@ -76,6 +77,14 @@ cached=$(cat "$out"/together_?.log | grep -c 'from the cache' || true)
 [ "$(ls -d "$cache"/*/ | wc -l)" -eq 3 ] || fail "expected three cache entries"
 echo "[measure] cache entries: $(ls -d "$cache"/*/ | xargs -n1 basename | tr '\n' ' ')"
 
+# The coupled microinjection takes its rest shape from the free relaxation before the suction.
+"$cellmech" run "$microinjection" "${auto[@]}" --set Relaxation/Only=true --threads 1 \
+  --output "$out/microinjection" >"$out/microinjection.log"
+headline "$out/microinjection.log" | grep -q 'made now' || fail "microinjection did not make its rest shape"
+[ -f "$out/microinjection/relaxed_state.h5" ] && [ ! -e "$out/microinjection/injection.csv" ] ||
+  fail "microinjection Relaxation/Only: no relaxed_state.h5, or an injection"
+[ "$(ls -d "$cache"/*/ | wc -l)" -eq 4 ] || fail "expected four cache entries"
+
 refused() { # NAME COMMAND...: exit 2 and one line on stderr
   local name=$1 status=0
   shift
@@ -84,8 +93,6 @@ refused() { # NAME COMMAND...: exit 2 and one line on stderr
   [ "$(wc -l <"$out/$name.err")" -eq 1 ] || fail "$name: not one line: $(cat "$out/$name.err")"
   echo "[measure] $name: $(cat "$out/$name.err")"
 }
-refused microinjection_auto "$cellmech" run "$microinjection" --set "Coupling/Rest shape=auto" \
-  --output "$out/refused"
 refused continuum_relaxation_only "$cellmech" run "$scene" --set Model=continuum \
   --set Relaxation/Only=true --output "$out/refused"
 refused empty_cache "$cellmech" run "$scene" --set "Coupling/Rest shape=auto" \

@@ -412,6 +412,9 @@ namespace cellmech
     model = parse_cell_model(prm);
     coupled_scene.parse_parameters(prm);
     rest_shape_recipe.parse_parameters(prm);
+    rest_shape_recipe.relaxation_length_entries = {"Relaxation/Min steps", "Relaxation/Max steps"};
+    rest_shape_recipe.entries_after_relaxation  = {
+         "Analysis/", "Probe/Speed", "Probe/Max depth", "Probe/Sample interval"};
     prm.enter_subsection("Continuum model");
     continuum_model.tip_refinements       = prm.get_integer("Tip refinements");
     continuum_model.tip_refinement_radius = prm.get_double("Tip refinement radius");
@@ -526,30 +529,14 @@ namespace cellmech
         run_continuum(context);
         return;
       }
-    std::optional<RestShape> rest_shape;
-    if (model == CellModel::coupled && coupled_scene.patch.rest_shape_file == "auto")
-      {
-        if (!context.scene)
-          throw std::logic_error("Indentation: Coupling/Rest shape = auto needs the scene");
-        rest_shape =
-            ensure_rest_shape(*context.scene, rest_shape_recipe, context.threads, context.quiet);
-        coupled_scene.patch.rest_shape_file = rest_shape->state.string();
-      }
-    if (model == CellModel::coupled && !coupled_scene.patch.rest_shape_file.empty() &&
-        rest_shape_recipe.relaxation_steps > 0)
-      relaxation.min_steps = relaxation.max_steps = rest_shape_recipe.relaxation_steps;
+    const RestShapeStart start =
+        model == CellModel::coupled
+            ? start_in_rest_shape(context, rest_shape_recipe, coupled_scene.patch)
+            : RestShapeStart{};
+    if (start.relaxation_steps)
+      relaxation.min_steps = relaxation.max_steps = *start.relaxation_steps;
     Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
-    if (rest_shape)
-      {
-        // What making the rest shape cost this run (0 when the cache had it), for the speed of
-        // a coupled run against its particles-only scene.
-        context.results.set_result("rest_shape_seconds", rest_shape->seconds);
-        context.results.add_headline(
-            "rest shape (Coupling/Rest shape = auto): " + rest_shape->state.string() +
-            (rest_shape->made ? ", made now in " + format_double(std::round(rest_shape->seconds)) +
-                                    " s by the particles-only relaxation"
-                              : ", from the cache"));
-      }
+    report_rest_shape(context.results, start);
     // What the steps change beyond the engine's state: in the checkpoints.
     const std::array<RunCheckpoint::Tracked, 3> tracked{
         run.track("travel", run.travel),

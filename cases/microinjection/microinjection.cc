@@ -23,6 +23,7 @@
 #include "cases/common/errors.h"
 #include "cases/common/experiment.h"
 #include "cases/common/plateau_criterion.h"
+#include "cases/common/rest_shape_cache.h"
 #include "cases/common/result_sink.h"
 #include "cases/common/scene_units.h"
 #include "cases/common/whole_cell_case.h"
@@ -43,6 +44,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #ifndef CELLMECH_SOURCE_DIR
@@ -134,7 +136,9 @@ namespace cellmech
     double                            pressure_kPa = 1.0, suction_reach = 1.0;
     double                            speed = 0.1, max_travel = 8;
     particles::CellAssemblyParameters assembly;
-    unsigned int                      relax_steps = 1000;
+    unsigned int                      relax_steps     = 1000;
+    bool                              relaxation_only = false;
+    RestShapeRecipe                   rest_shape_recipe;
     PlateauCriterion                  aspiration{1000, 10000, 500, 3};
     double                            asp_tolerance   = 0.05;
     unsigned int                      sample_interval = 100, penetration_interval = 10;
@@ -166,6 +170,7 @@ namespace cellmech
     declare_cell_model(prm);
     // No dish: the holding pipette holds the coupled cell's ball.
     CoupledCellScene::declare_parameters(prm, false);
+    RestShapeRecipe::declare_parameters(prm);
     auto pipette = [&](const char *name,
                        const char *radius,
                        const char *wall,
@@ -253,6 +258,12 @@ namespace cellmech
                       Integer(0),
                       "[steps] Free relaxation before suction, after the cell's assembly (the "
                       "network's contraction and the membrane links).");
+    prm.declare_entry("Only",
+                      "false",
+                      dealii::Patterns::Bool(),
+                      "true: the run ends after the free relaxation, with relaxed_state.h5 "
+                      "written (the free cell, as the rest shape of a coupled cell; "
+                      "Coupling/Rest shape = auto runs the particles-only scene so).");
     CellAssemblyParameters::declare_parameters(prm);
     aspiration.declare_parameters(prm, aspiration_entries);
     prm.declare_entry("Length tolerance",
@@ -323,7 +334,8 @@ namespace cellmech
     suction_reach = prm.get_double("Reach");
     prm.leave_subsection();
     prm.enter_subsection("Relaxation");
-    relax_steps = prm.get_integer("Steps");
+    relax_steps     = prm.get_integer("Steps");
+    relaxation_only = prm.get_bool("Only");
     assembly.parse_parameters(prm);
     aspiration.parse_parameters(prm, "Relaxation", aspiration_entries);
     asp_tolerance = prm.get_double("Length tolerance");
@@ -361,11 +373,21 @@ namespace cellmech
                        "in a holding pipette is cases/continuum_aspiration (its own scene)");
     coupled_scene.dish = false;
     coupled_scene.parse_parameters(prm);
-    if (coupled_scene.patch.rest_shape_file == "auto")
-      throw InputError("Coupling/Rest shape: auto is made by the indentation case's relaxation; "
-                       "a microinjection run relaxes its cell held by the pipette and has no "
-                       "free relaxed state (give a relaxed_state.h5 of the indentation case of "
-                       "the same cell, or leave it empty)");
+    rest_shape_recipe.parse_parameters(prm);
+    rest_shape_recipe.relaxation_length_entries = {"Relaxation/Steps"};
+    rest_shape_recipe.entries_after_relaxation  = {"Suction/",
+                                                   "Strain/",
+                                                   "Injection pipette/Speed",
+                                                   "Injection pipette/Max travel",
+                                                   "Injection pipette/Penetration check interval",
+                                                   "Injection pipette/Penetration depth",
+                                                   "Injection pipette/Sample interval",
+                                                   "Injection pipette/Stop at penetration",
+                                                   "Relaxation/Aspiration min steps",
+                                                   "Relaxation/Aspiration max steps",
+                                                   "Relaxation/Length tolerance",
+                                                   "Relaxation/Check interval",
+                                                   "Relaxation/Consecutive checks"};
     // The patch lies under the injection pipette, which approaches along -y from the +y side.
     coupled_scene.patch.centre_direction = Eigen::Vector3d::UnitY();
     if (model == CellModel::coupled)
@@ -421,17 +443,28 @@ namespace cellmech
   void
   Microinjection::run(RunContext &context)
   {
+    const RestShapeStart start =
+        model == CellModel::coupled
+            ? start_in_rest_shape(context, rest_shape_recipe, coupled_scene.patch)
+            : RestShapeStart{};
+    if (start.relaxation_steps)
+      relax_steps = *start.relaxation_steps;
     Run run(context, scene, model == CellModel::coupled ? &coupled_scene.patch : nullptr);
+    report_rest_shape(context.results, start);
     run_reporting_instability([&] {
       set_up(run);
       assemble(run);
       relax(run);
+      if (relaxation_only)
+        return;
       aspirate(run);
       inject(run);
       analyse(run);
     });
-    run.finish(std::filesystem::path(CELLMECH_SOURCE_DIR) /
-               "cases/microinjection/plot_microinjection.py");
+    // A relaxation alone has nothing to draw.
+    run.finish(relaxation_only ? std::filesystem::path()
+                               : std::filesystem::path(CELLMECH_SOURCE_DIR) /
+                                     "cases/microinjection/plot_microinjection.py");
   }
 
   double
@@ -574,6 +607,13 @@ namespace cellmech
       throw RunFailure("a membrane bond broke during the free relaxation: " +
                        run.cell().rupture->describe_first());
     run.end_relaxation();
+    // The free cell before the suction: what a coupled cell takes its rest shape from.
+    run.save_state("relaxed_state.h5");
+    if (run.coupled)
+      run.coupled->output(run.context().results.directory().string(),
+                          "relaxed",
+                          "relaxed_state.h5",
+                          run.system().size());
   }
 
   void

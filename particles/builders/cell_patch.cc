@@ -39,11 +39,10 @@ namespace cellmech::particles
         "particle cell relaxes to instead of the sphere it is built as: the ball's mesh mapped "
         "along rays from the cell centre onto the relaxed membrane, the cap's vertices moved "
         "onto it, the network's particles to their relaxed positions, the volume and area "
-        "targets as far from the relaxed values as the particle cell's are "
-        "(docs/coupling.md, Rest shape). Empty or sphere: the sphere as built. auto "
-        "(indentation): the case makes that state itself, by the scene's particles-only relaxation "
-        "without noise "
-        "(Rest shape steps, friction, vertices), once per cell, kept in Rest shape cache.");
+        "targets the values it starts with (docs/coupling.md, Rest shape). Empty or sphere: the "
+        "sphere as built. auto: the case "
+        "makes that state itself, by the scene's particles-only relaxation without noise (Rest "
+        "shape steps, friction, vertices), once per cell, kept in Rest shape cache.");
     prm.leave_subsection();
   }
 
