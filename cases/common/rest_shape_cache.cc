@@ -119,6 +119,14 @@ namespace cellmech
         {
           relaxation.run(context);
         }
+      catch (const RunInterrupted &interrupted)
+        {
+          // The making keeps its own checkpoint: the run's --resume continues it there.
+          throw RunInterrupted(interrupted.signal,
+                               interrupted.step,
+                               "making the rest shape; its checkpoint: " +
+                                   (folder / "checkpoint").string());
+        }
       catch (const particles::ParameterError &error)
         {
           throw RunFailure(

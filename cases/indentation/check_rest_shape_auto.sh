@@ -6,10 +6,10 @@
 # that the command it records makes by hand; a second run on two threads reads it from the cache
 # and gives the same E; a run with another probe speed (not part of the key) reads it too, one
 # with another network makes its own; of two runs of a new cell started together one makes it
-# and the other waits for it; Relaxation/Only ends a run after its relaxation; the coupled
-# microinjection makes its own from its free relaxation. Bad input: Relaxation/Only with
-# Model = continuum, an empty cache name (exit 2, one line each). Prints "[measure]" lines.
-# About a minute.
+# and the other waits for it; a stop while it is made resumes to the same state and E;
+# Relaxation/Only ends a run after its relaxation; the coupled microinjection makes its own from
+# its free relaxation. Bad input: Relaxation/Only with Model = continuum, an empty cache name
+# (exit 2, one line each). Prints "[measure]" lines. About a minute.
 set -euo pipefail
 cellmech=$1 scene=$2 microinjection=$3 out=$4
 rm -rf "$out"
@@ -76,6 +76,30 @@ cached=$(cat "$out"/together_?.log | grep -c 'from the cache' || true)
 [ "$made" -eq 1 ] && [ "$cached" -eq 1 ] || fail "two runs together: $made made it, $cached read it"
 [ "$(ls -d "$cache"/*/ | wc -l)" -eq 3 ] || fail "expected three cache entries"
 echo "[measure] cache entries: $(ls -d "$cache"/*/ | xargs -n1 basename | tr '\n' ' ')"
+
+# Stopped while it makes the rest shape (the stop flag after 700 of its steps, as SIGINT would):
+# exit 130 naming the making's checkpoint; --resume continues the making there, and the state and
+# E are those made without a stop.
+stop_cache=(--set "Coupling/Rest shape cache=$out/cache_stop")
+status=0
+CELLMECH_TEST_STOP_AT_STEP=700 "$cellmech" run "$scene" "${auto[@]}" "${stop_cache[@]}" --threads 1 \
+  --quiet --output "$out/stopped" >/dev/null 2>"$out/stopped.err" || status=$?
+[ "$status" -eq 130 ] || fail "a stop while making the rest shape: exit $status, expected 130"
+grep -q 'making the rest shape; its checkpoint' "$out/stopped.err" ||
+  fail "the stop's message does not name the making: $(cat "$out/stopped.err")"
+"$cellmech" run "$scene" "${auto[@]}" "${stop_cache[@]}" --threads 1 --quiet \
+  --resume "$out/stopped" >/dev/null || fail "the resumed run failed"
+/usr/bin/python3 - "$entry/relaxed_state.h5" "$out/cache_stop/$(basename "$entry")/relaxed_state.h5" <<'PY'
+import sys
+import h5py, numpy
+a, b = (h5py.File(p, "r") for p in sys.argv[1:3])
+for name in ["x", "y", "z", "vx", "vy", "vz"]:
+    if not numpy.array_equal(a[name][:], b[name][:]):
+        sys.exit("FAIL: the rest shape made with a stop and a resume differs in " + name)
+PY
+e3=$(result "$out/stopped" young_modulus_kPa)
+[ "$e3" = "$e1" ] || fail "E after a stop while making the rest shape: $e3, without: $e1"
+echo "[measure] stopped while making the rest shape, resumed: the same state and E $e3 kPa"
 
 # The coupled microinjection takes its rest shape from the free relaxation before the suction.
 "$cellmech" run "$microinjection" "${auto[@]}" --set Relaxation/Only=true --threads 1 \
