@@ -73,15 +73,23 @@ set_tests_properties(regression.indentation_coupled_small_rest_shape PROPERTIES
   LABELS regression TIMEOUT 600 FIXTURES_REQUIRED indentation_coupled_small_serial)
 
 # Coupling/Rest shape = auto: made once by the scene's particles-only relaxation, then read from
-# the cache (same E on 2 threads), keyed by the cell, made once by runs started together; the
-# refusals around it (about a minute).
+# the cache (same E on 2 threads), keyed by the cell, made once by runs started together, a stop
+# while it is made resumed, under mpirun (if there is one) made by rank 0; the refusals around it
+# (about two minutes).
+find_program(CELLMECH_CASE_MPIEXEC NAMES mpiexec mpirun)
+set(rest_shape_mpiexec "")
+if(CELLMECH_CASE_MPIEXEC)
+  set(rest_shape_mpiexec ${CELLMECH_CASE_MPIEXEC})
+endif()
 add_test(NAME regression.indentation_coupled_small_rest_shape_auto
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_rest_shape_auto.sh $<TARGET_FILE:cellmech>
           ${CMAKE_CURRENT_SOURCE_DIR}/indentation_coupled_small.prm
           ${PROJECT_SOURCE_DIR}/cases/microinjection/microinjection_coupled_small.prm
-          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_rest_shape_auto)
+          ${CMAKE_BINARY_DIR}/regression/indentation_coupled_small_rest_shape_auto
+          ${rest_shape_mpiexec})
 set_tests_properties(regression.indentation_coupled_small_rest_shape_auto PROPERTIES
-  LABELS regression TIMEOUT 600)
+  LABELS regression TIMEOUT 900
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # The same coupled run on two OpenMP threads: bit-identical results and CSVs (about 2 minutes).
 add_test(NAME regression.indentation_coupled_small_threads2

@@ -1,5 +1,5 @@
 #!/bin/bash
-# check_rest_shape_auto.sh CELLMECH SCENE MICROINJECTION_SCENE WORK_DIR
+# check_rest_shape_auto.sh CELLMECH SCENE MICROINJECTION_SCENE WORK_DIR [MPIEXEC]
 #
 # Coupling/Rest shape = auto on the small coupled scene: the first run makes the rest shape (the
 # scene's particles-only relaxation without noise, into the cache), and it is exactly the state
@@ -9,9 +9,11 @@
 # and the other waits for it; a stop while it is made resumes to the same state and E;
 # Relaxation/Only ends a run after its relaxation; the coupled microinjection makes its own from
 # its free relaxation. Bad input: Relaxation/Only with Model = continuum, an empty cache name
-# (exit 2, one line each). Prints "[measure]" lines. About a minute.
+# (exit 2, one line each). With MPIEXEC: under `MPIEXEC -np 2` rank 0 makes the shape once and
+# the E is the serial one within the solver's round-off. Prints "[measure]" lines. About two
+# minutes.
 set -euo pipefail
-cellmech=$1 scene=$2 microinjection=$3 out=$4
+cellmech=$1 scene=$2 microinjection=$3 out=$4 mpiexec=${5:-}
 rm -rf "$out"
 mkdir -p "$out"
 cache=$out/cache
@@ -121,3 +123,15 @@ refused continuum_relaxation_only "$cellmech" run "$scene" --set Model=continuum
   --set Relaxation/Only=true --output "$out/refused"
 refused empty_cache "$cellmech" run "$scene" --set "Coupling/Rest shape=auto" \
   --set "Coupling/Rest shape cache=" --output "$out/refused"
+
+if [ -n "$mpiexec" ]; then
+  OMP_NUM_THREADS=1 "$mpiexec" -np 2 "$cellmech" run "$scene" "${auto[@]}" \
+    --set "Coupling/Rest shape cache=$out/cache_mpi" --output "$out/mpi" >"$out/mpi.log" 2>&1 ||
+    fail "the run under $mpiexec -np 2 failed: $(tail -3 "$out/mpi.log")"
+  [ "$(grep -c 'made now' "$out/mpi.log")" -eq 1 ] || fail "under mpirun: not one 'made now'"
+  [ "$(ls -d "$out"/cache_mpi/*/ | wc -l)" -eq 1 ] || fail "under mpirun: not one cache entry"
+  e_mpi=$(result "$out/mpi" young_modulus_kPa)
+  /usr/bin/python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(0 if abs(a - b) <= 1e-5 * abs(b) else 1)" \
+    "$e_mpi" "$e1" || fail "E under mpirun -np 2 $e_mpi, serially $e1"
+  echo "[measure] mpirun -np 2: made once, E $e_mpi kPa (serial $e1)"
+fi
