@@ -44,6 +44,15 @@ namespace cellmech::continuum
   }
 
   bool
+  launched_by_mpi()
+  {
+    for (const char *name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+      if (std::getenv(name) != nullptr)
+        return true;
+    return false;
+  }
+
+  bool
   mpi_initialized()
   {
     int initialized = 0;

@@ -14,6 +14,11 @@ namespace cellmech::continuum
   bool
   mpi_initialized();
 
+  /// Whether an MPI launcher (mpirun, mpiexec, srun) started this process, from the variables it
+  /// sets: known before MPI is initialised, and without initialising it.
+  bool
+  launched_by_mpi();
+
   /// How many finite-element meshes this process has built (ViscoelasticSolid's make_grid).
   /// summary.json reports it with mpi_initialized(): a scene without a continuum shows that it
   /// paid for neither.

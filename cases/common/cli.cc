@@ -262,8 +262,7 @@ SIGINT/SIGTERM (resumable with --resume). docs/reliability.md.
       // A resume reads and compares before anything is written; a new run starts its
       // checkpoint folder once the output folder is there.
       // Under an MPI launcher the ranks would write one checkpoint folder together.
-      const bool mpi_launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") ||
-                                std::getenv("PMI_RANK") || std::getenv("PMI_SIZE");
+      const bool mpi_launched = continuum::launched_by_mpi();
       if (mpi_launched && options.resume)
         throw InputError("run: --resume continues a run of one process, not one under mpirun");
       if (mpi_launched)

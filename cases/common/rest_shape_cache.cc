@@ -21,6 +21,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -46,13 +47,6 @@ namespace cellmech
           hash *= 1099511628211ull;
         }
       return hash;
-    }
-
-    bool
-    launched_by_mpi()
-    {
-      return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") ||
-             std::getenv("PMI_RANK") || std::getenv("PMI_SIZE");
     }
 
     /// An exclusive lock on a file while it lives (flock: released when the process ends, so a
@@ -108,9 +102,10 @@ namespace cellmech
       settings.parse_parameters(prm);
       const bool resume = std::filesystem::exists(folder / "checkpoint" / "manifest");
       const std::unique_ptr<RunCheckpoint> checkpoint =
-          launched_by_mpi() ? std::make_unique<RunCheckpoint>(results)
-                            : std::make_unique<RunCheckpoint>(
-                                  folder, settings, physics_parameters(prm), resume, results);
+          continuum::launched_by_mpi()
+              ? std::make_unique<RunCheckpoint>(results)
+              : std::make_unique<RunCheckpoint>(
+                    folder, settings, physics_parameters(prm), resume, results);
       dealii::TimerOutput timer(
           std::cout, dealii::TimerOutput::never, dealii::TimerOutput::wall_times);
       Progress   progress(quiet);
@@ -284,7 +279,7 @@ namespace cellmech
     shape.key                          = rest_shape_key(prm, recipe.entries_after_relaxation);
     const std::filesystem::path folder = recipe.cache / shape.key;
     shape.state                        = folder / "relaxed_state.h5";
-    const bool mpi                     = launched_by_mpi();
+    const bool mpi                     = continuum::launched_by_mpi();
     if (mpi)
       continuum::ensure_mpi_initialized();
     if (writes_output() && !std::filesystem::exists(shape.state))

@@ -460,15 +460,6 @@ for curve in spec["curves"]:
 
     /// Whether this process was started by an MPI launcher (mpirun/mpiexec of Open MPI, MPICH or
     /// Intel MPI, srun with a PMI or PMIx plugin): only then does the sweep initialise MPI.
-    bool
-    launched_by_mpi()
-    {
-      for (const char *name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
-        if (std::getenv(name) != nullptr)
-          return true;
-      return false;
-    }
-
 
     /// The environment of a run's process: this one's without the variables by which an MPI
     /// launcher tells a process that it is a rank of its job (Open MPI's OMPI_* but the
@@ -505,7 +496,7 @@ for curve in spec["curves"]:
     public:
       SweepGroup()
       {
-        if (!launched_by_mpi())
+        if (!continuum::launched_by_mpi())
           return;
         continuum::ensure_mpi_initialized();
         MPI_Comm_dup(MPI_COMM_WORLD, &comm);
